@@ -1,0 +1,36 @@
+"""The `rapidplan-analyzer` command line: one typer app, one module per command under analyzer/commands/.
+
+Command modules import their heavy dependencies (pinocchio, pandas, asyncio servers) inside the command
+function, so `--help` and light commands start fast.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from analyzer.commands import check, demo, diff, export, info, record, replay, report, rules, sim
+
+app = typer.Typer(
+    name="rapidplan-analyzer",
+    help="Record, validate, replay and report RapidPlan 2.4 ASCII API traffic.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+app.command("record")(record.record)
+app.command("check")(check.check)
+app.command("report")(report.report)
+app.command("sim")(sim.sim)
+app.command("demo")(demo.demo)
+app.command("info")(info.info)
+app.command("export")(export.export)
+app.command("rules")(rules.rules)
+app.command("explain")(rules.explain)
+app.command("spec-diff")(check.spec_diff)
+app.command("replay")(replay.replay)
+app.command("diff")(diff.diff)
+
+
+def main() -> None:
+    app()
