@@ -1,0 +1,143 @@
+"""Records <-> the JSON bytes of MCAP messages (format version 1). Hand-written encoders: they run on the
+recorder thread for every line, and `json.dumps` of a dict is about three times slower."""
+
+from __future__ import annotations
+
+import json
+from json.encoder import encode_basestring_ascii as _quote  # the C function when available
+from typing import Any
+
+from analyzer.capture.format import LOG_ERROR, LOG_INFO, LOG_WARNING
+from analyzer.capture.records import (
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    GapRecord,
+    LineRecord,
+)
+from analyzer.protocol.framer import Line, Terminator
+
+_BOOL = ("false", "true")
+_ARROW = {Direction.CLIENT: ">", Direction.CONTROLLER: "<"}
+
+
+def encode_line(r: LineRecord) -> bytes:
+    line = r.line
+    return (
+        f'{{"connection":{r.connection},"direction":"{r.direction.value}","index":{line.index},'
+        f'"text":{_quote(line.data.decode("latin-1"))},"terminator":"{line.terminator.label}",'
+        f'"oversize":{_BOOL[line.oversize]},"complete":{_BOOL[line.complete]},"offset":{line.offset}}}'
+    ).encode()
+
+
+def encode_event(e: ConnectionEvent) -> bytes:
+    return json.dumps(
+        {
+            "connection": e.connection,
+            "kind": e.kind.value,
+            "client": e.client,
+            "upstream": e.upstream,
+            "closed_by": e.closed_by.value if e.closed_by else None,
+            "reason": e.reason,
+        },
+        separators=(",", ":"),
+    ).encode()
+
+
+def encode_gap(g: GapRecord) -> bytes:
+    return json.dumps(
+        {
+            "connection": g.connection,
+            "direction": g.direction.value if g.direction else None,
+            "lines_lost": g.lines_lost,
+            "bytes_lost": g.bytes_lost,
+            "reason": g.reason,
+        },
+        separators=(",", ":"),
+    ).encode()
+
+
+def _log(time_ns: int, level: int, message: str) -> bytes:
+    sec, nsec = divmod(time_ns, 1_000_000_000)
+    return (
+        f'{{"timestamp":{{"sec":{sec},"nsec":{nsec}}},"level":{level},"message":{_quote(message)},'
+        f'"name":"rapidplan","file":"","line":0}}'
+    ).encode()
+
+
+def log_line(r: LineRecord) -> bytes:
+    line = r.line
+    more = "" if line.complete else " …"
+    return _log(
+        r.time_ns, LOG_INFO, f"#{r.connection} {_ARROW[r.direction]} {line.data.decode('latin-1')}{more}"
+    )
+
+
+def log_event(e: ConnectionEvent) -> bytes:
+    level = LOG_INFO if e.kind in (ConnectionEventKind.OPEN, ConnectionEventKind.CLOSE) else LOG_WARNING
+    text = f"#{e.connection} {e.kind.value} client={e.client} upstream={e.upstream}"
+    if e.closed_by:
+        text += f" closed_by={e.closed_by.value}"
+    if e.reason:
+        text += f" reason={e.reason}"
+    return _log(e.time_ns, level, text)
+
+
+def log_gap(g: GapRecord) -> bytes:
+    where = f" {g.direction.value}" if g.direction else ""
+    return _log(
+        g.time_ns,
+        LOG_ERROR,
+        f"#{g.connection}{where} GAP: {g.lines_lost} lines / {g.bytes_lost} bytes not recorded ({g.reason})",
+    )
+
+
+_TERMINATORS = {t.label: t for t in Terminator}
+_DIRECTIONS = {d.value: d for d in Direction}
+_KINDS = {k.value: k for k in ConnectionEventKind}
+_CLOSERS = {c.value: c for c in ClosedBy}
+
+
+def decode_line(data: bytes, time_ns: int) -> LineRecord:
+    d: dict[str, Any] = json.loads(data)
+    return LineRecord(
+        d["connection"],
+        _DIRECTIONS[d["direction"]],
+        time_ns,
+        Line(
+            d["index"],
+            d["text"].encode("latin-1"),
+            _TERMINATORS[d["terminator"]],
+            d["oversize"],
+            d["complete"],
+            d["offset"],
+        ),
+    )
+
+
+def decode_event(data: bytes, time_ns: int) -> ConnectionEvent:
+    d = json.loads(data)
+    closed_by = d.get("closed_by")
+    return ConnectionEvent(
+        d["connection"],
+        time_ns,
+        _KINDS[d["kind"]],
+        d["client"],
+        d["upstream"],
+        _CLOSERS[closed_by] if closed_by else None,
+        d.get("reason"),
+    )
+
+
+def decode_gap(data: bytes, time_ns: int) -> GapRecord:
+    d = json.loads(data)
+    direction = d.get("direction")
+    return GapRecord(
+        d["connection"],
+        _DIRECTIONS[direction] if direction else None,
+        time_ns,
+        d["lines_lost"],
+        d["bytes_lost"],
+        d["reason"],
+    )

@@ -1,0 +1,67 @@
+"""What a capture holds: lines and connection events of a proxied session, independent of MCAP.
+
+These are the values the proxy hands to its taps and the reader gives back; `analyzer.capture.format` maps them
+to MCAP channels. `time_ns` is wall-clock nanoseconds (`time.time_ns()`) stamped when the bytes were read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from analyzer.protocol.framer import Line
+
+
+class Direction(Enum):
+    """Which way bytes went: CLIENT is client→controller, CONTROLLER is controller→client."""
+
+    CLIENT = "client"
+    CONTROLLER = "controller"
+
+
+class ConnectionEventKind(Enum):
+    OPEN = "open"  # client accepted and upstream connected
+    CLOSE = "close"  # both directions finished (closed_by says who started it, reason how)
+    ERROR = "error"  # an error on one side (reset, timeout, ...); a CLOSE follows
+    REFUSED = "refused"  # the upstream refused or could not be reached; the client was reset
+    REJECTED = "rejected"  # the client's address is not in --allow; it was reset
+
+
+class ClosedBy(Enum):
+    CLIENT = "client"
+    CONTROLLER = "controller"
+    PROXY = "proxy"
+
+
+@dataclass(frozen=True, slots=True)
+class LineRecord:
+    connection: int
+    direction: Direction
+    time_ns: int
+    line: Line
+
+
+@dataclass(frozen=True, slots=True)
+class ConnectionEvent:
+    connection: int
+    time_ns: int
+    kind: ConnectionEventKind
+    client: str  # "host:port" of the client as the proxy saw it
+    upstream: str  # "host:port" of the controller
+    closed_by: ClosedBy | None = None
+    reason: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class GapRecord:
+    """Records the recorder had to drop (queue full or write failure): a capture never silently lacks data."""
+
+    connection: int
+    direction: Direction | None  # None: connection events were lost
+    time_ns: int  # time of the first lost record
+    lines_lost: int
+    bytes_lost: int
+    reason: str
+
+
+Record = LineRecord | ConnectionEvent | GapRecord

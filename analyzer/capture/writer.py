@@ -1,0 +1,366 @@
+"""The recorder's file side: records in, MCAP file(s) out, on a thread of its own.
+
+How this works: `submit()` runs on the proxy's event loop and only appends to a deque (an atomic, lock-free
+operation in CPython), so forwarding never waits on the disk. The queue is bounded by a record count and by a
+byte budget; when either is exceeded the record is dropped and counted per (connection, direction), and the
+next `submit()` that finds room first enqueues a `GapRecord` with the totals, so a capture never silently lacks
+data. The writer thread wakes every few milliseconds, drains the deque into an `mcap.writer.Writer`, and at
+least every `flush_interval` seconds closes the chunk in progress (`Writer.flush()`, which finalises the chunk
+and flushes the file object). A process killed with SIGKILL therefore leaves a file whose last complete chunk is
+at most `flush_interval` old; the reader recovers it without the summary section.
+
+Rotation (size or time) finishes the current file and starts `<stem>-<NNN><suffix>` with its own metadata
+record (`part` = NNN). With rotation enabled even the first file is numbered, so one glob takes the session.
+
+A write failure (disk full, I/O error) is reported once through `on_error` and the `error` property; the thread
+then keeps draining the queue, counting what it could not write, so the proxy goes on forwarding.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import IO, Any
+
+from mcap.writer import CompressionType, Writer
+
+import analyzer
+from analyzer.capture import codec
+from analyzer.capture.format import (
+    CHANNELS,
+    FORMAT_VERSION,
+    MESSAGE_ENCODING,
+    METADATA_NAME,
+    PROFILE,
+    SCHEMA_ENCODING,
+    TOPIC_CONNECTIONS,
+    TOPIC_GAPS,
+    TOPIC_LINES,
+    TOPIC_LOG,
+    schema_bytes,
+)
+from analyzer.capture.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
+
+MIN_FREE_BYTES = 16 * 1024 * 1024
+_POLL_SECONDS = 0.005
+_BATCH = 256  # records written between voluntary GIL releases, so the event loop is never held up long
+
+
+class CaptureError(Exception):
+    """A capture cannot be written or read; the message is one line naming the file."""
+
+
+def check_writable(path: Path, min_free_bytes: int = MIN_FREE_BYTES) -> None:
+    """Raise CaptureError unless `path` can be created and its disk has `min_free_bytes` free."""
+    path = Path(path)
+    parent = path.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise CaptureError(f"cannot create directory {parent}: {e.strerror or e}") from None
+    if path.is_dir():
+        raise CaptureError(f"{path} is a directory, not a capture file")
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as e:
+        raise CaptureError(f"cannot write {path}: {e.strerror or e}") from None
+    if not existed:
+        path.unlink(missing_ok=True)
+    try:
+        free = shutil.disk_usage(parent).free
+    except OSError:
+        return
+    if free < min_free_bytes:
+        raise CaptureError(f"disk full: only {free // 1024} KiB free for {path}")
+
+
+def part_path(path: Path, part: int) -> Path:
+    return path.with_name(f"{path.stem}-{part:03d}{path.suffix}")
+
+
+@dataclass(slots=True)
+class WriterStats:
+    lines: dict[Direction, int] = field(default_factory=lambda: {d: 0 for d in Direction})
+    events: int = 0
+    gaps: int = 0  # gap records written
+    lines_lost: int = 0  # lines reported lost in gap records (queue overflow) or lost after a write error
+    bytes_lost: int = 0
+
+
+class CaptureWriter:
+    """Writes records to an MCAP file (or a rotated set) from a background thread; see the module docstring."""
+
+    def __init__(
+        self,
+        path: Path | str,
+        metadata: Mapping[str, str],
+        rotate_bytes: int | None = None,
+        rotate_seconds: float | None = None,
+        queue_size: int = 200_000,
+        queue_bytes: int = 64 * 1024 * 1024,
+        flush_interval: float = 0.5,
+        on_error: Callable[[str], None] | None = None,
+        foxglove_log: bool = True,
+        chunk_size: int = 1024 * 1024,
+    ) -> None:
+        self.path = Path(path)
+        self._metadata = {k: str(v) for k, v in metadata.items()}
+        self._metadata.setdefault("tool_version", analyzer.__version__)
+        self._metadata.setdefault("api_version", analyzer.API_VERSION)
+        self._metadata["format_version"] = FORMAT_VERSION
+        self._metadata.setdefault("session_start", _utc_now())
+        self._rotate_bytes = rotate_bytes
+        self._rotate_seconds = rotate_seconds
+        self._rotating = bool(rotate_bytes or rotate_seconds)
+        self._queue_size = queue_size
+        self._queue_bytes = queue_bytes
+        self._flush_interval = flush_interval
+        self._on_error = on_error
+        self._foxglove_log = foxglove_log
+        self._chunk_size = chunk_size
+
+        self._q: deque[Record | None] = deque()
+        self._submitted_bytes = 0  # written only by submit()
+        self._consumed_bytes = 0  # written only by the writer thread
+        self._lost: dict[tuple[int, Direction | None], list[int]] = {}  # key -> [lines, bytes, first time]
+        self._closing = False
+        self._error: str | None = None
+        self.stats = WriterStats()
+        self.paths: list[Path] = []
+
+        self._part = 0
+        self._file: IO[bytes] | None = None
+        self._mcap: Writer | None = None
+        self._channels: dict[str, int] = {}
+        first = part_path(self.path, 1) if self._rotating else self.path
+        check_writable(first)
+        try:
+            self._open(first)  # on the caller's thread: an unwritable path fails here, at start
+        except OSError as e:
+            raise CaptureError(f"cannot write {first}: {e.strerror or e}") from None
+        self._thread = threading.Thread(target=self._run, name="capture-writer", daemon=True)
+        self._thread.start()
+
+    # -- called from the event loop thread ---------------------------------------------------------------
+
+    @property
+    def error(self) -> str | None:
+        """The first write failure, if any (forwarding goes on; the capture is incomplete from then on)."""
+        return self._error
+
+    def submit(self, record: Record) -> None:
+        """Queue a record for writing. Never blocks, never raises; call from one thread only."""
+        try:
+            if self._lost and not self._closing:
+                self._flush_lost()
+            size = len(record.line.data) + 64 if type(record) is LineRecord else 128
+            if (
+                len(self._q) >= self._queue_size
+                or self._submitted_bytes - self._consumed_bytes + size > self._queue_bytes
+                or self._closing
+            ):
+                self._count_lost(record, size)
+                return
+            self._submitted_bytes += size
+            self._q.append(record)
+        except Exception as e:  # a recorder bug must never reach the forwarding path
+            self._fail(f"recorder: {e!r}")
+
+    def close(self, timeout: float = 30.0) -> None:
+        """Write everything queued (and pending gap records), finish the MCAP summary, close the file."""
+        if self._closing:
+            return
+        self._flush_lost(force=True)
+        self._closing = True
+        self._q.append(None)
+        self._thread.join(timeout)
+        if self._thread.is_alive():
+            self._fail(f"recorder: still writing after {timeout:.0f} s at close; {self.path} may be incomplete")
+
+    # -- gap accounting (event loop thread) --------------------------------------------------------------
+
+    def _count_lost(self, record: Record, size: int) -> None:
+        if isinstance(record, LineRecord):
+            key: tuple[int, Direction | None] = (record.connection, record.direction)
+            lines, nbytes = 1, len(record.line.data) + len(record.line.terminator.value)
+        elif isinstance(record, GapRecord):
+            key = (record.connection, record.direction)
+            lines, nbytes = record.lines_lost, record.bytes_lost
+        else:
+            key = (record.connection, None)
+            lines, nbytes = 0, 0
+        entry = self._lost.get(key)
+        if entry is None:
+            self._lost[key] = [lines, nbytes, record.time_ns, 0 if lines or nbytes else 1]
+        else:
+            entry[0] += lines
+            entry[1] += nbytes
+            if not (lines or nbytes):
+                entry[3] += 1
+
+    def _flush_lost(self, force: bool = False) -> None:
+        for key in list(self._lost):
+            if not force and (
+                len(self._q) >= self._queue_size
+                or self._submitted_bytes - self._consumed_bytes + 128 > self._queue_bytes
+            ):
+                return
+            lines, nbytes, first, events = self._lost.pop(key)
+            reason = "recorder queue full"
+            if events:
+                reason += f"; {events} connection events lost"
+            self._submitted_bytes += 128
+            self._q.append(GapRecord(key[0], key[1], first, lines, nbytes, reason))
+
+    # -- writer thread -----------------------------------------------------------------------------------
+
+    def _fail(self, message: str) -> None:
+        if self._error is None:
+            self._error = message
+            if self._on_error is not None:
+                with contextlib.suppress(Exception):
+                    self._on_error(message)
+            else:
+                print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
+
+    def _open(self, path: Path) -> None:
+        self._part += 1
+        f = open(path, "wb")  # noqa: SIM115 - lives until rotation or close
+        self._file = f
+        self.paths.append(path)
+        w = Writer(f, chunk_size=self._chunk_size, compression=CompressionType.ZSTD)
+        w.start(profile=PROFILE, library=f"rapidplan-analyzer {analyzer.__version__}")
+        meta = dict(self._metadata)
+        meta["start_time"] = _utc_now()
+        meta["part"] = str(self._part)
+        w.add_metadata(METADATA_NAME, meta)
+        self._channels = {}
+        for topic, schema_name, schema in CHANNELS:
+            if topic == TOPIC_LOG and not self._foxglove_log:
+                continue
+            sid = w.register_schema(schema_name, SCHEMA_ENCODING, schema_bytes(schema))
+            self._channels[topic] = w.register_channel(topic, MESSAGE_ENCODING, sid)
+        w.flush()
+        self._mcap = w
+        self._opened_at = time.monotonic()
+
+    def _finish(self) -> None:
+        w, f = self._mcap, self._file
+        self._mcap = self._file = None
+        if w is not None:
+            w.finish()
+        if f is not None:
+            f.flush()
+            os.fsync(f.fileno())
+            f.close()
+
+    def _run(self) -> None:
+        q = self._q
+        popleft = q.popleft
+        last_flush = time.monotonic()
+        dirty = False
+        stop = False
+        while not stop:
+            if not q:
+                time.sleep(_POLL_SECONDS)
+            n = 0
+            while q and n < _BATCH:
+                record = popleft()
+                if record is None:
+                    stop = True
+                    break
+                n += 1
+                self._write(record)
+            dirty = dirty or n > 0
+            now = time.monotonic()
+            if self._mcap is None:
+                continue
+            try:
+                if dirty and (stop or now - last_flush >= self._flush_interval):
+                    self._mcap.flush()
+                    last_flush = now
+                    dirty = False
+                if not stop and self._rotating and self._should_rotate(now):
+                    self._finish()
+                    self._open(part_path(self.path, self._part + 1))
+            except Exception as e:
+                self._write_failed(e)
+            if n >= _BATCH:
+                time.sleep(0)  # let the event loop have the GIL between batches
+        try:
+            if self._mcap is not None:
+                self._finish()
+        except Exception as e:
+            self._write_failed(e)
+
+    def _should_rotate(self, now: float) -> bool:
+        if self._rotate_seconds and now - self._opened_at >= self._rotate_seconds:
+            return True
+        return bool(self._rotate_bytes and self._file is not None and self._file.tell() >= self._rotate_bytes)
+
+    def _write_failed(self, e: BaseException) -> None:
+        where = self.paths[-1] if self.paths else self.path
+        msg = e.strerror if isinstance(e, OSError) and e.strerror else repr(e)
+        self._fail(f"cannot write {where}: {msg}; still forwarding, NOT recording from now on")
+        self._mcap = None
+        if self._file is not None:
+            with contextlib.suppress(OSError):
+                self._file.close()
+            self._file = None
+
+    def _write(self, record: Record) -> None:
+        stats = self.stats
+        if type(record) is LineRecord:
+            self._consumed_bytes += len(record.line.data) + 64
+        else:
+            self._consumed_bytes += 128
+        w = self._mcap
+        if w is None:  # after a write failure: count what is not recorded
+            if type(record) is LineRecord:
+                stats.lines_lost += 1
+                stats.bytes_lost += len(record.line.data) + len(record.line.terminator.value)
+            return
+        try:
+            t = record.time_ns
+            ch = self._channels
+            if type(record) is LineRecord:
+                w.add_message(ch[TOPIC_LINES], t, codec.encode_line(record), t)
+                if self._foxglove_log:
+                    w.add_message(ch[TOPIC_LOG], t, codec.log_line(record), t)
+                stats.lines[record.direction] += 1
+            elif type(record) is ConnectionEvent:
+                w.add_message(ch[TOPIC_CONNECTIONS], t, codec.encode_event(record), t)
+                if self._foxglove_log:
+                    w.add_message(ch[TOPIC_LOG], t, codec.log_event(record), t)
+                stats.events += 1
+            elif type(record) is GapRecord:
+                w.add_message(ch[TOPIC_GAPS], t, codec.encode_gap(record), t)
+                if self._foxglove_log:
+                    w.add_message(ch[TOPIC_LOG], t, codec.log_gap(record), t)
+                stats.gaps += 1
+                stats.lines_lost += record.lines_lost
+                stats.bytes_lost += record.bytes_lost
+        except Exception as e:
+            self._write_failed(e)
+
+
+def _utc_now() -> str:
+    return datetime.now(UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z")
+
+
+def metadata_for(listen: str, upstream: str, **extra: Any) -> dict[str, str]:
+    """The metadata record of a proxy capture."""
+    meta = {"listen": listen, "upstream": upstream}
+    meta.update({k: str(v) for k, v in extra.items()})
+    return meta

@@ -1,0 +1,164 @@
+"""The capture writer and reader: round trip, gaps, rotation, damaged files, cross-check with mcap's reader."""
+
+from __future__ import annotations
+
+import os
+import random
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+from analyzer.capture import (
+    CaptureError,
+    CaptureWriter,
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    GapRecord,
+    LineRecord,
+    ReadReport,
+    check_writable,
+    read_metadata,
+    read_records,
+    resolve_capture_paths,
+)
+from analyzer.capture.format import TOPIC_LINES, TOPIC_LOG
+from analyzer.protocol.framer import LineFramer
+
+
+def _records(seed: int = 1, n_chunks: int = 50) -> list:
+    rng = random.Random(seed)
+    out: list = [ConnectionEvent(1, 1_000, ConnectionEventKind.OPEN, "127.0.0.1:5000", "127.0.0.1:9000")]
+    framers = {d: LineFramer() for d in Direction}
+    t = 2_000
+    for _ in range(n_chunks):
+        d = rng.choice(list(Direction))
+        chunk = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 300)))
+        for line in framers[d].feed(chunk):
+            out.append(LineRecord(1, d, t, line))
+        t += 1
+    for d in Direction:
+        for line in framers[d].close():
+            out.append(LineRecord(1, d, t, line))
+    out.append(ConnectionEvent(1, t + 1, ConnectionEventKind.CLOSE, "127.0.0.1:5000", "127.0.0.1:9000",
+                               ClosedBy.CLIENT, "eof"))
+    return out
+
+
+def _write(path: Path, records: list, **kw) -> CaptureWriter:
+    w = CaptureWriter(path, {"listen": "127.0.0.1:1", "upstream": "127.0.0.1:2"}, **kw)
+    for r in records:
+        w.submit(r)
+    w.close()
+    return w
+
+
+def test_round_trip_exact(tmp_path: Path) -> None:
+    recs = _records()
+    w = _write(tmp_path / "a.mcap", recs)
+    assert w.error is None
+    report = ReadReport()
+    back = list(read_records([tmp_path / "a.mcap"], report))
+    assert back == recs
+    assert not report.incomplete
+    meta = read_metadata([tmp_path / "a.mcap"])[0]
+    assert meta["listen"] == "127.0.0.1:1" and meta["format_version"] == "1" and meta["part"] == "1"
+    assert {"tool_version", "api_version", "upstream", "start_time"} <= meta.keys()
+
+
+def test_mcap_library_reads_it(tmp_path: Path) -> None:
+    recs = _records()
+    _write(tmp_path / "a.mcap", recs)
+    with open(tmp_path / "a.mcap", "rb") as f:
+        reader = make_reader(f)
+        header = reader.get_header()
+        assert header.profile == "rapidplan-analyzer" and header.library.startswith("rapidplan-analyzer")
+        summary = reader.get_summary()
+        assert summary is not None
+        topics = {c.topic: c for c in summary.channels.values()}
+        assert summary.schemas[topics[TOPIC_LOG].schema_id].name == "foxglove.Log"
+        assert all(s.encoding == "jsonschema" for s in summary.schemas.values())
+        n_lines = sum(1 for _ in reader.iter_messages(topics=[TOPIC_LINES]))
+    assert n_lines == sum(isinstance(r, LineRecord) for r in recs)
+
+
+def test_queue_overflow_writes_gap(tmp_path: Path) -> None:
+    recs = [r for r in _records(n_chunks=400) if isinstance(r, LineRecord)]
+    w = CaptureWriter(tmp_path / "g.mcap", {}, queue_size=5)
+    for r in recs:  # faster than the thread drains: most are dropped
+        w.submit(r)
+    w.close()
+    back = list(read_records([tmp_path / "g.mcap"]))
+    gaps = [r for r in back if isinstance(r, GapRecord)]
+    lines = [r for r in back if isinstance(r, LineRecord)]
+    assert gaps, "an overflow must leave a gap record"
+    assert len(lines) + sum(g.lines_lost for g in gaps) == len(recs)
+    assert w.stats.lines_lost == sum(g.lines_lost for g in gaps)
+
+
+def test_rotation_by_size_reads_as_one_session(tmp_path: Path) -> None:
+    recs = _records(n_chunks=3000)
+    w = CaptureWriter(tmp_path / "s.mcap", {}, rotate_bytes=20_000, flush_interval=0.0)
+    for i, r in enumerate(recs):
+        w.submit(r)
+        if i % 50 == 0:
+            time.sleep(0.002)
+    w.close()
+    assert len(w.paths) >= 2 and w.paths[0].name == "s-001.mcap"
+    paths = resolve_capture_paths(str(tmp_path / "s-*.mcap"))
+    assert paths == w.paths
+    assert resolve_capture_paths(str(tmp_path)) == w.paths
+    assert list(read_records(paths)) == recs
+    assert [m["part"] for m in read_metadata(paths)] == [str(i + 1) for i in range(len(paths))]
+
+
+def test_truncated_file_recovers_prefix(tmp_path: Path) -> None:
+    recs = _records(n_chunks=2000)
+    path = tmp_path / "t.mcap"
+    w = CaptureWriter(path, {}, flush_interval=0.0)
+    half = len(recs) // 2
+    for r in recs[:half]:
+        w.submit(r)
+    time.sleep(0.3)  # written and flushed as chunks
+    size_mid = os.path.getsize(path)
+    for r in recs[half:]:
+        w.submit(r)
+    w.close()
+    data = path.read_bytes()
+    for cut in (size_mid, size_mid + 7, size_mid + 5000):
+        p = tmp_path / f"cut{cut}.mcap"
+        p.write_bytes(data[:cut])
+        report = ReadReport()
+        back = list(read_records([p], report))
+        assert report.incomplete and report.problems
+        assert back == recs[: len(back)]
+        assert len(back) >= half
+    p = tmp_path / "nofooter.mcap"
+    p.write_bytes(data[:-30])  # summary damaged but the data section ended: everything is there
+    assert list(read_records([p])) == recs
+
+
+def test_unwritable_path(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(CaptureError, match="cannot"):
+        check_writable(blocker / "sub" / "x.mcap")
+    with pytest.raises(CaptureError):
+        CaptureWriter(blocker / "x.mcap", {})
+    with pytest.raises(CaptureError, match="disk full"):
+        check_writable(tmp_path / "x.mcap", min_free_bytes=1 << 60)
+
+
+def test_resolve_errors(tmp_path: Path) -> None:
+    with pytest.raises(CaptureError, match="no such"):
+        resolve_capture_paths(str(tmp_path / "nope.mcap"))
+    with pytest.raises(CaptureError, match=r"no \.mcap"):
+        resolve_capture_paths(str(tmp_path))
+    with pytest.raises(CaptureError, match="matches"):
+        resolve_capture_paths(str(tmp_path / "*.mcap"))
+    (tmp_path / "bad.mcap").write_bytes(b"hello world")
+    with pytest.raises(CaptureError, match="not an MCAP"):
+        read_metadata([tmp_path / "bad.mcap"])
