@@ -1,0 +1,22 @@
+"""The recorder tap: hands lines and connection events to a CaptureWriter (which owns the file and thread)."""
+
+from __future__ import annotations
+
+from analyzer.capture.records import ConnectionEvent, LineRecord
+from analyzer.capture.writer import CaptureWriter
+from analyzer.proxy.taps import Tap
+
+
+class RecorderTap(Tap):
+    def __init__(self, writer: CaptureWriter) -> None:
+        self.writer = writer
+        self._submit = writer.submit
+
+    def connection(self, event: ConnectionEvent) -> None:
+        self._submit(event)
+
+    def line(self, record: LineRecord) -> None:
+        self._submit(record)
+
+    def done(self) -> None:
+        self.writer.close()

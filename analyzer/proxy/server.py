@@ -1,0 +1,449 @@
+"""The asyncio TCP proxy: accept, connect upstream, pump bytes both ways unchanged, tell the taps.
+
+How this works: every accepted client gets a `_Pair` with two asyncio Protocols, one per socket. Bytes read on
+one side are written to the other side's transport at once, in the `data_received` callback (asyncio writes to
+the socket immediately when its buffer is empty, so nothing waits for a line end), and only then framed into
+lines for the taps. Nothing is ever altered, reordered, held or dropped.
+
+Backpressure: each transport has a write-buffer high-water mark; asyncio calls `pause_writing()` on the
+destination's protocol when it is exceeded, and we pause *reading the source* until `resume_writing()`. A client
+that does not read its replies thus stops the proxy reading the controller, which fills the controller's
+socket buffers exactly as it would without the proxy. Memory per connection stays bounded by the marks.
+
+Closing is passed on as the peer would see it: EOF (FIN) on one side becomes `write_eof()` (SHUT_WR) on the
+other once its buffered bytes are out; the pair closes when both directions have ended. A reset becomes a reset
+(SO_LINGER 0 then abort). An upstream that refuses or cannot be reached makes the proxy reset the client at once
+and report `refused`; a client outside `--allow` is reset and reported `rejected`.
+
+Connection numbers start at 1 and count every accepted client, refused and rejected ones included.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import ipaddress
+import socket
+import struct
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from analyzer.capture.records import (
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    LineRecord,
+)
+from analyzer.protocol.framer import LineFramer
+from analyzer.proxy.taps import ProxyInfo, Tap, hooks_of
+
+HIGH_WATER = 256 * 1024
+LOW_WATER = 64 * 1024
+CONNECT_TIMEOUT = 5.0
+
+Network = ipaddress.IPv4Network | ipaddress.IPv6Network
+
+
+def parse_hostport(text: str) -> tuple[str, int]:
+    """'HOST:PORT' or '[v6]:PORT' -> (host, port); ValueError with a clear message otherwise."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit() or not (0 <= int(port) <= 65535):
+        raise ValueError(f"expected HOST:PORT, got {text!r}")
+    host = host.strip("[]") or "127.0.0.1"
+    return host, int(port)
+
+
+def parse_allow(cidrs: Sequence[str]) -> list[Network]:
+    out = []
+    for c in cidrs:
+        try:
+            out.append(ipaddress.ip_network(c, strict=False))
+        except ValueError:
+            raise ValueError(f"--allow: not an address or CIDR: {c!r}") from None
+    return out
+
+
+def _fmt(addr: Any) -> str:
+    if isinstance(addr, tuple) and len(addr) >= 2:
+        host = addr[0]
+        return f"[{host}]:{addr[1]}" if ":" in str(host) else f"{host}:{addr[1]}"
+    return str(addr)
+
+
+def _nodelay(transport: asyncio.BaseTransport) -> None:
+    sock = transport.get_extra_info("socket")
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+
+def _reset(transport: asyncio.BaseTransport | None) -> None:
+    """Close with RST (SO_LINGER 0), as a peer's reset or a refused connection looks on the wire."""
+    if transport is None or (transport.is_closing() and not isinstance(transport, asyncio.Transport)):
+        return
+    sock = transport.get_extra_info("socket")
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    if isinstance(transport, asyncio.Transport):
+        transport.abort()
+    else:
+        transport.close()
+
+
+@dataclass(slots=True)
+class ProxyStats:
+    connections: int = 0
+    open: int = 0
+    refused: int = 0
+    rejected: int = 0
+    errors: int = 0
+    bytes_client: int = 0
+    bytes_controller: int = 0
+    lines_client: int = 0
+    lines_controller: int = 0
+    tap_errors: int = 0
+
+
+class _Side(asyncio.Protocol):
+    """One socket of a pair. `reads` is the direction of the bytes read from this socket."""
+
+    __slots__ = ("eof", "framer", "lost", "pair", "peer", "reads", "role", "transport")
+
+    def __init__(self, pair: _Pair, reads: Direction) -> None:
+        self.pair = pair
+        self.reads = reads
+        self.role = ClosedBy.CLIENT if reads is Direction.CLIENT else ClosedBy.CONTROLLER
+        self.transport: asyncio.Transport | None = None
+        self.peer: _Side | None = None
+        self.framer = LineFramer()
+        self.eof = False
+        self.lost = False
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        assert isinstance(transport, asyncio.Transport)
+        self.transport = transport
+        _nodelay(transport)
+        transport.set_write_buffer_limits(HIGH_WATER, LOW_WATER)
+        self.pair.side_made(self)
+
+    def data_received(self, data: bytes) -> None:
+        peer = self.peer
+        if peer is not None and peer.transport is not None and not peer.lost:
+            peer.transport.write(data)  # forwarding first, always
+        elif peer is not None and peer.transport is None:
+            self.pair.early.append(data)  # not expected (the client is paused until upstream is up); kept anyway
+        # else: the peer socket is gone; the pair is being torn down (as without a proxy, the bytes have no reader)
+        self.pair.proxy._lines(self.pair, self, data)
+
+    def eof_received(self) -> bool:
+        self.pair.side_eof(self)
+        return True  # keep the socket open: the other direction may still carry data (half-close)
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.pair.side_lost(self, exc)
+
+    def pause_writing(self) -> None:
+        peer = self.peer
+        if peer is not None and peer.transport is not None and not peer.lost:
+            peer.transport.pause_reading()
+
+    def resume_writing(self) -> None:
+        peer = self.peer
+        if peer is not None and peer.transport is not None and not peer.lost and not peer.eof:
+            peer.transport.resume_reading()
+
+
+class _Pair:
+    """A client connection and its upstream connection."""
+
+    def __init__(self, proxy: Proxy, number: int) -> None:
+        self.proxy = proxy
+        self.number = number
+        self.client = _Side(self, Direction.CLIENT)
+        self.upstream = _Side(self, Direction.CONTROLLER)
+        self.client.peer = self.upstream
+        self.upstream.peer = self.client
+        self.client_addr = "?"
+        self.upstream_addr = proxy.upstream_label
+        self.closed_by: ClosedBy | None = None
+        self.reason: str | None = None
+        self.finished = False
+        self.opened = False
+        self.early: list[bytes] = []
+        self.last_activity = time.monotonic()
+
+    # -- lifecycle -------------------------------------------------------------------------------------
+
+    def side_made(self, side: _Side) -> None:
+        assert side.transport is not None
+        if side is self.client:
+            self.client_addr = _fmt(side.transport.get_extra_info("peername"))
+            if not self.proxy.allowed(side.transport.get_extra_info("peername")):
+                self.proxy.stats.rejected += 1
+                self.proxy._event(self, ConnectionEventKind.REJECTED, ClosedBy.PROXY, "address not in --allow")
+                self.finished = True
+                _reset(side.transport)
+                return
+            side.transport.pause_reading()  # until upstream is connected: the kernel holds the bytes
+            self.proxy._start_upstream(self)
+        else:
+            self.upstream_addr = _fmt(side.transport.get_extra_info("peername"))
+            if self.client.lost:  # client went away while we were connecting
+                side.transport.close()
+                return
+            self.opened = True
+            self.proxy.stats.open += 1
+            self.proxy._event(self, ConnectionEventKind.OPEN, None, None)
+            if self.early:
+                for data in self.early:
+                    side.transport.write(data)
+                self.early.clear()
+            assert self.client.transport is not None
+            self.client.transport.resume_reading()
+
+    def upstream_failed(self, exc: BaseException) -> None:
+        self.proxy.stats.refused += 1
+        reason = "timeout" if isinstance(exc, TimeoutError) else (getattr(exc, "strerror", None) or repr(exc))
+        self.proxy._event(self, ConnectionEventKind.REFUSED, ClosedBy.CONTROLLER, reason)
+        self.finished = True
+        self.client.lost = True
+        _reset(self.client.transport)
+
+    def side_eof(self, side: _Side) -> None:
+        side.eof = True
+        self.last_activity = time.monotonic()
+        if self.closed_by is None:
+            self.closed_by, self.reason = side.role, "eof"
+        self.proxy._flush_lines(self, side)
+        peer = side.peer
+        assert peer is not None
+        if peer.transport is not None and not peer.lost:
+            if peer.transport.can_write_eof():
+                peer.transport.write_eof()  # after its buffered bytes: SHUT_WR, like the original sender's FIN
+            else:
+                peer.transport.close()
+        if peer.eof or peer.lost:
+            self.close_both()
+
+    def close_both(self) -> None:
+        for s in (self.client, self.upstream):
+            if s.transport is not None and not s.lost:
+                s.transport.close()  # flushes what is buffered, then FIN
+
+    def side_lost(self, side: _Side, exc: Exception | None) -> None:
+        side.lost = True
+        peer = side.peer
+        assert peer is not None
+        if exc is not None:
+            self.proxy.stats.errors += 1
+            reason = _reason(exc)
+            if self.closed_by is None:
+                self.closed_by, self.reason = side.role, reason
+            if self.opened:
+                self.proxy._event(self, ConnectionEventKind.ERROR, side.role, reason)
+            if peer.transport is not None and not peer.lost:
+                _reset(peer.transport)  # a reset is passed on as a reset
+        elif peer.transport is not None and not peer.lost:
+            peer.transport.close()
+        if not side.eof:
+            self.proxy._flush_lines(self, side)
+        if (peer.lost or peer.transport is None) and not self.finished:
+            self.finished = True
+            if self.opened:
+                self.proxy.stats.open -= 1
+                self.proxy._flush_lines(self, peer)
+                self.proxy._event(self, ConnectionEventKind.CLOSE, self.closed_by or ClosedBy.PROXY,
+                                  self.reason or "closed")
+            self.proxy._forget(self)
+
+    def write_buffered(self) -> int:
+        n = 0
+        for s in (self.client, self.upstream):
+            if s.transport is not None and not s.lost:
+                n += s.transport.get_write_buffer_size()
+        return n
+
+
+def _reason(exc: BaseException) -> str:
+    if isinstance(exc, ConnectionResetError):
+        return "reset"
+    if isinstance(exc, BrokenPipeError):
+        return "broken pipe"
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    return type(exc).__name__
+
+
+class Proxy:
+    """A listening proxy; `await start()`, later `await stop()`. Taps are called on the loop thread."""
+
+    def __init__(
+        self,
+        listen: tuple[str, int],
+        upstream: tuple[str, int],
+        taps: Sequence[Tap] = (),
+        allow: Sequence[Network] = (),
+        on_tap_error: Callable[[str], None] | None = None,
+    ) -> None:
+        self.listen = listen
+        self.upstream = upstream
+        self.upstream_label = _fmt(upstream)
+        self.allow = list(allow)
+        self.taps = list(taps)
+        self.stats = ProxyStats()
+        self._on_tap_error = on_tap_error or (lambda m: print(f"rapidplan-analyzer: {m}", file=sys.stderr))
+        self._line_hooks = hooks_of(self.taps, "line")
+        self._event_hooks = hooks_of(self.taps, "connection")
+        self._pairs: dict[int, _Pair] = {}
+        self._server: asyncio.base_events.Server | None = None
+        self._next = 0
+        self._connecting: set[asyncio.Task[Any]] = set()
+        self.bound: str = ""
+
+    # -- public ---------------------------------------------------------------------------------------
+
+    async def start(self) -> str:
+        loop = asyncio.get_running_loop()
+        self._server = await loop.create_server(self._accept, self.listen[0], self.listen[1], reuse_address=True)
+        sockets = self._server.sockets
+        self.bound = _fmt(sockets[0].getsockname()) if sockets else _fmt(self.listen)
+        info = ProxyInfo(self.bound, self.upstream_label)
+        for tap, hook in hooks_of(self.taps, "running"):
+            self._call(tap, hook, info)
+        return self.bound
+
+    @property
+    def port(self) -> int:
+        return int(self.bound.rpartition(":")[2])
+
+    async def stop(self, drain_seconds: float = 1.0) -> None:
+        """Stop accepting, let replies in flight drain briefly, close every connection, then tell the taps."""
+        if self._server is not None:
+            self._server.close()
+        deadline = time.monotonic() + drain_seconds
+        while self._pairs and time.monotonic() < deadline:
+            quiet = all(
+                p.write_buffered() == 0 and time.monotonic() - p.last_activity > 0.1 for p in self._pairs.values()
+            )
+            if quiet:
+                break
+            await asyncio.sleep(0.02)
+        for task in list(self._connecting):
+            task.cancel()
+        for p in list(self._pairs.values()):
+            if p.closed_by is None:
+                p.closed_by, p.reason = ClosedBy.PROXY, "shutdown"
+            p.close_both()
+        deadline = time.monotonic() + 1.0
+        while self._pairs and time.monotonic() < deadline:
+            await asyncio.sleep(0.01)
+        for p in list(self._pairs.values()):  # still not closed (peer not reading): reset
+            for s in (p.client, p.upstream):
+                if not s.lost:
+                    _reset(s.transport)
+        await asyncio.sleep(0)
+        for tap, hook in hooks_of(self.taps, "done"):
+            self._call(tap, hook)
+
+    def connections(self) -> list[_Pair]:
+        return list(self._pairs.values())
+
+    def allowed(self, peer: Any) -> bool:
+        if not self.allow:
+            return True
+        try:
+            ip = ipaddress.ip_address(peer[0])
+        except (ValueError, TypeError, IndexError):
+            return False
+        if isinstance(ip, ipaddress.IPv6Address) and ip.ipv4_mapped is not None:
+            ip = ip.ipv4_mapped
+        return any(ip in net for net in self.allow)
+
+    # -- internals ------------------------------------------------------------------------------------
+
+    def _accept(self) -> _Side:
+        self._next += 1
+        self.stats.connections += 1
+        pair = _Pair(self, self._next)
+        self._pairs[pair.number] = pair
+        return pair.client
+
+    def _start_upstream(self, pair: _Pair) -> None:
+        task = asyncio.get_running_loop().create_task(self._connect(pair))
+        self._connecting.add(task)
+        task.add_done_callback(self._connecting.discard)
+
+    async def _connect(self, pair: _Pair) -> None:
+        loop = asyncio.get_running_loop()
+        try:
+            await asyncio.wait_for(
+                loop.create_connection(lambda: pair.upstream, self.upstream[0], self.upstream[1]),
+                CONNECT_TIMEOUT,
+            )
+        except asyncio.CancelledError:
+            pair.upstream_failed(ConnectionAbortedError("proxy shutting down"))
+            self._forget(pair)
+            raise
+        except (OSError, TimeoutError) as e:
+            pair.upstream_failed(e)
+            self._forget(pair)
+
+    def _forget(self, pair: _Pair) -> None:
+        self._pairs.pop(pair.number, None)
+
+    def _lines(self, pair: _Pair, side: _Side, data: bytes) -> None:
+        pair.last_activity = time.monotonic()
+        stats = self.stats
+        if side.reads is Direction.CLIENT:
+            stats.bytes_client += len(data)
+        else:
+            stats.bytes_controller += len(data)
+        lines = side.framer.feed(data)
+        if lines:
+            self._dispatch(pair, side, lines)
+
+    def _flush_lines(self, pair: _Pair, side: _Side) -> None:
+        with contextlib.suppress(ValueError):
+            lines = side.framer.close()
+            if lines:
+                self._dispatch(pair, side, lines)
+
+    def _dispatch(self, pair: _Pair, side: _Side, lines: list[Any]) -> None:
+        t = time.time_ns()
+        d = side.reads
+        n = pair.number
+        complete = sum(1 for line in lines if line.complete)
+        if d is Direction.CLIENT:
+            self.stats.lines_client += complete
+        else:
+            self.stats.lines_controller += complete
+        hooks = self._line_hooks
+        for line in lines:
+            rec = LineRecord(n, d, t, line)
+            for tap, hook in hooks:
+                try:
+                    hook(rec)  # type: ignore[operator]
+                except Exception as e:
+                    self._tap_failed(tap, e)
+
+    def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
+        ev = ConnectionEvent(pair.number, time.time_ns(), kind, pair.client_addr, pair.upstream_addr, closed_by, reason)
+        for tap, hook in self._event_hooks:
+            self._call(tap, hook, ev)
+
+    def _call(self, tap: Tap, hook: object, *args: Any) -> None:
+        try:
+            hook(*args)  # type: ignore[operator]
+        except Exception as e:
+            self._tap_failed(tap, e)
+
+    def _tap_failed(self, tap: Tap, e: Exception) -> None:
+        self.stats.tap_errors += 1
+        self._line_hooks = [(t, h) for t, h in self._line_hooks if t is not tap]
+        self._event_hooks = [(t, h) for t, h in self._event_hooks if t is not tap]
+        self._on_tap_error(f"TAP {type(tap).__name__} FAILED and is switched off ({e!r}); still forwarding")

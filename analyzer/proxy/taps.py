@@ -1,0 +1,81 @@
+"""Taps: what the proxy calls as traffic passes; the proxy itself knows neither MCAP nor rules.
+
+A tap is a plain object whose method names are hook names (as mitmproxy addons): `running`, `connection`,
+`line`, `done`. The proxy looks the hooks up once, at start, on every tap of the list it is given, and calls them
+on the event loop thread *after* the bytes concerned have been forwarded. A tap must be quick and must not block
+(the recorder only appends to a queue). A tap that raises is switched off with a loud message; forwarding goes on.
+
+`build_taps()` is the one explicit list of taps a `record` run uses. A live checker (later) is one more tap that
+reports through the `Console` it is given (`console.note(...)`), which the live view shows as findings lines
+and `--no-live` prints one per line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import Protocol
+
+from analyzer.capture.records import ConnectionEvent, LineRecord
+
+HOOKS = ("running", "connection", "line", "done")
+
+
+@dataclass(frozen=True, slots=True)
+class ProxyInfo:
+    listen: str  # "host:port" actually bound
+    upstream: str
+
+
+class Tap:
+    """Base class with every hook a no-op; override only what you need (the proxy skips hooks left as is)."""
+
+    def running(self, info: ProxyInfo) -> None:
+        """The proxy is listening."""
+
+    def connection(self, event: ConnectionEvent) -> None:
+        """A connection opened, closed, failed, or was refused/rejected."""
+
+    def line(self, record: LineRecord) -> None:
+        """One line (or piece of a long line) was forwarded."""
+
+    def done(self) -> None:
+        """The proxy stopped; every connection is closed and every line has been delivered."""
+
+
+class NoteLevel(Enum):
+    INFO = "info"
+    WARNING = "warning"
+    ERROR = "error"
+
+
+class Console(Protocol):
+    """Where taps report human-readable lines: findings of a live checker, recorder trouble."""
+
+    def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None: ...
+
+
+def build_taps(recorder: Tap | None, console: Tap) -> list[Tap]:
+    """The taps of a `record` run, in call order: recorder first (it sees every line), then the console.
+
+    The live rule checker, when it lands, is added here: `LiveChecker(console)` between the two.
+    """
+    taps: list[Tap] = []
+    if recorder is not None:
+        taps.append(recorder)
+    taps.append(console)
+    return taps
+
+
+def hooks_of(taps: list[Tap], name: str) -> list[tuple[Tap, object]]:
+    """(tap, bound hook) for each tap that overrides `name` (a no-op base hook costs a call per line)."""
+    out = []
+    for tap in taps:
+        fn = getattr(tap, name, None)
+        if fn is None:
+            continue
+        base = getattr(Tap, name)
+        if getattr(fn, "__func__", None) is base:
+            continue
+        out.append((tap, fn))
+    return out

@@ -1,0 +1,347 @@
+"""The proxy on real loopback sockets: byte-exactness, closes, resets, refusals, backpressure, concurrency."""
+
+from __future__ import annotations
+
+import asyncio
+import random
+import socket
+import struct
+import time
+from collections.abc import Awaitable, Callable
+from typing import Any
+
+import pytest
+
+from analyzer.capture.records import (
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    LineRecord,
+)
+from analyzer.proxy.server import HIGH_WATER, Proxy, parse_allow, parse_hostport
+from analyzer.proxy.taps import Tap
+
+Handler = Callable[[asyncio.StreamReader, asyncio.StreamWriter], Awaitable[None]]
+
+
+class ListTap(Tap):
+    def __init__(self) -> None:
+        self.lines: list[LineRecord] = []
+        self.events: list[ConnectionEvent] = []
+        self.finished = False
+
+    def line(self, record: LineRecord) -> None:
+        self.lines.append(record)
+
+    def connection(self, event: ConnectionEvent) -> None:
+        self.events.append(event)
+
+    def done(self) -> None:
+        self.finished = True
+
+    def wire(self, connection: int, direction: Direction) -> bytes:
+        return b"".join(r.line.wire for r in self.lines if r.connection == connection and r.direction is direction)
+
+    def kinds(self, connection: int) -> list[ConnectionEventKind]:
+        return [e.kind for e in self.events if e.connection == connection]
+
+
+async def echo(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+    try:
+        while data := await reader.read(65536):
+            writer.write(data)
+            await writer.drain()
+        writer.write_eof()
+        await writer.drain()
+    except ConnectionError:
+        pass
+    finally:
+        writer.close()
+
+
+def run(coro: Awaitable[Any], timeout: float = 10.0) -> Any:
+    async def main() -> Any:
+        return await asyncio.wait_for(coro, timeout)
+
+    return asyncio.run(main())
+
+
+async def with_proxy(handler: Handler | None, body: Callable[[Proxy, ListTap], Awaitable[Any]], **kw: Any) -> Any:
+    if handler is not None:
+        upstream = await asyncio.start_server(handler, "127.0.0.1", 0)
+        up_port = upstream.sockets[0].getsockname()[1]
+    else:  # a port nobody listens on
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        up_port = s.getsockname()[1]
+        s.close()
+        upstream = None
+    tap = ListTap()
+    proxy = Proxy(("127.0.0.1", 0), ("127.0.0.1", up_port), [tap], **kw)
+    await proxy.start()
+    try:
+        return await body(proxy, tap)
+    finally:
+        await proxy.stop(drain_seconds=0.2)
+        if upstream is not None:
+            upstream.close()
+
+
+async def wait_for(cond: Callable[[], bool], timeout: float = 3.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not cond():
+        if time.monotonic() > deadline:
+            raise AssertionError("condition not reached")
+        await asyncio.sleep(0.01)
+
+
+def test_parse_helpers() -> None:
+    assert parse_hostport("127.0.0.1:5000") == ("127.0.0.1", 5000)
+    assert parse_hostport("[::1]:80") == ("::1", 80)
+    with pytest.raises(ValueError):
+        parse_hostport("localhost")
+    with pytest.raises(ValueError):
+        parse_allow(["not-a-cidr"])
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_byte_exact_random_chunks_and_garbage(seed: int) -> None:
+    rng = random.Random(seed)
+    to_controller = bytes(rng.randrange(256) for _ in range(20_000)) + b"\r\n\r\r\n\n{topic: Move}\r"
+    to_client = bytes(rng.randrange(256) for _ in range(20_000)) + b"\r"
+    received_up = bytearray()
+
+    async def upstream(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        async def send() -> None:
+            pos = 0
+            while pos < len(to_client):
+                n = rng.randrange(1, 3000)
+                writer.write(to_client[pos : pos + n])
+                pos += n
+                await asyncio.sleep(rng.random() * 0.002)
+            writer.write_eof()
+
+        task = asyncio.create_task(send())
+        while data := await reader.read(rng.randrange(1, 5000)):
+            received_up.extend(data)
+        await task
+        writer.close()
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        pos = 0
+        while pos < len(to_controller):
+            n = rng.randrange(1, 3000)
+            writer.write(to_controller[pos : pos + n])
+            pos += n
+            await asyncio.sleep(rng.random() * 0.002)
+        writer.write_eof()
+        got = await reader.read()
+        writer.close()
+        assert got == to_client
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        assert bytes(received_up) == to_controller
+        assert tap.wire(1, Direction.CLIENT) == to_controller
+        assert tap.wire(1, Direction.CONTROLLER) == to_client
+
+    run(with_proxy(upstream, body))
+
+
+def test_long_request_passes_and_close_is_recorded() -> None:
+    request = b"{topic: Move, id: 1, data: {pose: [" + b"1.0, " * 600 + b"]}}\r\n"
+    assert len(request) > 2048
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        writer.write(request)
+        assert await reader.readexactly(len(request)) == request
+        writer.write_eof()
+        assert await reader.read() == b""
+        writer.close()
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        lines = [r for r in tap.lines if r.direction is Direction.CLIENT]
+        assert len(lines) == 1 and lines[0].line.oversize and lines[0].line.wire == request
+        close = tap.events[-1]
+        assert close.kind is ConnectionEventKind.CLOSE and close.closed_by is ClosedBy.CLIENT
+        opened = tap.events[0]
+        assert opened.kind is ConnectionEventKind.OPEN and opened.client.startswith("127.0.0.1:")
+
+    run(with_proxy(echo, body))
+
+
+def _rst(sock: socket.socket) -> None:
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    sock.close()
+
+
+def test_client_reset_mid_request_resets_upstream() -> None:
+    seen: list[str] = []
+
+    async def upstream(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        try:
+            while await reader.read(100):
+                pass
+            seen.append("eof")
+        except ConnectionResetError:
+            seen.append("reset")
+        writer.close()
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        loop = asyncio.get_running_loop()
+        s = socket.create_connection(("127.0.0.1", proxy.port))
+        s.sendall(b"{topic: Move, id: 1, data: {tar")
+        await wait_for(lambda: len(tap.events) >= 1)
+        await asyncio.sleep(0.05)
+        await loop.run_in_executor(None, _rst, s)
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        await wait_for(lambda: bool(seen))
+        assert seen == ["reset"]
+        err = next(e for e in tap.events if e.kind is ConnectionEventKind.ERROR)
+        assert err.closed_by is ClosedBy.CLIENT and err.reason == "reset"
+        assert tap.wire(1, Direction.CLIENT) == b"{topic: Move, id: 1, data: {tar"  # the unfinished line too
+
+    run(with_proxy(upstream, body))
+
+
+def test_upstream_dies_mid_conversation() -> None:
+    async def upstream(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        await reader.readline()
+        writer.write(b"Move,0,1\r\n")
+        await writer.drain()
+        sock = writer.get_extra_info("socket")
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+        writer.transport.abort()
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        writer.write(b"{topic: Move, id: 1}\r\n")
+        assert await reader.readline() == b"Move,0,1\r\n"
+        with pytest.raises(ConnectionResetError):
+            await reader.read()
+        writer.close()
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        close = tap.events[-1]
+        assert close.closed_by is ClosedBy.CONTROLLER and close.reason == "reset"
+
+    run(with_proxy(upstream, body))
+
+
+def test_upstream_refuses() -> None:
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        t0 = time.monotonic()
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        writer.write(b"{topic: GetMode}\r\n")
+        with pytest.raises(ConnectionResetError):
+            await reader.read()
+        assert time.monotonic() - t0 < 1.0
+        writer.close()
+        await wait_for(lambda: bool(tap.events))
+        assert tap.events[0].kind is ConnectionEventKind.REFUSED and tap.events[0].reason
+        assert proxy.stats.refused == 1
+
+    run(with_proxy(None, body))
+
+
+def test_half_close_is_passed_on() -> None:
+    async def upstream(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        data = await reader.read()  # until the client's FIN
+        await asyncio.sleep(0.05)
+        writer.write(b"got " + str(len(data)).encode() + b"\r\n")  # reply after the client's half-close
+        writer.write_eof()
+        writer.close()
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        writer.write(b"12345")
+        writer.write_eof()
+        assert await reader.read() == b"got 5\r\n"
+        writer.close()
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        assert tap.events[-1].closed_by is ClosedBy.CLIENT and tap.events[-1].reason == "eof"
+
+    run(with_proxy(upstream, body))
+
+
+def test_slow_client_bounded_memory_then_everything_arrives() -> None:
+    payload = bytes(random.Random(5).randrange(256) for _ in range(1 << 16)) * 256  # 16 MiB
+
+    async def upstream(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        writer.write(payload)
+        await writer.drain()
+        writer.write_eof()
+        writer.close()
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        s = socket.create_connection(("127.0.0.1", proxy.port))
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 65536)
+        peak = 0
+        for _ in range(50):  # 0.5 s of not reading
+            await asyncio.sleep(0.01)
+            for p in proxy.connections():
+                peak = max(peak, p.write_buffered())
+        assert 0 < peak <= HIGH_WATER + 512 * 1024
+        loop = asyncio.get_running_loop()
+
+        def read_all() -> bytes:
+            chunks = []
+            while data := s.recv(1 << 20):
+                chunks.append(data)
+            s.close()
+            return b"".join(chunks)
+
+        got = await loop.run_in_executor(None, read_all)
+        assert got == payload
+
+    run(with_proxy(upstream, body), timeout=20)
+
+
+def test_hundred_concurrent_connections() -> None:
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        async def client(i: int) -> None:
+            reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+            msgs = [f"{{topic: GetMode, id: {i}-{k}}}\r\n".encode() for k in range(20)]
+            for m in msgs:
+                writer.write(m)
+                assert await reader.readexactly(len(m)) == m
+            writer.write_eof()
+            assert await reader.read() == b""
+            writer.close()
+
+        await asyncio.gather(*(client(i) for i in range(100)))
+        await wait_for(lambda: sum(e.kind is ConnectionEventKind.CLOSE for e in tap.events) == 100)
+        assert proxy.stats.lines_client == 2000 and proxy.stats.lines_controller == 2000
+        assert len({e.connection for e in tap.events}) == 100
+
+    run(with_proxy(echo, body), timeout=20)
+
+
+def test_allow_list_rejects_others() -> None:
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        with pytest.raises(ConnectionResetError):
+            writer.write(b"x\r\n")
+            await reader.read()
+        writer.close()
+        await wait_for(lambda: bool(tap.events))
+        assert tap.events[0].kind is ConnectionEventKind.REJECTED
+
+    run(with_proxy(echo, body, allow=parse_allow(["10.0.0.0/8"])))
+
+
+def test_stop_closes_open_connections_and_tells_taps() -> None:
+    async def main() -> None:
+        upstream = await asyncio.start_server(echo, "127.0.0.1", 0)
+        tap = ListTap()
+        proxy = Proxy(("127.0.0.1", 0), ("127.0.0.1", upstream.sockets[0].getsockname()[1]), [tap])
+        await proxy.start()
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        writer.write(b"{topic: GetMode}\r\n")
+        await reader.readline()
+        await proxy.stop(drain_seconds=0.2)
+        assert await reader.read() == b""
+        assert tap.finished and tap.events[-1].closed_by is ClosedBy.PROXY
+        writer.close()
+        upstream.close()
+
+    run(main())
