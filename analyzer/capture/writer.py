@@ -126,7 +126,7 @@ class CaptureWriter:
         self._queue_size = queue_size
         self._queue_bytes = queue_bytes
         self._flush_interval = flush_interval
-        self._on_error = on_error
+        self.on_error = on_error
         self._foxglove_log = foxglove_log
         self._chunk_size = chunk_size
 
@@ -228,9 +228,9 @@ class CaptureWriter:
     def _fail(self, message: str) -> None:
         if self._error is None:
             self._error = message
-            if self._on_error is not None:
+            if self.on_error is not None:
                 with contextlib.suppress(Exception):
-                    self._on_error(message)
+                    self.on_error(message)
             else:
                 print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
 

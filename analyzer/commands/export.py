@@ -1,8 +1,99 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail
 
 
-def export() -> None:
-    """Export a capture as tables, or one direction of one connection as raw bytes."""
-    not_built("export", 4)
+def export(
+    capture: Annotated[list[str], typer.Argument(help="capture file(s), directory or glob: one session")],
+    raw: Annotated[bool, typer.Option(help="write one direction of one connection as the exact bytes")] = False,
+    connection: Annotated[int | None, typer.Option(help="connection number (with --raw)")] = None,
+    direction: Annotated[str, typer.Option(help="client (client→controller) or controller")] = "client",
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="output file (raw) or .csv/.parquet base")] = None,
+) -> None:
+    """Export a capture as tables (lines, connections; CSV or Parquet), or with --raw one byte stream exactly."""
+    import sys
+
+    from analyzer.capture import (
+        CaptureError,
+        ConnectionEvent,
+        Direction,
+        GapRecord,
+        LineRecord,
+        ReadReport,
+        read_records,
+        resolve_capture_paths,
+    )
+
+    try:
+        paths = [p for arg in capture for p in resolve_capture_paths(arg)]
+    except CaptureError as e:
+        fail(str(e))
+    report = ReadReport()
+    if raw:
+        if connection is None:
+            fail("--raw needs --connection N")
+        try:
+            want = Direction(direction)
+        except ValueError:
+            fail("--direction must be client or controller")
+        sink = open(output, "wb") if output else sys.stdout.buffer  # noqa: SIM115
+        gaps = 0
+        try:
+            for r in read_records(paths, report):
+                if r.connection != connection:
+                    continue
+                if type(r) is LineRecord and r.direction is want:
+                    sink.write(r.line.data)
+                    sink.write(r.line.terminator.value)
+                elif isinstance(r, GapRecord) and r.direction in (want, None):
+                    gaps += 1
+        finally:
+            if output:
+                sink.close()
+            else:
+                sink.flush()
+        if gaps:
+            typer.echo(f"rapidplan-analyzer: WARNING: connection {connection} has {gaps} recording gaps; "
+                       "the exported stream lacks those bytes", err=True)
+    else:
+        import pandas as pd
+
+        lines, conns, gaps_rows = [], [], []
+        for r in read_records(paths, report):
+            if type(r) is LineRecord:
+                ln = r.line
+                lines.append((r.connection, r.direction.value, ln.index, r.time_ns, ln.data.decode("latin-1"),
+                              ln.terminator.label, ln.oversize, ln.complete, ln.offset))
+            elif isinstance(r, ConnectionEvent):
+                conns.append((r.connection, r.time_ns, r.kind.value, r.client, r.upstream,
+                              r.closed_by.value if r.closed_by else None, r.reason))
+            elif isinstance(r, GapRecord):
+                gaps_rows.append((r.connection, r.direction.value if r.direction else None, r.time_ns,
+                                  r.lines_lost, r.bytes_lost, r.reason))
+        tables = {
+            "lines": pd.DataFrame(lines, columns=["connection", "direction", "index", "time_ns", "text",
+                                                  "terminator", "oversize", "complete", "offset"]),
+            "connections": pd.DataFrame(conns, columns=["connection", "time_ns", "kind", "client", "upstream",
+                                                        "closed_by", "reason"]),
+            "gaps": pd.DataFrame(gaps_rows, columns=["connection", "direction", "time_ns", "lines_lost",
+                                                     "bytes_lost", "reason"]),
+        }
+        base = output or Path(paths[0]).with_suffix(".csv")
+        fmt = "parquet" if base.suffix == ".parquet" else "csv"
+        for name, df in tables.items():
+            target = base.with_name(f"{base.stem}.{name}.{fmt}")
+            try:
+                if fmt == "parquet":
+                    df.to_parquet(target, index=False)
+                else:
+                    df.to_csv(target, index=False)
+            except (OSError, ImportError) as e:
+                fail(f"cannot write {target}: {e}")
+            typer.echo(f"{name}: {len(df)} rows -> {target}")
+    for p in report.problems:
+        typer.echo(f"rapidplan-analyzer: INCOMPLETE: {p}", err=True)

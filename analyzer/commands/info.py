@@ -1,8 +1,89 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail
 
 
-def info() -> None:
+def _topic(text: bytes) -> str | None:
+    """Cheap topic extraction until the parser lands: the `topic:` value of a mapping, or a CSV first field."""
+    i = text.find(b"topic:")
+    if i >= 0:
+        rest = text[i + 6 :].lstrip()
+        end = len(rest)
+        for sep in (b",", b"}", b" "):
+            j = rest.find(sep)
+            if 0 <= j < end:
+                end = j
+        return rest[:end].decode("latin-1").strip("'\"") or None
+    if b"," in text and not text.startswith(b"{"):
+        return text.split(b",", 1)[0].decode("latin-1").strip() or None
+    return None
+
+
+def info(capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")]) -> None:
     """Summarise a capture: duration, connections, lines, topics."""
-    not_built("info", 4)
+    from collections import Counter
+
+    from analyzer.capture import (
+        CaptureError,
+        ConnectionEvent,
+        Direction,
+        GapRecord,
+        LineRecord,
+        ReadReport,
+        read_metadata,
+        read_records,
+        resolve_capture_paths,
+    )
+
+    try:
+        paths = resolve_capture_paths(capture)
+        metas = read_metadata(paths)
+    except CaptureError as e:
+        fail(str(e))
+    report = ReadReport()
+    first = last = None
+    lines = {d: 0 for d in Direction}
+    conns: set[int] = set()
+    kinds: Counter[str] = Counter()
+    topics: Counter[str] = Counter()
+    gaps = lost = 0
+    for r in read_records(paths, report):
+        first = r.time_ns if first is None else min(first, r.time_ns)
+        last = r.time_ns if last is None else max(last, r.time_ns)
+        if isinstance(r, LineRecord):
+            if r.line.complete:
+                lines[r.direction] += 1
+            if r.line.offset == 0:
+                t = _topic(r.line.data)
+                if t:
+                    topics[f"{r.direction.value}:{t}"] += 1
+        elif isinstance(r, ConnectionEvent):
+            conns.add(r.connection)
+            kinds[r.kind.value] += 1
+        elif isinstance(r, GapRecord):
+            gaps += 1
+            lost += r.lines_lost
+    m = metas[0] if metas else {}
+    duration = (last - first) / 1e9 if first is not None and last is not None else 0.0
+    typer.echo(f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
+    typer.echo(
+        f"format: v{m.get('format_version', '?')}  tool: {m.get('tool_version', '?')}  "
+        f"api: {m.get('api_version', '?')}  listen: {m.get('listen', '?')}  upstream: {m.get('upstream', '?')}"
+    )
+    typer.echo(f"start: {m.get('start_time', '?')}  duration: {duration:.3f} s")
+    typer.echo(f"connections: {len(conns)}  " + "  ".join(f"{k}: {v}" for k, v in sorted(kinds.items())))
+    typer.echo(
+        f"lines: client→controller {lines[Direction.CLIENT]}  controller→client {lines[Direction.CONTROLLER]}"
+    )
+    typer.echo(f"gaps: {gaps} ({lost} lines not recorded)")
+    if topics:
+        typer.echo("topics:")
+        for name, n in topics.most_common():
+            typer.echo(f"  {name:40} {n}")
+    if report.incomplete:
+        for p in report.problems:
+            typer.echo(f"INCOMPLETE: {p}", err=True)

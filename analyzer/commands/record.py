@@ -1,8 +1,61 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail
 
 
-def record() -> None:
+def record(
+    listen: Annotated[str, typer.Option(help="HOST:PORT to listen on (binds only there)")],
+    upstream: Annotated[str, typer.Option(help="HOST:PORT of the RapidPlan controller")],
+    out: Annotated[Path | None, typer.Option(help="capture file (default captures/<UTC time>.mcap)")] = None,
+    live: Annotated[bool, typer.Option("--live/--no-live", help="terminal view, or one line per event")] = True,
+    allow: Annotated[list[str] | None, typer.Option(help="client address or CIDR allowed to connect (repeat)")] = None,
+    rotate_size: Annotated[float | None, typer.Option(help="start a new numbered file after this many MB")] = None,
+    rotate_time: Annotated[float | None, typer.Option(help="start a new numbered file after this many minutes")] = None,
+) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
-    not_built("record", 4)
+    from analyzer.capture.writer import CaptureError
+    from analyzer.proxy.run import open_writer, run_record
+    from analyzer.proxy.server import parse_allow, parse_hostport
+
+    try:
+        listen_addr = parse_hostport(listen)
+        upstream_addr = parse_hostport(upstream)
+        networks = parse_allow(allow or [])
+    except ValueError as e:
+        fail(str(e))
+    if (rotate_size is not None and rotate_size <= 0) or (rotate_time is not None and rotate_time <= 0):
+        fail("--rotate-size and --rotate-time must be positive")
+    if out is None:
+        out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ") + ".mcap")
+    try:
+        writer = open_writer(
+            out, listen, upstream,
+            int(rotate_size * 1024 * 1024) if rotate_size else None,
+            rotate_time * 60 if rotate_time else None,
+        )
+    except CaptureError as e:
+        fail(str(e))
+    try:
+        result = run_record(listen_addr, upstream_addr, writer, live, networks)
+    except OSError as e:  # cannot bind
+        writer.close()
+        fail(f"cannot listen on {listen}: {e.strerror or e}")
+    from analyzer.capture.records import Direction
+
+    s = result.stats
+    typer.echo(
+        f"connections: {s.connections} (refused {s.refused}, rejected {s.rejected}, errors {s.errors})\n"
+        f"lines: client→controller {result.lines[Direction.CLIENT]}, "
+        f"controller→client {result.lines[Direction.CONTROLLER]}\n"
+        f"gaps: {result.gaps} ({result.lines_lost} lines not recorded)\n"
+        + "".join(f"file: {p}\n" for p in result.files),
+        nl=False,
+    )
+    if result.error:
+        typer.echo(f"rapidplan-analyzer: RECORDING FAILED during the run: {result.error}", err=True)

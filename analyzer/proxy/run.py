@@ -1,0 +1,92 @@
+"""Running a `record` session: writer + taps + proxy on one event loop, until SIGINT/SIGTERM."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import signal
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from analyzer.capture.records import Direction
+from analyzer.capture.writer import CaptureWriter, metadata_for
+from analyzer.proxy.live import LiveView, PlainLog
+from analyzer.proxy.recorder import RecorderTap
+from analyzer.proxy.server import Network, Proxy, ProxyStats
+from analyzer.proxy.taps import NoteLevel, build_taps
+
+
+@dataclass(frozen=True, slots=True)
+class RecordResult:
+    stats: ProxyStats
+    lines: dict[Direction, int]
+    gaps: int
+    lines_lost: int
+    files: list[Path]
+    error: str | None
+
+
+def _install_signals(loop: asyncio.AbstractEventLoop, stop: asyncio.Event) -> None:
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            loop.add_signal_handler(sig, stop.set)
+        except (NotImplementedError, RuntimeError, ValueError):  # Windows, or not the main thread
+            with contextlib.suppress(ValueError, OSError):
+                signal.signal(sig, lambda *_: loop.call_soon_threadsafe(stop.set))
+
+
+async def record_session(
+    listen: tuple[str, int],
+    upstream: tuple[str, int],
+    writer: CaptureWriter,
+    live: bool,
+    allow: list[Network],
+    stop: asyncio.Event | None = None,
+) -> RecordResult:
+    console: LiveView | PlainLog = LiveView() if live else PlainLog()
+
+    def loud(message: str) -> None:
+        print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
+        console.note(f"RECORDING FAILED: {message}", NoteLevel.ERROR)
+
+    writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
+    taps = build_taps(RecorderTap(writer), console)
+    proxy = Proxy(listen, upstream, taps, allow=allow)
+    loop = asyncio.get_running_loop()
+    stop = stop or asyncio.Event()
+    _install_signals(loop, stop)
+    await proxy.start()
+    print(
+        f"rapidplan-analyzer: listening on {proxy.bound}, forwarding to {proxy.upstream_label}, "
+        f"recording to {writer.paths[0]}",
+        file=sys.stderr,
+        flush=True,
+    )
+    await stop.wait()
+    await proxy.stop()
+    return RecordResult(
+        proxy.stats, dict(writer.stats.lines), writer.stats.gaps, writer.stats.lines_lost, list(writer.paths),
+        writer.error,
+    )
+
+
+def open_writer(
+    out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None
+) -> CaptureWriter:
+    """Raises CaptureError (one line) when the output cannot be written: checked before anything listens."""
+    return CaptureWriter(
+        out, metadata_for(listen, upstream), rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds
+    )
+
+
+def run_record(
+    listen: tuple[str, int],
+    upstream: tuple[str, int],
+    writer: CaptureWriter,
+    live: bool,
+    allow: list[Network],
+) -> RecordResult:
+    # The writer thread must not hold the GIL for the default 5 ms while a reply waits to be forwarded.
+    sys.setswitchinterval(0.0005)
+    return asyncio.run(record_session(listen, upstream, writer, live, allow))

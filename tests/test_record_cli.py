@@ -1,0 +1,163 @@
+"""`rapidplan-analyzer record/info/export` as subprocesses against a threaded echo peer."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from analyzer.capture import ConnectionEventKind, Direction, LineRecord, ReadReport, read_records
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _free_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+@pytest.fixture
+def echo_port() -> Iterator[int]:
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(16)
+    stop = threading.Event()
+
+    def serve(conn: socket.socket) -> None:
+        with conn:
+            while data := conn.recv(65536):
+                conn.sendall(data)
+
+    def accept() -> None:
+        srv.settimeout(0.1)
+        while not stop.is_set():
+            try:
+                conn, _ = srv.accept()
+            except TimeoutError:
+                continue
+            threading.Thread(target=serve, args=(conn,), daemon=True).start()
+
+    t = threading.Thread(target=accept, daemon=True)
+    t.start()
+    yield srv.getsockname()[1]
+    stop.set()
+    t.join()
+    srv.close()
+
+
+def _start(tmp: Path, up: int, *extra: str) -> tuple[subprocess.Popen[str], int]:
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{port}",
+         "--upstream", f"127.0.0.1:{up}", "--no-live", *extra],
+        cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+            return proc, port
+        except OSError:
+            if proc.poll() is not None:
+                raise AssertionError(proc.communicate()) from None
+            time.sleep(0.05)
+    proc.kill()
+    raise AssertionError("record did not start")
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[bytes]:
+    return subprocess.run([sys.executable, "-m", "analyzer", *args], cwd=cwd, capture_output=True, timeout=30,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+def test_sigterm_finishes_cleanly_and_export_raw_is_exact(tmp_path: Path, echo_port: int) -> None:
+    proc, port = _start(tmp_path, echo_port, "--out", "cap.mcap")
+    sent = b"{topic: GetMode, id: 1}\r\n{topic: Move, id: 2, data: {target: home}}\n\xff\x00garbage\r\r\n" * 50
+    with socket.create_connection(("127.0.0.1", port)) as s:
+        s.sendall(sent)
+        got = b""
+        while len(got) < len(sent):
+            got += s.recv(65536)
+    assert got == sent
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "connections: 2" in out and "file: cap.mcap" in out  # 1 = the readiness probe
+    report = ReadReport()
+    recs = list(read_records([tmp_path / "cap.mcap"], report))
+    assert not report.incomplete
+    assert any(getattr(r, "kind", None) is ConnectionEventKind.CLOSE for r in recs)
+    res = _cli("export", "cap.mcap", "--raw", "--connection", "2", "--direction", "client", "-o", "c.bin",
+               cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "c.bin").read_bytes() == sent
+    res = _cli("export", "cap.mcap", "--raw", "--connection", "2", "--direction", "controller", cwd=tmp_path)
+    assert res.stdout == sent
+    res = _cli("info", "cap.mcap", cwd=tmp_path)
+    assert res.returncode == 0 and b"client:GetMode" in res.stdout and b"connections: 2" in res.stdout
+    res = _cli("export", "cap.mcap", "-o", "t.csv", cwd=tmp_path)
+    assert res.returncode == 0 and (tmp_path / "t.lines.csv").exists()
+
+
+def test_sigkill_leaves_a_readable_capture(tmp_path: Path, echo_port: int) -> None:
+    proc, port = _start(tmp_path, echo_port, "--out", "k.mcap")
+    lines = [f"{{topic: GetMode, id: {i}}}\r\n".encode() for i in range(200)]
+    with socket.create_connection(("127.0.0.1", port)) as s:
+        for ln in lines:
+            s.sendall(ln)
+            assert s.recv(100) == ln
+        time.sleep(1.3)  # older than the last flush
+        s.sendall(b"{topic: late}\r\n")
+        s.recv(100)
+        proc.kill()
+        proc.wait(5)
+    report = ReadReport()
+    recs = [r for r in read_records([tmp_path / "k.mcap"], report) if isinstance(r, LineRecord)]
+    assert report.incomplete
+    client = [r.line.wire for r in recs if r.direction is Direction.CLIENT and r.connection == 2]
+    assert client[:200] == lines
+
+
+def test_unwritable_output_fails_at_start(tmp_path: Path) -> None:
+    (tmp_path / "blocker").write_text("x")
+    res = _cli("record", "--listen", f"127.0.0.1:{_free_port()}", "--upstream", "127.0.0.1:1", "--no-live",
+               "--out", "blocker/x.mcap", cwd=tmp_path)
+    assert res.returncode == 2
+    err = res.stderr.decode().strip()
+    assert len(err.splitlines()) == 1 and "blocker" in err and "Traceback" not in err
+
+
+def test_rotation_by_size_one_session(tmp_path: Path, echo_port: int) -> None:
+    proc, port = _start(tmp_path, echo_port, "--out", "r.mcap", "--rotate-size", "0.02")
+    payload = b"".join(f"{{topic: Move, id: {i}, data: {{target: t{i * 7919 % 10007}}}}}\r\n".encode()
+                       for i in range(4000))
+    with socket.create_connection(("127.0.0.1", port)) as s:
+        for k in range(0, len(payload), 20000):
+            s.sendall(payload[k : k + 20000])
+            time.sleep(0.6)
+        got = b""
+        while len(got) < len(payload):
+            got += s.recv(65536)
+    proc.send_signal(signal.SIGINT)
+    _out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    files = sorted(tmp_path.glob("r-*.mcap"))
+    assert len(files) >= 2 and files[0].name == "r-001.mcap"
+    recs = list(read_records(files))
+    client = b"".join(r.line.wire for r in recs
+                      if isinstance(r, LineRecord) and r.connection == 2 and r.direction is Direction.CLIENT)
+    assert client == payload
+    res = _cli("info", str(tmp_path / "r-*.mcap"), cwd=tmp_path)
+    assert res.returncode == 0 and b"client\xe2\x86\x92controller 4000" in res.stdout
