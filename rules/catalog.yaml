@@ -1,6 +1,6 @@
 # Rule catalog: the fixed contract of shared/design/rule-catalog.md (codes, symbols, severities) with rationale,
 # spec section, liveness and bad/good examples. Examples use the data of rules/rapidplan-2.4.yaml.
-# RP1xx: single request lines (the CRLF terminator is implied except for RP101, where it is the point).
+# RP1xx: single request lines; the CRLF terminator is implied (RP101's bad line spells out its bare LF).
 # RP2xx/RP3xx: conversations, lists of {dir: client|controller, line: ...} on one connection, YAML replies unless
 # the conversation switches to CSV. Rules that need a cell model, timing, several connections or capture
 # damage carry `kind: description` and describe the bad and good situation in words.
@@ -16,7 +16,7 @@ rules:
     section: '3.1'
     live: true
     bad: "{topic: GetMode}\n"
-    good: "{topic: GetMode}\r\n"
+    good: '{topic: GetMode}'
   - code: RP102
     symbol: request-too-long
     severity: error

@@ -334,7 +334,7 @@ commands:
       - {kind: csv_response, text: 'LoadProjectResult,0,1'}
       - {kind: request, text: '{topic: LoadProject, data: {upgrade: yes}}', valid: false, violation: missing-required-argument}
       - {kind: request, text: '{topic: LoadProject, data: {project_name: my project}}', valid: false, violation: invalid-string-characters}
-      - {kind: request, text: '{topic: LoadProject, data: {project_name: NULL}}', valid: false, violation: null-like-string}
+      - {kind: request, text: '{topic: LoadProject, data: {project_name: NULL}}', valid: true, violation: null-like-string, note: "accepted by the formation rules (a warning, not a rejection)"}
     notes: "Structure (S6): '{topic: LoadProject,data: {project_name: <value>, upgrade: <value>}}'."
 
   GetLoadedProject:
@@ -708,7 +708,7 @@ commands:
       - {kind: request, text: '{topic: SetMaxLinearSpeed, id: 28, data: {robot_name: robot1, speed: 250}}', valid: true}
       - {kind: yaml_response, text: '{topic: SetMaxLinearSpeed, type: Response, id: 28}'}
       - {kind: csv_response, text: 'SetMaxLinearSpeed,0'}
-      - {kind: request, text: '{topic: SetMaxLinearSpeed, data: {robot_name: robot1, speed: 250, reset: 1, rest: 0}}', valid: false, violation: unknown-argument}
+      - {kind: request, text: '{topic: SetMaxLinearSpeed, data: {robot_name: robot1, speed: 250, reset: 1, rest: 0}}', valid: true, violation: unknown-argument, note: "accepted by the formation rules (a warning, not a rejection)"}
 
   SetAlternateLocation:
     section: '7.9'
@@ -783,7 +783,7 @@ commands:
       - {kind: yaml_response, text: '{topic: SetRobotPreset, type: Response, id: 31}'}
       - {kind: yaml_response, text: '{topic: SetRobotPreset, type: Response, id: 31, error: {code: 3103, msg: PRESET_NOT_FOUND}}'}
       - {kind: csv_response, text: 'SetRobotPreset,0'}
-      - {kind: request, text: "{topic: SetRobotPreset, data: {robot_name: robot1, preset_name: ''}}", valid: false, violation: null-like-string}
+      - {kind: request, text: "{topic: SetRobotPreset, data: {robot_name: robot1, preset_name: ''}}", valid: true, violation: null-like-string, note: "accepted by the formation rules (a warning, not a rejection)"}
 
   GetRobotPresets:
     section: '7.12'
@@ -881,7 +881,7 @@ commands:
       - {kind: request, text: '{topic: Move, data: {robot_name: robot1, target: pick_1, move_type: teleport}}', valid: false, violation: invalid-argument-value}
       - {kind: request, text: '{topic: Move, data: {robot_name: robot1, pose: [600, 0, 400]}}', valid: false, violation: invalid-argument-value}
       - {kind: request, text: '{topic: Move, data: {robot_name: robot1}}', valid: false, violation: missing-required-argument}
-      - {kind: request, text: '{topic: Move, data: {robot_name: robot1, target: pick_1, sped: 0.2}}', valid: false, violation: unknown-argument}
+      - {kind: request, text: '{topic: Move, data: {robot_name: robot1, target: pick_1, sped: 0.2}}', valid: true, violation: unknown-argument, note: "accepted by the formation rules (a warning, not a rejection)"}
     notes: "Early-2.x structure (robot.yaml:move_early): '{topic: Move,data: {robot_name: <value>,goal: <values>,speed: <value>,move_type: <value>,smoothing: <value>,interp: <value>,collision_check: <value>,collision_check_dsm: <value>,timeout: <value>,relative: <value>,ref_frame: <value>,preset_name: <value>, trigger: {name: <value>, output: <value>, time: <value>}, external_axes: {<axis name 1>: active, <axis name 2>: <value>}}}'. Moves sent while the robot moves are queued (7.13)."
 
   CombinedMove:
@@ -1186,7 +1186,7 @@ commands:
     requires: {value: [project_loaded, robot_connected], confidence: assumed}
     persisted: {value: false, confidence: inferred}
     examples:
-      - {kind: request, text: '{topic: GetJointAngles, id: 54, data: {robot_name: robot1}}', valid: false, violation: deprecated-topic}
+      - {kind: request, text: '{topic: GetJointAngles, id: 54, data: {robot_name: robot1}}', valid: true, violation: deprecated-topic, note: "accepted by the formation rules (a warning, not a rejection)"}
       - {kind: yaml_response, text: '{topic: GetJointAngles, type: Response, id: 54, data: {joints: [0.0, -30.0, 60.0, 0.0, 45.0, 0.0]}}'}
       - {kind: csv_response, text: 'GetJointAngles,0,0.0,-30.0,60.0,0.0,45.0,0.0'}
     notes: "Deprecated in 2.2, replaced by GetJointConfiguration. Still accepted in 2.4 (assumed: 'both are supported' in 2022/05/31, no removal note). No native/with_joint_names (added after the deprecation)."
@@ -1252,7 +1252,7 @@ commands:
       - {kind: yaml_response, text: '{topic: SetObjectState, type: Response, id: 62}'}
       - {kind: yaml_response, text: '{topic: SetObjectState, type: Response, id: 62, error: {code: 3107, msg: OBJECT_STATE_NOT_FOUND}}'}
       - {kind: csv_response, text: 'SetObjectState,0'}
-      - {kind: request, text: '{topic: SetObjectState, data: {object_name: fixture_1, state_name: ~}}', valid: false, violation: null-like-string}
+      - {kind: request, text: '{topic: SetObjectState, data: {object_name: fixture_1, state_name: ~}}', valid: true, violation: null-like-string, note: "accepted by the formation rules (a warning, not a rejection)"}
 
   GetFrames:
     section: '8.4'
