@@ -1,0 +1,81 @@
+"""Protocol values of the RapidPlan 2.4 ASCII API: requests, replies and their closed vocabularies."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from analyzer.protocol.inline_yaml import Value
+
+
+class ReplyKind(Enum):
+    """The three reply types of section 3.3."""
+
+    RESPONSE = "Response"
+    FEEDBACK = "Feedback"
+    DELAYED = "DelayedResponse"
+
+
+class ReplyFormat(Enum):
+    """Reply encoding chosen per connection by SetResponseType."""
+
+    YAML = "yaml"
+    CSV = "csv"
+
+
+class Mode(Enum):
+    """Controller modes as GetMode spells them on the wire."""
+
+    CONFIG = "CONFIG"
+    OPERATION = "OPERATION"
+    FAULT = "FAULT"
+    CALIBRATION = "CALIBRATION"
+
+
+@dataclass(frozen=True, slots=True)
+class Request:
+    """One client line read as an inline-YAML mapping. Every scalar is still the string the client wrote."""
+
+    topic: Value | None  # None: no `topic` key
+    type: Value | None = None
+    id: Value | None = None
+    data: Value | None = None  # normally a mapping; anything else is a formation violation
+    extra_keys: tuple[str, ...] = ()  # top-level keys other than topic/type/id/data (ignored by the controller)
+
+    @property
+    def topic_str(self) -> str | None:
+        return self.topic if isinstance(self.topic, str) else None
+
+    @property
+    def args(self) -> dict[str, Value]:
+        return self.data if isinstance(self.data, dict) else {}
+
+
+@dataclass(frozen=True, slots=True)
+class Reply:
+    """One controller line read as a YAML or CSV reply.
+
+    `topic` is the request topic the reply belongs to (a CSV `MoveResult` has topic `Move`, kind DELAYED).
+    `code` is 0 for success (a YAML reply without `error`). `data` holds the YAML data mapping, or for CSV
+    the fields named by the spec (unnamed extra fields are only in `fields`).
+    """
+
+    topic: str
+    kind: ReplyKind
+    format: ReplyFormat
+    code: int
+    error_msg: str | None = None
+    id: Value | None = None
+    seq: int | None = None
+    data: dict[str, Value] = field(default_factory=dict)
+    fields: tuple[str, ...] = ()  # CSV only: the fields after `Topic,code`
+    wire_topic: str = ""  # the topic exactly as written (CSV: with its Feedback/Result suffix)
+
+
+@dataclass(frozen=True, slots=True)
+class ParseError:
+    """A line that is not a request (rule `not-inline-yaml`) or not a reply (`malformed-response`)."""
+
+    rule: str
+    reason: str
+    column: int | None = None

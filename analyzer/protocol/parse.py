@@ -1,0 +1,161 @@
+"""Turning one line into a `Request` or a `Reply`: the one parser every part of the product uses.
+
+Requests are inline-YAML mappings (`inline_yaml.load_flow`). Replies are YAML mappings (starting with `{`) or CSV
+(`Topic,code,...`, `TopicFeedback,code,...`, `TopicResult,code,...`). The vendor's own error example writes
+`error: {code:1004,msg:FAILED_TO_CLEAR_FAULTS}` without spaces, which YAML reads as keys `code:1004` with empty
+values; we split such keys back into key and value, as a real client must.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from analyzer.protocol.inline_yaml import Value, YamlFailure, load_flow
+from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind, Request
+
+if TYPE_CHECKING:
+    from analyzer.protocol.spec import ApiSpec
+
+_REQUEST_KEYS = ("topic", "type", "id", "data")
+_KIND_BY_WIRE = {k.value.lower(): k for k in ReplyKind}
+_CSV_SUFFIXES = (("Feedback", ReplyKind.FEEDBACK), ("Result", ReplyKind.DELAYED))
+
+
+def decode(data: bytes) -> str:
+    """Bytes of a line as text. Non-ASCII bytes are a formation finding of their own (non-ascii); here they
+    only must not stop parsing, so undecodable bytes become U+FFFD."""
+    try:
+        return data.decode("ascii")
+    except UnicodeDecodeError:
+        return data.decode("utf-8", "replace")
+
+
+def parse_request(text: str) -> Request | ParseError:
+    value = load_flow(text)
+    if isinstance(value, YamlFailure):
+        return ParseError("not-inline-yaml", value.reason, value.column)
+    if not isinstance(value, dict):
+        return ParseError("not-inline-yaml", "not a mapping")
+    extra = tuple(k for k in value if k not in _REQUEST_KEYS)
+    return Request(value.get("topic"), value.get("type"), value.get("id"), value.get("data"), extra)
+
+
+def _fix_colon_pairs(mapping: dict[str, Value]) -> dict[str, Value]:
+    """`{code:1004,msg:X}` reads as {'code:1004': '', 'msg:X': ''}: split those keys (vendor quirk Q1)."""
+    if not any(v == "" and ":" in k for k, v in mapping.items()):
+        return mapping
+    out: dict[str, Value] = {}
+    for k, v in mapping.items():
+        if v == "" and ":" in k:
+            key, _, val = k.partition(":")
+            out[key.strip()] = val.strip()
+        else:
+            out[k] = v
+    return out
+
+
+def _int(value: Value | None) -> int | None:
+    if not isinstance(value, str):
+        return None
+    s = value.strip()
+    if s[:1] in "+-":
+        return int(s) if s[1:].isdigit() else None
+    return int(s) if s.isdigit() else None
+
+
+def parse_reply(text: str, spec: ApiSpec | None = None) -> Reply | ParseError:
+    """Parse one controller line. With a spec, CSV fields are named and CSV topics are resolved exactly."""
+    stripped = text.lstrip(" ")
+    if stripped.startswith("{"):
+        return _parse_yaml_reply(text, spec)
+    return _parse_csv_reply(text, spec)
+
+
+def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
+    value = load_flow(text)
+    if isinstance(value, YamlFailure):
+        return ParseError("malformed-response", value.reason, value.column)
+    if not isinstance(value, dict):
+        return ParseError("malformed-response", "not a mapping")
+    value = _fix_colon_pairs(value)
+    topic = value.get("topic")
+    if not isinstance(topic, str) or not topic:
+        return ParseError("malformed-response", "no topic")
+    wire_kind = value.get("type")
+    kind = _KIND_BY_WIRE.get(wire_kind.lower()) if isinstance(wire_kind, str) else None
+    if kind is None:
+        return ParseError("malformed-response", f"type is {wire_kind!r}, not Response/Feedback/DelayedResponse")
+    code = 0
+    msg: str | None = None
+    error = value.get("error")
+    if error is not None:
+        if not isinstance(error, dict):
+            return ParseError("malformed-response", "error is not a mapping")
+        error = _fix_colon_pairs(error)
+        parsed = _int(error.get("code"))
+        if parsed is None:
+            return ParseError("malformed-response", "error.code is not an integer")
+        code = parsed
+        m = error.get("msg")
+        msg = m if isinstance(m, str) else None
+    data = value.get("data")
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        return ParseError("malformed-response", "data is not a mapping")
+    seq_value = data.get("seq", value.get("seq"))
+    seq = _int(seq_value)
+    if seq_value is not None and seq is None:
+        return ParseError("malformed-response", "seq is not an integer")
+    name = topic
+    if spec is not None:
+        cmd = spec.command(topic)
+        if cmd is not None:
+            name = cmd.name
+    return Reply(name, kind, ReplyFormat.YAML, code, msg, value.get("id"), seq, data, (), topic)
+
+
+def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
+    parts = text.split(",")
+    if len(parts) < 2:
+        return ParseError("malformed-response", "neither a YAML mapping nor Topic,code CSV")
+    wire_topic = parts[0].strip()
+    code = _int(parts[1])
+    if not wire_topic or code is None or not wire_topic.replace("_", "").isalnum():
+        return ParseError("malformed-response", "neither a YAML mapping nor Topic,code CSV")
+    fields = tuple(p.strip() for p in parts[2:])
+    topic, kind = _resolve_csv_topic(wire_topic, spec)
+    data: dict[str, Value] = {}
+    seq: int | None = None
+    if spec is not None:
+        cmd = spec.command(topic)
+        if cmd is not None:
+            topic = cmd.name
+            reply_spec = cmd.replies.get(kind)
+            if reply_spec is not None:
+                data = _name_fields(reply_spec.csv_fields, fields)
+            raw_seq = data.get("seq")
+            seq = _int(raw_seq) if isinstance(raw_seq, str) else None
+    return Reply(topic, kind, ReplyFormat.CSV, code, None, None, seq, data, fields, wire_topic)
+
+
+def _resolve_csv_topic(wire_topic: str, spec: ApiSpec | None) -> tuple[str, ReplyKind]:
+    if spec is not None and spec.command(wire_topic) is not None:
+        return wire_topic, ReplyKind.RESPONSE
+    for suffix, kind in _CSV_SUFFIXES:
+        if wire_topic.endswith(suffix) and len(wire_topic) > len(suffix):
+            base = wire_topic[: -len(suffix)]
+            if spec is None or spec.command(base) is not None:
+                return base, kind
+    return wire_topic, ReplyKind.RESPONSE
+
+
+def _name_fields(names: tuple[str, ...], fields: tuple[str, ...]) -> dict[str, Value]:
+    out: dict[str, Value] = {}
+    for i, name in enumerate(names):
+        if name.endswith("*"):
+            out[name[:-1]] = list(fields[i:])
+            break
+        if i < len(fields):
+            out[name] = fields[i]
+    return out

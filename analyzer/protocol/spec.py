@@ -1,0 +1,621 @@
+"""Loading `rules/rapidplan-2.4.yaml` and `rules/catalog.yaml` into a typed, validated `ApiSpec`.
+
+How this works: `load_spec()` reads both files once (cached per directory), checks every key it uses and builds
+frozen dataclasses. A malformed file raises `SpecError` whose message is one line naming the file and the key
+path (`rules/rapidplan-2.4.yaml: commands.Move.args[2].range: expected [min, max]`). The layout is documented in
+docs/rules.md. The files ship inside the wheel as `analyzer._rules`; a checkout reads `rules/` directly.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import Enum, IntEnum
+from importlib import resources
+from pathlib import Path
+from typing import Any, Generic, TypeVar
+
+import yaml
+
+from analyzer.protocol.messages import ReplyKind
+
+T = TypeVar("T")
+
+API_FILE = "rapidplan-2.4.yaml"
+CATALOG_FILE = "catalog.yaml"
+
+
+class SpecError(Exception):
+    """A rules file is malformed; the message names the file and the key."""
+
+
+class Confidence(IntEnum):
+    """How sure we are of a spec fact. Ordered: the weakest of several facts is their min()."""
+
+    ASSUMED = 0
+    INFERRED = 1
+    DOCUMENTED = 2
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+    @classmethod
+    def parse(cls, text: object, where: str) -> Confidence:
+        try:
+            return cls[str(text).upper()]
+        except KeyError:
+            raise SpecError(f"{where}: confidence {text!r} is not documented|inferred|assumed") from None
+
+
+class Severity(IntEnum):
+    INFO = 0
+    WARNING = 1
+    ERROR = 2
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+    @classmethod
+    def parse(cls, text: object, where: str) -> Severity:
+        try:
+            return cls[str(text).upper()]
+        except KeyError:
+            raise SpecError(f"{where}: severity {text!r} is not error|warning|info") from None
+
+
+@dataclass(frozen=True, slots=True)
+class Fact(Generic[T]):
+    value: T
+    confidence: Confidence
+    source: str | None = None
+    note: str | None = None
+
+
+class ArgType(Enum):
+    NAME = "name"
+    TEXT = "text"
+    BOOL = "bool"
+    INT = "int"
+    FLOAT = "float"
+    ENUM = "enum"
+    POSE = "pose"
+    FLOATS = "floats"
+    NAMES = "names"
+    MAPPING = "mapping"
+    ANY = "any"
+
+
+@dataclass(frozen=True, slots=True)
+class ArgSpec:
+    key: str
+    type: ArgType
+    required: bool
+    confidence: Confidence
+    default: Any = None
+    allowed: tuple[str, ...] | None = None
+    aliases: Mapping[str, str] = field(default_factory=dict)
+    range: tuple[float | None, float | None] | None = None
+    units: str | None = None
+    length: int | None = None
+    args: tuple[ArgSpec, ...] = ()
+    field_confidence: Mapping[str, Confidence] = field(default_factory=dict)
+    note: str | None = None
+
+    def conf(self, what: str) -> Confidence:
+        """Confidence of one field of this row (`range`, `default`, `allowed`, `type`), else the row's."""
+        return self.field_confidence.get(what, self.confidence)
+
+    def arg(self, key: str) -> ArgSpec | None:
+        for a in self.args:
+            if a.key == key:
+                return a
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class ReplySpec:
+    yaml_keys: tuple[str, ...]
+    csv_fields: tuple[str, ...]
+    confidence: Confidence
+
+    @property
+    def csv_field_count(self) -> int | None:
+        """Fields after Topic,code; None when a trailing `name*` makes the count variable."""
+        if any(f.endswith("*") for f in self.csv_fields):
+            return None
+        return len(self.csv_fields)
+
+
+@dataclass(frozen=True, slots=True)
+class Combination:
+    """A move_type x goal combination the API version does not support (rule RP118)."""
+
+    keys: tuple[str, ...]
+    values: Mapping[str, str]
+    confidence: Confidence
+    note: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Example:
+    kind: str  # request | yaml_response | csv_response | ...
+    text: str
+    valid: bool | None = None
+    violation: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CommandSpec:
+    name: str
+    section: str
+    group: str
+    args: tuple[ArgSpec, ...]
+    seq: Fact[bool]
+    feedback: Fact[bool]
+    replies: Mapping[ReplyKind, ReplySpec]
+    modes: Fact[frozenset[str]]
+    requires: Fact[frozenset[str]]
+    persisted: Fact[bool]
+    deprecated: Fact[bool]
+    replaced_by: str | None = None
+    since: str | None = None
+    one_of: Fact[tuple[tuple[str, ...], ...]] | None = None
+    unsupported: tuple[Combination, ...] = ()
+    examples: tuple[Example, ...] = ()
+    notes: str | None = None
+    _by_key: Mapping[str, ArgSpec] = field(default_factory=dict, repr=False)
+
+    def arg(self, key: str) -> ArgSpec | None:
+        return self._by_key.get(key)
+
+    @property
+    def arg_keys(self) -> tuple[str, ...]:
+        return tuple(a.key for a in self.args)
+
+
+@dataclass(frozen=True, slots=True)
+class ErrorCode:
+    code: int
+    name: str
+    confidence: Confidence
+    meaning: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Formation:
+    max_request_bytes: Fact[int]
+    string_pattern: Fact[re.Pattern[str]]
+    true_values: frozenset[str]
+    false_values: frozenset[str]
+    booleans_confidence: Confidence
+    null_like: Fact[frozenset[str]]
+    request_types: Fact[tuple[str, ...]]
+
+
+@dataclass(frozen=True, slots=True)
+class RuleMeta:
+    code: str
+    symbol: str
+    severity: Severity
+    rationale: str
+    section: str
+    live: bool
+    bad: Any
+    good: Any
+
+
+@dataclass(frozen=True, slots=True)
+class Catalog:
+    rules: tuple[RuleMeta, ...]
+    by_code: Mapping[str, RuleMeta]
+    by_symbol: Mapping[str, RuleMeta]
+
+    def get(self, code_or_symbol: str) -> RuleMeta | None:
+        return self.by_code.get(code_or_symbol.upper()) or self.by_symbol.get(code_or_symbol.lower())
+
+
+@dataclass(frozen=True, slots=True)
+class ApiSpec:
+    version: str
+    commands: Mapping[str, CommandSpec]
+    formation: Formation
+    conventions: Mapping[str, Fact[Any]]
+    modes: tuple[Fact[str], ...]
+    error_codes: Mapping[int, ErrorCode]
+    error_policy: Mapping[str, Fact[int]]
+    catalog: Catalog
+    source_dir: Path
+    _by_lower: Mapping[str, CommandSpec] = field(default_factory=dict, repr=False)
+
+    def command(self, topic: str) -> CommandSpec | None:
+        """The command for a topic, case-insensitively (formation rule: topics are case-insensitive)."""
+        return self._by_lower.get(topic.lower())
+
+    def suggest_topic(self, topic: str) -> str | None:
+        match = difflib.get_close_matches(topic.lower(), list(self._by_lower), n=1, cutoff=0.6)
+        return self._by_lower[match[0]].name if match else None
+
+    def error_name(self, code: int) -> str | None:
+        e = self.error_codes.get(code)
+        return e.name if e else None
+
+    def policy_code(self, situation: str) -> int:
+        fact = self.error_policy.get(situation)
+        if fact is None:
+            raise KeyError(f"rules: error_policy.{situation} is not defined")
+        return fact.value
+
+    def convention(self, name: str) -> Fact[Any] | None:
+        return self.conventions.get(name)
+
+
+# ----------------------------------------------------------------------------------------------- loading
+
+
+class _Reader:
+    """Typed access to a parsed YAML tree with error messages naming file and key path."""
+
+    def __init__(self, filename: str) -> None:
+        self.filename = filename
+
+    def fail(self, path: str, message: str) -> SpecError:
+        return SpecError(f"{self.filename}: {path}: {message}")
+
+    def mapping(self, value: object, path: str) -> dict[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(path, f"expected a mapping, got {type(value).__name__}")
+        return value
+
+    def seq(self, value: object, path: str) -> list[Any]:
+        if not isinstance(value, list):
+            raise self.fail(path, f"expected a list, got {type(value).__name__}")
+        return value
+
+    def req(self, m: dict[str, Any], key: str, path: str) -> Any:
+        if key not in m:
+            raise self.fail(f"{path}.{key}" if path else key, "missing")
+        return m[key]
+
+    def string(self, value: object, path: str) -> str:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return str(value)
+        if not isinstance(value, str):
+            raise self.fail(path, f"expected a string, got {type(value).__name__}")
+        return value
+
+    def conf(self, m: dict[str, Any], path: str, default: Confidence | None = None) -> Confidence:
+        if "confidence" not in m:
+            if default is not None:
+                return default
+            raise self.fail(f"{path}.confidence", "missing")
+        return Confidence.parse(m["confidence"], f"{self.filename}: {path}.confidence")
+
+    def fact(self, value: object, path: str, default_conf: Confidence | None = None) -> Fact[Any]:
+        """A `{value:, confidence:}` mapping (or a bare value when a default confidence applies)."""
+        if isinstance(value, dict) and "value" in value:
+            return Fact(
+                value["value"],
+                self.conf(value, path, default_conf),
+                _opt_str(value.get("source")),
+                _opt_str(value.get("note")),
+            )
+        if default_conf is None:
+            raise self.fail(path, "expected {value: ..., confidence: ...}")
+        return Fact(value, default_conf)
+
+
+def _opt_str(v: object) -> str | None:
+    return None if v is None else str(v)
+
+
+def _bool_fact(r: _Reader, raw: dict[str, Any], key: str, path: str, default: bool) -> Fact[bool]:
+    if key not in raw or raw[key] is None:
+        return Fact(default, Confidence.ASSUMED, note="not stated in rules/; default")
+    f = r.fact(raw[key], f"{path}.{key}")
+    if f.value is None:
+        return Fact(default, f.confidence, f.source, f.note)
+    if not isinstance(f.value, bool):
+        raise r.fail(f"{path}.{key}.value", "expected true or false")
+    return f
+
+
+def _names_fact(r: _Reader, raw: dict[str, Any], key: str, path: str) -> Fact[frozenset[str]]:
+    if key not in raw or raw[key] is None:
+        return Fact(frozenset(), Confidence.ASSUMED)
+    f = r.fact(raw[key], f"{path}.{key}")
+    vals = f.value or []
+    if not isinstance(vals, list):
+        raise r.fail(f"{path}.{key}.value", "expected a list")
+    return Fact(frozenset(str(v) for v in vals), f.confidence, f.source, f.note)
+
+
+_FIELD_CONF = ("range", "default", "allowed", "type", "required", "units", "length")
+
+
+def _arg(r: _Reader, raw: object, path: str, parent_conf: Confidence | None) -> ArgSpec:
+    m = r.mapping(raw, path)
+    key = r.string(r.req(m, "key", path), f"{path}.key")
+    type_text = r.string(r.req(m, "type", path), f"{path}.type")
+    try:
+        arg_type = ArgType(type_text)
+    except ValueError:
+        names = "|".join(t.value for t in ArgType)
+        raise r.fail(f"{path}.type", f"{type_text!r} is not one of {names}") from None
+    conf = r.conf(m, path, parent_conf)
+    field_conf = {
+        f: Confidence.parse(m[f"{f}_confidence"], f"{r.filename}: {path}.{f}_confidence")
+        for f in _FIELD_CONF
+        if f"{f}_confidence" in m
+    }
+    rng: tuple[float | None, float | None] | None = None
+    if m.get("range") is not None:
+        rv = m["range"]
+        if not (isinstance(rv, list) and len(rv) == 2 and all(x is None or _is_num(x) for x in rv)):
+            raise r.fail(f"{path}.range", "expected [min, max] (numbers or null)")
+        rng = (None if rv[0] is None else float(rv[0]), None if rv[1] is None else float(rv[1]))
+    allowed: tuple[str, ...] | None = None
+    if m.get("allowed") is not None:
+        allowed = tuple(str(x) for x in r.seq(m["allowed"], f"{path}.allowed"))
+    aliases: dict[str, str] = {}
+    if m.get("aliases") is not None:
+        am = r.mapping(m["aliases"], f"{path}.aliases")
+        aliases = {str(k).lower(): str(v) for k, v in am.items()}
+    if arg_type is ArgType.ENUM and not allowed:
+        raise r.fail(f"{path}.allowed", "an enum needs a list of allowed values")
+    length = m.get("length")
+    if length is not None and not isinstance(length, int):
+        length = None  # e.g. `joints`: depends on the robot, checked by the cell model
+    sub: tuple[ArgSpec, ...] = ()
+    if m.get("args"):
+        sub = tuple(
+            _arg(r, a, f"{path}.args[{i}]", conf) for i, a in enumerate(r.seq(m["args"], f"{path}.args"))
+        )
+    required = m.get("required")
+    return ArgSpec(
+        key=key,
+        type=arg_type,
+        required=bool(required),
+        confidence=conf,
+        default=m.get("default"),
+        allowed=allowed,
+        aliases=aliases,
+        range=rng,
+        units=_opt_str(m.get("units")),
+        length=length,
+        args=sub,
+        field_confidence=field_conf,
+        note=_opt_str(m.get("note") or m.get("notes")),
+    )
+
+
+def _is_num(x: object) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _replies(r: _Reader, raw: object, path: str) -> dict[ReplyKind, ReplySpec]:
+    if raw is None:
+        return {}
+    m = r.mapping(raw, path)
+    out: dict[ReplyKind, ReplySpec] = {}
+    for kind_text, spec in m.items():
+        try:
+            kind = ReplyKind(kind_text)
+        except ValueError:
+            raise r.fail(f"{path}.{kind_text}", "expected Response, Feedback or DelayedResponse") from None
+        if spec is None:
+            continue
+        sm = r.mapping(spec, f"{path}.{kind_text}")
+        out[kind] = ReplySpec(
+            tuple(str(k) for k in (sm.get("yaml_keys") or [])),
+            tuple(str(k) for k in (sm.get("csv_fields") or [])),
+            r.conf(sm, f"{path}.{kind_text}", Confidence.ASSUMED),
+        )
+    return out
+
+
+def _command(r: _Reader, name: str, raw: object) -> CommandSpec:
+    path = f"commands.{name}"
+    m = r.mapping(raw, path)
+    args = tuple(
+        _arg(r, a, f"{path}.args[{i}]", None) for i, a in enumerate(r.seq(m.get("args") or [], f"{path}.args"))
+    )
+    one_of = None
+    if m.get("one_of") is not None:
+        f = r.fact(m["one_of"], f"{path}.one_of")
+        groups = r.seq(f.value, f"{path}.one_of.value")
+        one_of = Fact(
+            tuple(tuple(str(k) for k in r.seq(g, f"{path}.one_of.value[{i}]")) for i, g in enumerate(groups)),
+            f.confidence,
+            f.source,
+            f.note,
+        )
+    unsupported = []
+    for i, c in enumerate(r.seq(m.get("unsupported_combinations") or [], f"{path}.unsupported_combinations")):
+        cp = f"{path}.unsupported_combinations[{i}]"
+        cm = r.mapping(c, cp)
+        unsupported.append(
+            Combination(
+                tuple(str(k) for k in r.seq(cm.get("keys") or [], f"{cp}.keys")),
+                {str(k): str(v) for k, v in r.mapping(cm.get("values") or {}, f"{cp}.values").items()},
+                r.conf(cm, cp),
+                _opt_str(cm.get("note")),
+            )
+        )
+    examples = []
+    for i, e in enumerate(r.seq(m.get("examples") or [], f"{path}.examples")):
+        ep = f"{path}.examples[{i}]"
+        em = r.mapping(e, ep)
+        valid = em.get("valid")
+        examples.append(
+            Example(
+                r.string(r.req(em, "kind", ep), f"{ep}.kind"),
+                r.string(r.req(em, "text", ep), f"{ep}.text"),
+                None if valid is None else bool(valid),
+                _opt_str(em.get("violation")),
+            )
+        )
+    replaced = m.get("replaced_by")
+    if isinstance(replaced, dict):
+        replaced = replaced.get("value")
+    return CommandSpec(
+        name=name,
+        section=r.string(m.get("section", ""), f"{path}.section"),
+        group=r.string(m.get("group", ""), f"{path}.group"),
+        args=args,
+        seq=_bool_fact(r, m, "seq", path, False),
+        feedback=_bool_fact(r, m, "feedback", path, False),
+        replies=_replies(r, m.get("replies"), f"{path}.replies"),
+        modes=_names_fact(r, m, "modes", path),
+        requires=_names_fact(r, m, "requires", path),
+        persisted=_bool_fact(r, m, "persisted", path, False),
+        deprecated=_bool_fact(r, m, "deprecated", path, False),
+        replaced_by=_opt_str(replaced),
+        since=_opt_str(m.get("since")),
+        one_of=one_of,
+        unsupported=tuple(unsupported),
+        examples=tuple(examples),
+        notes=_opt_str(m.get("notes") or m.get("note")),
+        _by_key={a.key: a for a in args},
+    )
+
+
+def _formation(r: _Reader, raw: object) -> Formation:
+    m = r.mapping(raw, "formation")
+    mrb = r.fact(r.req(m, "max_request_bytes", "formation"), "formation.max_request_bytes")
+    if not isinstance(mrb.value, int):
+        raise r.fail("formation.max_request_bytes.value", "expected an integer")
+    sp = r.fact(r.req(m, "string_pattern", "formation"), "formation.string_pattern")
+    try:
+        pattern = re.compile(str(sp.value))
+    except re.error as exc:
+        raise r.fail("formation.string_pattern.value", f"not a regular expression ({exc})") from None
+    b: dict[Any, Any] = r.mapping(r.req(m, "booleans", "formation"), "formation.booleans")
+    true_vals = b.get("true", b.get(True))  # YAML reads an unquoted `true:` key as a boolean
+    false_vals = b.get("false", b.get(False))
+    if not isinstance(true_vals, list) or not isinstance(false_vals, list):
+        raise r.fail("formation.booleans", "expected lists under true and false")
+    nl = r.fact(r.req(m, "null_like", "formation"), "formation.null_like")
+    rt = r.fact(m.get("request_types", {"value": ["Command"], "confidence": "documented"}), "formation.request_types")
+    return Formation(
+        Fact(int(mrb.value), mrb.confidence, mrb.source, mrb.note),
+        Fact(pattern, sp.confidence, sp.source, sp.note),
+        frozenset(str(v) for v in true_vals),
+        frozenset(str(v) for v in false_vals),
+        r.conf(b, "formation.booleans"),
+        Fact(frozenset("" if v is None else str(v) for v in (nl.value or [])), nl.confidence, nl.source, nl.note),
+        Fact(tuple(str(v) for v in (rt.value or [])), rt.confidence),
+    )
+
+
+def _catalog(raw: object, filename: str) -> Catalog:
+    r = _Reader(filename)
+    m = r.mapping(raw, "(top)")
+    rules = []
+    for i, e in enumerate(r.seq(r.req(m, "rules", ""), "rules")):
+        p = f"rules[{i}]"
+        em = r.mapping(e, p)
+        code = r.string(r.req(em, "code", p), f"{p}.code")
+        if not re.fullmatch(r"RP\d{3}", code):
+            raise r.fail(f"{p}.code", f"{code!r} is not RPnnn")
+        rules.append(
+            RuleMeta(
+                code=code,
+                symbol=r.string(r.req(em, "symbol", p), f"{p}.symbol"),
+                severity=Severity.parse(r.req(em, "severity", p), f"{filename}: {p}.severity"),
+                rationale=r.string(r.req(em, "rationale", p), f"{p}.rationale"),
+                section=r.string(em.get("section", ""), f"{p}.section"),
+                live=bool(em.get("live", False)),
+                bad=em.get("bad"),
+                good=em.get("good"),
+            )
+        )
+    by_code = {x.code: x for x in rules}
+    by_symbol = {x.symbol: x for x in rules}
+    if len(by_code) != len(rules) or len(by_symbol) != len(rules):
+        raise r.fail("rules", "duplicate code or symbol")
+    return Catalog(tuple(rules), by_code, by_symbol)
+
+
+def _read_yaml(path: Path) -> object:
+    try:
+        with path.open("rb") as fh:
+            return yaml.safe_load(fh)
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise SpecError(f"{path}:{where} not valid YAML ({getattr(exc, 'problem', exc)})") from None
+
+
+def default_rules_dir() -> Path:
+    """`rules/` of the checkout when running from one, else the copy packaged in the wheel."""
+    checkout = Path(__file__).resolve().parents[2] / "rules"
+    if (checkout / API_FILE).is_file():
+        return checkout
+    return Path(str(resources.files("analyzer._rules")))
+
+
+def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name: str, catalog_name: str) -> ApiSpec:
+    r = _Reader(api_name)
+    m = r.mapping(api_raw, "(top)")
+    meta = r.mapping(m.get("meta") or {}, "meta")
+    commands_raw = r.mapping(r.req(m, "commands", ""), "commands")
+    commands = {str(name): _command(r, str(name), c) for name, c in commands_raw.items()}
+    conventions = {
+        str(k): r.fact(v, f"conventions.{k}") for k, v in r.mapping(m.get("conventions") or {}, "conventions").items()
+    }
+    modes = []
+    for i, mo in enumerate(r.seq(m.get("modes") or [], "modes")):
+        mm = r.mapping(mo, f"modes[{i}]")
+        modes.append(Fact(r.string(r.req(mm, "name", f"modes[{i}]"), f"modes[{i}].name"), r.conf(mm, f"modes[{i}]")))
+    codes: dict[int, ErrorCode] = {}
+    for i, ec in enumerate(r.seq(m.get("error_codes") or [], "error_codes")):
+        p = f"error_codes[{i}]"
+        em = r.mapping(ec, p)
+        code = r.req(em, "code", p)
+        if not isinstance(code, int):
+            raise r.fail(f"{p}.code", "expected an integer")
+        if code in codes:
+            continue  # the 1.x tables list a few codes twice (PATH_PLANNING_TIMEOUT); the first wins
+        codes[code] = ErrorCode(code, r.string(em.get("name") or f"CODE_{code}", f"{p}.name"), r.conf(em, p),
+                                _opt_str(em.get("meaning")))
+    policy = {}
+    for k, v in r.mapping(m.get("error_policy") or {}, "error_policy").items():
+        f = r.fact(v, f"error_policy.{k}")
+        if not isinstance(f.value, int):
+            raise r.fail(f"error_policy.{k}.value", "expected an integer error code")
+        policy[str(k)] = f
+    return ApiSpec(
+        version=str(meta.get("api_version", "2.4")),
+        commands=commands,
+        formation=_formation(r, r.req(m, "formation", "")),
+        conventions=conventions,
+        modes=tuple(modes),
+        error_codes=codes,
+        error_policy=policy,
+        catalog=_catalog(catalog_raw, catalog_name),
+        source_dir=source_dir,
+        _by_lower={name.lower(): c for name, c in commands.items()},
+    )
+
+
+@functools.lru_cache(maxsize=4)
+def load_spec(rules_dir: Path | None = None) -> ApiSpec:
+    """Load and validate the API spec and rule catalog; raises SpecError with a one-line message."""
+    d = rules_dir or default_rules_dir()
+    api_path = d / API_FILE
+    cat_path = d / CATALOG_FILE
+    return build_spec(_read_yaml(api_path), _read_yaml(cat_path), d, _display(api_path), _display(cat_path))
+
+
+def _display(p: Path) -> str:
+    try:
+        return str(p.relative_to(Path.cwd()))
+    except ValueError:
+        return str(p)

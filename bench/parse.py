@@ -1,0 +1,72 @@
+"""Parse speed: the project's parser against plain yaml.load(line, CBaseLoader) on the same lines.
+
+One command: `.venv/bin/python bench/parse.py [N]`. Prints a table; the last line is one JSON object.
+Both run on one core in this process; figures are medians of several rounds.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from analyzer.protocol.messages import ParseError, Reply, Request
+from analyzer.protocol.parse import _fix_colon_pairs, parse_reply, parse_request
+from analyzer.protocol.spec import load_spec
+from bench.corpus import mixed
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
+    lines = mixed(n)
+    spec = load_spec(Path(sys.argv[2]) if len(sys.argv) > 2 else None)
+    texts = [t for _, t in lines]
+
+    def ours() -> list[object]:
+        out: list[object] = []
+        for direction, text in lines:
+            out.append(parse_request(text) if direction == "client" else parse_reply(text, spec))
+        return out
+
+    def baseline() -> list[object]:
+        return [yaml.load(t, Loader=yaml.CBaseLoader) for t in texts]
+
+    # Identical results: every YAML line reads to the same mapping as CBaseLoader gives.
+    mine, base = ours(), baseline()
+    mismatches = 0
+    for (direction, text), m, b in zip(lines, mine, base, strict=True):
+        if isinstance(m, ParseError):
+            mismatches += 1
+        elif direction == "client" and isinstance(m, Request):
+            mismatches += (m.topic, m.type, m.id, m.data) != (b.get("topic"), b.get("type"), b.get("id"), b.get("data"))
+        elif isinstance(m, Reply) and text.startswith("{"):
+            fixed = _fix_colon_pairs(b)
+            mismatches += m.topic != fixed["topic"] or (m.data or {}) != (fixed.get("data") or {})
+    rounds = 5
+    t_ours, t_base = [], []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        ours()
+        t_ours.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        baseline()
+        t_base.append(time.perf_counter() - t0)
+    ours_lps = len(lines) / statistics.median(t_ours)
+    base_lps = len(lines) / statistics.median(t_base)
+    print(f"{'parser':<28}{'lines/s':>14}")
+    print(f"{'rapidplan-analyzer':<28}{ours_lps:>14,.0f}")
+    print(f"{'yaml CBaseLoader':<28}{base_lps:>14,.0f}")
+    print(f"mismatches: {mismatches} of {len(lines)} lines; ratio {ours_lps / base_lps:.1f}x (median of {rounds})")
+    print(json.dumps({"bench": "parse", "lines": len(lines), "lines_per_s": round(ours_lps),
+                      "baseline_lines_per_s": round(base_lps), "ratio": round(ours_lps / base_lps, 2),
+                      "mismatches": mismatches}))
+
+
+if __name__ == "__main__":
+    main()
