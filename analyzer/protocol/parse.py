@@ -77,7 +77,9 @@ def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
         return ParseError("malformed-response", value.reason, value.column)
     if not isinstance(value, dict):
         return ParseError("malformed-response", "not a mapping")
-    value = _fix_colon_pairs(value)
+    quirk = text.count(":") != text.count(": ")  # only then can a key hold 'code:1004'
+    if quirk:
+        value = _fix_colon_pairs(value)
     topic = value.get("topic")
     if not isinstance(topic, str) or not topic:
         return ParseError("malformed-response", "no topic")
@@ -91,7 +93,8 @@ def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
     if error is not None:
         if not isinstance(error, dict):
             return ParseError("malformed-response", "error is not a mapping")
-        error = _fix_colon_pairs(error)
+        if quirk:
+            error = _fix_colon_pairs(error)
         parsed = _int(error.get("code"))
         if parsed is None:
             return ParseError("malformed-response", "error.code is not an integer")
