@@ -39,6 +39,7 @@ from .robot import JointKind, RobotModel
 from .spatial import MM_PER_M, matrix_mm_to_se3
 
 Pair = tuple[str, str]
+_MIN_PARALLEL_BATCH = 4096
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,7 @@ class CollisionChecker:
         self._scene: dict[str, Obstacle] = {}
         self._dirty = True
         self._radii_mm = _joint_radii_mm(robot)
+        self._rank: dict[Pair, float] | None = None
         self._rebuild()
 
     # --- scene -----------------------------------------------------------------------------------------
@@ -135,17 +137,25 @@ class CollisionChecker:
             placement = matrix_mm_to_se3(self._base_inv @ obs.pose)
             cm.addGeometryObject(pin.GeometryObject(obs.name, 0, 0, placement, obs.make_geometry()))
             names.append(obs.name)
-        pairs: list[tuple[int, int]] = []
+        n_static = n_robot + len(self._static)
+        env: list[tuple[int, int]] = []
         # Distal links first: the tool end is what usually hits things, and the passes stop at the first hit.
         for i in reversed(moving):
-            pairs.extend((i, k) for k in range(n_robot, len(names)))
+            env.extend((i, k) for k in range(n_robot, len(names)))
+        self_pairs: list[tuple[int, int]] = []
         for i in range(n_robot):
             for j in range(i + 1, n_robot):
                 if i not in moving and j not in moving:
                     continue
                 key = tuple(sorted((names[i], names[j])))
                 if names[i] != names[j] and key not in robot.disabled_pairs:
-                    pairs.append((i, j))
+                    self_pairs.append((i, j))
+        pairs = [p for p in env if p[1] < n_static] + self_pairs
+        if self._rank is not None:
+            # Most often colliding first: batch passes stop at the first hit and the pair scan resolves sooner.
+            rank = self._rank
+            pairs.sort(key=lambda p: -rank.get((names[p[0]], names[p[1]]), 0.0))
+        pairs += [p for p in env if p[1] >= n_static]  # run-time boxes: unranked, after the cell's own pairs
         for i, j in pairs:
             cm.addCollisionPair(pin.CollisionPair(i, j))
         self.collision_model = cm
@@ -157,6 +167,18 @@ class CollisionChecker:
         self._margin_data.setSecurityMargins(cm, np.full((len(names), len(names)), self.horizon_mm / MM_PER_M))
         self._subset_cache: dict[tuple[int, int], pin.GeometryData] = {}
         self._dirty = False
+        if self._rank is None:
+            self._rank = self._estimate_pair_rates()
+            self._rebuild()
+
+    def _estimate_pair_rates(self, samples: int = 2000) -> dict[Pair, float]:
+        """How often each pair collides over random in-limit configurations (one parallel pass per pair)."""
+        robot = self.robot
+        lo = np.where(np.isfinite(robot.lower), robot.lower, -180.0)
+        hi = np.where(np.isfinite(robot.upper), robot.upper, 180.0)
+        q = robot.to_q_many(np.random.default_rng(0).uniform(lo, hi, (samples, robot.n_joints)))
+        return {name: float(self._parallel(self._subset_data(k, k + 1), q).mean())
+                for k, name in enumerate(self._pair_names)}
 
     def _subset_data(self, lo: int, hi: int) -> pin.GeometryData:
         gd = self._subset_cache.get((lo, hi))
@@ -170,7 +192,10 @@ class CollisionChecker:
 
     def _parallel(self, gd: pin.GeometryData, q: np.ndarray) -> np.ndarray:
         self._pool.update(gd)
-        return np.asarray(pin.computeCollisionsInParallel(self.threads, self._pool, q, True), dtype=bool)
+        # Starting the OpenMP team costs milliseconds under libgomp's default wait policy (measured ~7 ms on
+        # the 2-core box), far more than a small batch's work, so small batches run on the calling thread.
+        threads = self.threads if q.shape[1] >= _MIN_PARALLEL_BATCH else 1
+        return np.asarray(pin.computeCollisionsInParallel(threads, self._pool, q, True), dtype=bool)
 
     # --- single configuration --------------------------------------------------------------------------
     def check(self, config: Sequence[float] | np.ndarray) -> ConfigResult:
@@ -218,16 +243,36 @@ class CollisionChecker:
         return BatchResult(collision, distance, pair)
 
     def _first_colliding_pair(self, q: np.ndarray) -> np.ndarray:
-        """For configurations known to collide: the smallest colliding pair index, by parallel bisection."""
+        """For configurations known to collide: the smallest colliding pair index.
+
+        Pairs are ordered by how often they collide (see ``_rebuild``), so a scan that tests one pair at a time
+        on the still-unresolved configurations resolves most of them in the first few passes; the long tail
+        is then bisected over the remaining pair interval. Every pass is one parallel batch call.
+        """
+        m, n_pairs = q.shape[1], len(self._pair_names)
+        out = np.full(m, -1, dtype=np.int64)
+        todo = np.arange(m)
+        k = 0
+        while todo.size > max(64, m // 50) and k < n_pairs - 1:
+            inside = self._parallel(self._subset_data(k, k + 1), q[:, todo])
+            out[todo[inside]] = k
+            todo = todo[~inside]
+            k += 1
+        if todo.size:
+            out[todo] = k + self._bisect(q[:, todo], k, n_pairs)
+        return out
+
+    def _bisect(self, q: np.ndarray, start: int, stop: int) -> np.ndarray:
+        """Smallest colliding pair index in [start, stop) for each configuration (relative to start)."""
         m = q.shape[1]
-        lo = np.zeros(m, dtype=np.int64)
-        hi = np.full(m, len(self._pair_names), dtype=np.int64)
+        lo = np.full(m, start, dtype=np.int64)
+        hi = np.full(m, stop, dtype=np.int64)
         # Each round tests every unresolved configuration against the lower half of its pair interval.
         while True:
             open_ = np.flatnonzero(hi - lo > 1)
             if open_.size == 0:
-                return lo
-            keys = lo[open_] * (len(self._pair_names) + 1) + hi[open_]
+                return lo - start
+            keys = lo[open_] * (stop + 1) + hi[open_]
             for key in np.unique(keys):
                 idx = open_[keys == key]
                 a, b = int(lo[idx[0]]), int(hi[idx[0]])
