@@ -8,6 +8,7 @@ Response on the socket answers the oldest unanswered request, Feedback and Delay
 from __future__ import annotations
 
 import asyncio
+import contextlib
 from dataclasses import dataclass, field
 
 from analyzer.protocol.framer import LineFramer
@@ -99,7 +100,7 @@ class LineClient:
             self._changed.clear()
             try:
                 await asyncio.wait_for(self._changed.wait(), left)
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 continue
 
     async def send(self, line: str | bytes, *, wait: str = "response", timeout: float = 10.0) -> Exchange:
@@ -124,8 +125,6 @@ class LineClient:
     async def close(self) -> None:
         if not self._writer.is_closing():
             self._writer.close()
-        try:
+        with contextlib.suppress(ConnectionError, OSError):
             await self._writer.wait_closed()
-        except (ConnectionError, OSError):
-            pass
         self._pump.cancel()
