@@ -35,26 +35,31 @@ def main() -> None:
     # The baseline answers only "does configuration i collide?" (stop at the first colliding pair), with the
     # very geometry model and collision pairs the checker uses.
     pool = pin.GeometryPool(checker.model, checker.collision_model, args.threads)
+    # The same, but with the collision requests the checker uses (coal's cached GJK guess off, see
+    # analyzer/cell/collision.py): shows what that correctness fix costs on its own.
+    pool_same = pin.GeometryPool(checker.model, checker.collision_model, args.threads)
+    pool_same.update(checker.collision_data)
     q = robot.to_q_many(configs)
 
     def raw() -> np.ndarray:
         return np.asarray(pin.computeCollisionsInParallel(args.threads, pool, q, True))
 
+    def raw_same() -> np.ndarray:
+        return np.asarray(pin.computeCollisionsInParallel(args.threads, pool_same, q, True))
+
     def ours() -> np.ndarray:
         return checker.check_many(configs).collision
 
-    # Not asserted equal: coal 3.0.3 keeps per-pair solver state in a GeometryData, and a reused one (as in
-    # every pool) misses a real overlap about once per 10^5 random configurations, so two passes with
-    # different histories can differ on a handful of configurations. Reported, not hidden.
+    # Not asserted equal: with pinocchio's default requests coal reuses the previous GJK guess and misses a
+    # real overlap now and then (about 1 in 10^5 configurations here); the checker turns that cache off.
     disagree = int(np.count_nonzero(raw() != ours()))
-    t_raw, t_ours = [], []
-    for _ in range(args.runs):  # interleaved so drift on a noisy machine hits both alike
-        t0 = time.perf_counter()
-        raw()
-        t_raw.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        ours()
-        t_ours.append(time.perf_counter() - t0)
+    assert (raw_same() == ours()).all(), "checker and raw pinocchio (same requests) disagree on collisions"
+    t_raw, t_same, t_ours = [], [], []
+    for _ in range(args.runs):  # interleaved so drift on a noisy machine hits all alike
+        for fn, times in ((raw, t_raw), (raw_same, t_same), (ours, t_ours)):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
     res = checker.check_many(configs)
     raw_rate = args.n / statistics.median(t_raw)
     our_rate = args.n / statistics.median(t_ours)
@@ -63,9 +68,11 @@ def main() -> None:
           f"{args.threads} threads, median of {args.runs}")
     print(f"  colliding {res.collision.mean():.1%}, within {checker.horizon_mm:g} mm "
           f"{np.isfinite(res.min_distance_mm).mean() - res.collision.mean():.1%}, "
-          f"collision verdicts differing from the raw call: {disagree}")
+          f"verdicts differing from the raw call (pinocchio defaults): {disagree}")
     print(f"{'':28}{'configs/s':>12}{'min s':>9}{'median s':>10}")
     print(f"{'raw computeCollisionsInParallel':28}{raw_rate:12.0f}{min(t_raw):9.3f}{statistics.median(t_raw):10.3f}")
+    same_rate = args.n / statistics.median(t_same)
+    print(f"{'  same, cached GJK guess off':28}{same_rate:12.0f}{min(t_same):9.3f}{statistics.median(t_same):10.3f}")
     print(f"{'check_many':28}{our_rate:12.0f}{min(t_ours):9.3f}{statistics.median(t_ours):10.3f}")
     print(json.dumps({"bench": "replay", "configs_per_s": round(our_rate), "raw_configs_per_s": round(raw_rate),
                       "ratio": round(our_rate / raw_rate, 3)}))

@@ -165,6 +165,24 @@ def test_check_many_agrees_with_check(robot, checker):
             assert batch.min_distance_mm[i] == np.inf and batch.pair_index[i] == -1
 
 
+def test_reused_geometry_data_agrees_with_fresh(tmp_path):
+    # Regression: with coal's cached GJK guess on (its default), reused GeometryData missed ~1 in 1000
+    # cylinder-cylinder overlaps. The cylinder version of the demo arm exercises exactly that.
+    import pinocchio as pin
+
+    d = _copy_demo(tmp_path, lambda s: s.replace("capsules: true", "capsules: false"))
+    cell = load_cell(d / "cell.yaml")
+    robot = cell.robot("robot1")
+    checker = cell.checker("robot1")
+    configs = np.random.default_rng(2).uniform(robot.lower, robot.upper, (6000, robot.n_joints))
+    q = robot.to_q_many(configs)
+    model, data, cm = checker.model, checker.model.createData(), checker.collision_model
+    fresh = np.array([pin.computeCollisions(model, data, cm, pin.GeometryData(cm), q[:, i], True)
+                      for i in range(q.shape[1])])
+    assert (checker.check_many(configs).collision == fresh).all()
+    assert all(checker.check(c).collision == f for c, f in zip(configs[:2000], fresh[:2000], strict=True))
+
+
 def test_motion_bound_is_conservative(robot, checker):
     # Sample random small moves; no TCP (a point of the gripper) may move further than the bound.
     rng = np.random.default_rng(3)

@@ -344,9 +344,8 @@ class _Loader:
 
 def _cylinders_to_capsules(geom: pin.GeometryModel) -> pin.GeometryModel:
     """URDF has no capsule element. A capsule of the cylinder's radius and length (the cylinder plus two
-    hemispherical caps) contains the cylinder, so the swap is conservative; coal's capsule-capsule test is
-    analytic, and its GJK path for cylinder-cylinder pairs missed real overlaps when the GeometryData is
-    reused across configurations (seen with coal 3.0.3: ~1 in 1000 random configurations)."""
+    hemispherical caps) contains the cylinder, so the swap is conservative, and coal's capsule-capsule test
+    is analytic where cylinder pairs need GJK."""
     out = pin.GeometryModel()
     for g in geom.geometryObjects:
         g = pin.GeometryObject(g)

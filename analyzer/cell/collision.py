@@ -27,6 +27,7 @@ How this works
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -159,11 +160,11 @@ class CollisionChecker:
         for i, j in pairs:
             cm.addCollisionPair(pin.CollisionPair(i, j))
         self.collision_model = cm
-        self.collision_data = pin.GeometryData(cm)
+        self.collision_data = _geometry_data(cm)
         self._pair_names = [(names[i], names[j]) for i, j in pairs]
         self._pair_is_self = np.array([j < n_robot for _, j in pairs], dtype=bool)
         self._pool = pin.GeometryPool(self.model, cm, self.threads)
-        self._margin_data = pin.GeometryData(cm)
+        self._margin_data = _geometry_data(cm)
         self._margin_data.setSecurityMargins(cm, np.full((len(names), len(names)), self.horizon_mm / MM_PER_M))
         self._subset_cache: dict[tuple[int, int], pin.GeometryData] = {}
         self._dirty = False
@@ -183,7 +184,7 @@ class CollisionChecker:
     def _subset_data(self, lo: int, hi: int) -> pin.GeometryData:
         gd = self._subset_cache.get((lo, hi))
         if gd is None:
-            gd = pin.GeometryData(self.collision_model)
+            gd = _geometry_data(self.collision_model)
             gd.deactivateAllCollisionPairs()
             for k in range(lo, hi):
                 gd.activateCollisionPair(k)
@@ -335,6 +336,25 @@ class CollisionChecker:
         env = float(dists[~self._pair_is_self].min()) if (~self._pair_is_self).any() else float("inf")
         self_d = float(dists[self._pair_is_self].min()) if self._pair_is_self.any() else float("inf")
         return env, self_d, res.pair, False
+
+
+def _geometry_data(cm: pin.GeometryModel) -> pin.GeometryData:
+    """A GeometryData whose answers do not depend on the previous query.
+
+    coal 3.0.3 requests default to ``enable_cached_gjk_guess = True`` (even with ``gjk_initial_guess =
+    DefaultGuess``): GJK then starts from the last query's separating direction, and with a reused
+    GeometryData (as in every pool) it was measured to miss real overlaps - ~1 in 1000 random configurations
+    for cylinder-cylinder pairs, ~1 in 10^5 for box-box. With the cache off, reused data agrees with fresh data.
+    """
+    gd = pin.GeometryData(cm)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # the flag is deprecated, yet still honoured
+        for req in gd.collisionRequests:
+            req.enable_cached_gjk_guess = False
+        for dreq in gd.distanceRequests:
+            if hasattr(dreq, "enable_cached_gjk_guess"):
+                dreq.enable_cached_gjk_guess = False
+    return gd
 
 
 def _joint_radii_mm(robot: RobotModel) -> np.ndarray:
