@@ -5,7 +5,8 @@ How this works
 * Everything lives in the robot base frame, metres: the robot's link geometry from the URDF plus one fixed
   geometry per obstacle (placed with ``inv(base) @ pose``) in one ``collision_model``. Pairs are
   (moving link, obstacle) for every obstacle, then (link, link) minus the robot's disabled list. Pair
-  ``k`` is named ``pair_names[k] = (link, other)``.
+  ``k`` is named ``pair_names[k] = (link, other)``. The cell's pairs are sorted by how often they collide
+  over random in-limit configurations (estimated once per checker, ~50 ms); run-time box pairs come last.
 * ``check`` is the reference: ``pin.computeCollisions`` (first colliding pair in pair order) and, when free,
   ``pin.computeDistances`` (closest pair, exact distance).
 * ``check_many`` is the fast path, built on ``pin.computeCollisionsInParallel`` over a ``pin.GeometryPool``
@@ -14,11 +15,15 @@ How this works
        horizon (default: the clearance margin): a configuration not flagged has every pair at least that far
        apart, so it is free and its min distance is reported as +inf ("beyond the horizon");
     2. a pass without margin over the flagged ones separates collisions from near misses;
-    3. for collisions, the first colliding pair is found by bisecting the pair list with further parallel
-       passes over only the colliding configurations (log2(pairs) passes, each on a subset of pairs);
+    3. for collisions, the first colliding pair is found with further passes over only the colliding
+       configurations: one pair at a time in frequency order while many remain, then bisection of the
+       remaining pair interval for the tail;
     4. near misses (inside the horizon, not touching) get exact distances from ``pin.computeDistances``.
   So the answers equal ``check``'s (distances beyond the horizon are reported as inf) and the expensive
   distance queries run only near contact.
+* Every GeometryData is made by ``_geometry_data`` (coal's cached GJK guess off), so an answer never
+  depends on the previous query.
+* Small batches run on the calling thread (``_MIN_PARALLEL_BATCH``): an OpenMP team start costs more.
 * Run-time boxes (``add_box``/``remove``) only mark the model dirty; it is rebuilt on the next query, so a
   burst of AddBox/RemoveBoxes costs one rebuild.
 * ``check_segment`` is a conservative continuous check (coal has no CCD for articulated motion): see
