@@ -1,0 +1,121 @@
+"""What the checker's reply lifecycle hands to rule units: small records of one request, one reply, one close.
+
+`PendingRequest` and `SeqState` are the lifecycle's own mutable state (slots classes, one per outstanding
+request / seq); events are frozen snapshots given to rules, which must not keep them beyond the call.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from analyzer.capture.records import ConnectionEvent
+from analyzer.protocol.framer import Line
+from analyzer.protocol.messages import ParseError, Reply, ReplyFormat
+from analyzer.protocol.spec import CommandSpec, Confidence
+from analyzer.protocol.validate import CheckedRequest, Violation
+
+
+@dataclass(slots=True)
+class PendingRequest:
+    """A request waiting for (or linked to) its immediate Response."""
+
+    connection: int
+    line: int
+    time_ns: int
+    topic: str | None  # canonical command name when known, else the topic as written
+    id: str | None
+    text: str
+    command: CommandSpec | None
+    rejecting: tuple[Violation, ...]  # formation violations that make the controller refuse it
+    args: dict[str, Any] = field(default_factory=dict)  # kept only for settings (SetResponseType, SetUnits)
+    reported: bool = False  # a live timeout already reported it as missing its Response
+    answer_conf: Confidence = Confidence.DOCUMENTED  # how sure we are that it gets a Response at all
+
+
+@dataclass(slots=True)
+class SeqState:
+    """An announced seq: its request, the Response that announced it, Feedback seen, the DelayedResponse."""
+
+    seq: int
+    connection: int
+    request: PendingRequest | None
+    response_line: int
+    response_ns: int
+    feedback: list[int] = field(default_factory=list)
+    delayed_line: int | None = None
+    delayed_code: int | None = None
+    reported: bool = False
+
+
+class SeqStatus(Enum):
+    NONE = "none"  # no seq involved (a Response without seq)
+    NEW = "new"  # a Response announcing a seq not seen before
+    DUPLICATE = "duplicate"  # a Response announcing a seq already announced (RP207)
+    KNOWN = "known"  # Feedback / DelayedResponse for an outstanding seq
+    ORPHAN = "orphan"  # Feedback / DelayedResponse for a seq never announced (RP206)
+    AFTER_DELAYED = "after-delayed"  # Feedback / DelayedResponse after the seq's DelayedResponse
+
+
+@dataclass(frozen=True, slots=True)
+class RequestEvent:
+    connection: int
+    line: Line
+    time_ns: int
+    text: str
+    checked: CheckedRequest
+    topic: str | None
+    id: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class ViolationEvent:
+    request: RequestEvent
+    violation: Violation
+
+
+@dataclass(frozen=True, slots=True)
+class ReplyEvent:
+    connection: int
+    line: int
+    time_ns: int
+    text: str
+    reply: Reply
+    request: PendingRequest | None  # the request it answers (by order for a Response, by seq otherwise)
+    seq_state: SeqState | None
+    seq_status: SeqStatus
+    expected_format: ReplyFormat | None  # None: either is fine (the reply to SetResponseType itself)
+    format_confidence: Confidence
+    after_oversize: PendingRequest | None = None  # an oversize request earlier on this still-open connection
+
+
+@dataclass(frozen=True, slots=True)
+class MalformedEvent:
+    connection: int
+    line: int
+    time_ns: int
+    text: str
+    error: ParseError
+    request: PendingRequest | None
+
+
+@dataclass(frozen=True, slots=True)
+class UnansweredEvent:
+    request: PendingRequest
+    why: str  # "closed" | "timeout" | "skipped" (a later request was answered first) | "end"
+    time_ns: int
+
+
+@dataclass(frozen=True, slots=True)
+class UndelayedEvent:
+    seq: SeqState
+    why: str
+    time_ns: int
+
+
+@dataclass(frozen=True, slots=True)
+class ConnectionSeen:
+    event: ConnectionEvent
+    unanswered: int = 0  # requests without Response when it closed
+    undelayed: int = 0  # announced seqs without DelayedResponse when it closed

@@ -1,0 +1,52 @@
+"""Offline check of a capture: records -> Checker (+ Session tables) -> grouped findings, in one pass."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from analyzer.capture.reader import ReadReport, read_metadata, read_records
+from analyzer.capture.session import Session, SessionBuilder
+from analyzer.checks.checker import Checker
+from analyzer.checks.config import CheckConfig
+from analyzer.checks.finding import FindingGroups
+from analyzer.protocol.spec import ApiSpec, Severity
+
+
+@dataclass
+class CheckResult:
+    capture: str
+    spec: ApiSpec
+    groups: FindingGroups
+    lines: int
+    requests: int
+    connections: int
+    session: Session | None
+
+    def counts(self) -> dict[Severity, int]:
+        return self.groups.counts()
+
+    @property
+    def failed(self) -> bool:
+        return self.counts()[Severity.ERROR] > 0
+
+
+def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | None = None, capture: str = "",
+                  session: bool = True) -> CheckResult:
+    """Check the files of one capture; CaptureError propagates for files that cannot be read at all."""
+    meta = read_metadata(paths)
+    builder = SessionBuilder() if session else None
+    checker = Checker(spec, config, builder)
+    groups = FindingGroups()
+    report = ReadReport()
+    feed = checker.feed
+    add = groups.add
+    for r in read_records(paths, report):
+        for f in feed(r):
+            add(f)
+    for f in checker.finish(report):
+        add(f)
+    sess = builder.build(paths, report, meta) if builder is not None else None
+    return CheckResult(capture or ", ".join(str(p) for p in paths), spec, groups, checker.lines, checker.requests,
+                       len(checker.connections), sess)
