@@ -1,8 +1,43 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail
+from analyzer.sim.faults import FAULT_HELP
+
+_FAULTS = "; ".join(f"{f.value}: {text}" for f, text in FAULT_HELP.items())
 
 
-def sim() -> None:
-    """Run the RapidPlan 2.4 controller simulator."""
-    not_built("sim", 3)
+def sim(
+    listen: Annotated[str, typer.Option(help="HOST:PORT to listen on")] = "127.0.0.1:9999",
+    cell: Annotated[list[Path] | None, typer.Option(help="extra cell.yaml whose project the controller knows "
+                                                    "(repeatable; the demo project is always there)")] = None,
+    fault: Annotated[str | None, typer.Option(help=f"comma-separated fault profiles. {_FAULTS}")] = None,
+    speedup: Annotated[float, typer.Option(help="simulated time runs this many times faster (moves, delays)")] = 1.0,
+    verbose: Annotated[bool, typer.Option("--verbose/--quiet", help="log connections and rejected requests")] = True,
+) -> None:
+    """Run the RapidPlan 2.4 controller simulator (see docs/simulator.md)."""
+    import logging
+
+    from analyzer.proxy.server import parse_hostport
+    from analyzer.sim.faults import FaultError, parse_faults
+    from analyzer.sim.server import run_sim
+
+    try:
+        host, port = parse_hostport(listen)
+        faults = parse_faults(fault)
+    except (ValueError, FaultError) as e:
+        fail(str(e))
+    if speedup <= 0:
+        fail("--speedup must be positive")
+    for c in cell or []:
+        if not c.is_file():
+            fail(f"{c}: no such cell file")
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING, format="sim: %(message)s")
+    try:
+        run_sim(host, port, cells=cell or [], faults=faults, speedup=speedup)
+    except OSError as e:
+        fail(f"cannot listen on {listen}: {e.strerror or e}")
