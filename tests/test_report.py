@@ -13,7 +13,14 @@ from analyzer.cli import app
 from analyzer.report import build_report_data, render_report, script_json
 from analyzer.report.data import KIND_DELAYED, KIND_REQUEST, KIND_RESPONSE
 from analyzer.report.render import build_payload
-from analyzer.report.sample import SESSION, XSS_SESSION, big_script, session_findings, write_script, xss_findings
+from analyzer.report.sample import (
+    SESSION,
+    XSS_SESSION,
+    big_script,
+    session_findings,
+    write_script,
+    xss_findings,
+)
 
 
 @pytest.fixture

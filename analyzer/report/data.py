@@ -5,26 +5,28 @@ How this works: `ReportData` is built once from a capture (`build_report_data`) 
 of the `check --format json` contract. The lines table is columnar (one list per column) so a 1,000,000-line
 capture costs a few lists, not a million objects.
 
-Until the checker's `Session` lands, `build_report_data` does its own small pass over the capture: it pairs
-requests with their replies (FIFO per connection for the immediate Response, `seq` for Feedback and
-DelayedResponse), derives move bars and mode intervals from them, and notes each line's related request. This
-pass only *links* lines for display; it never decides what is wrong (that is the checker's job: findings come in).
+`build_report_data` runs the checker once (`analyzer.checks.run.check_capture`), which yields both the findings
+and the `Session` tables; `from_session` turns those tables into the report's: each reply gets the row of its
+request (from the checker's links), moves become bars from Response to DelayedResponse, and GetMode replies and
+successful EnterOperationMode / EnterConfigurationMode completions become mode intervals. Nothing here decides
+what is wrong: that is the checker's job.
 """
 
 from __future__ import annotations
 
-from collections import deque
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from analyzer.protocol.messages import ParseError, ReplyKind, Request
-from analyzer.protocol.parse import decode, parse_reply, parse_request
+import pandas as pd
+
+if TYPE_CHECKING:
+    from analyzer.capture.session import Session
 
 # kind of each line, as embedded in the report (keep in sync with KIND_LABELS in report.js)
 KIND_REQUEST, KIND_RESPONSE, KIND_FEEDBACK, KIND_DELAYED, KIND_OTHER = 0, 1, 2, 3, 4
-_KIND = {ReplyKind.RESPONSE: KIND_RESPONSE, ReplyKind.FEEDBACK: KIND_FEEDBACK, ReplyKind.DELAYED: KIND_DELAYED}
 MOVE_TOPICS = frozenset({"move", "combinedmove", "jog", "movepreset"})
 _MODE_AFTER = {"enteroperationmode": "OPERATION", "enterconfigurationmode": "CONFIG"}
 
@@ -154,7 +156,6 @@ class ReportData:
     rules: Mapping[str, Mapping[str, str]] = field(default_factory=dict)  # code -> symbol/severity/rationale
     problems: list[str] = field(default_factory=list)  # capture damage, checker unavailable, ...
     gaps: list[dict[str, Any]] = field(default_factory=list)
-    checked: bool = True  # False: findings were not computed (no checker), so no verdict can be given
     cell_note: str = "no cell model given (use --cell)"
 
 
@@ -171,189 +172,141 @@ def rules_table() -> dict[str, dict[str, str]]:
     return out
 
 
-def _str(v: object) -> str | None:
-    return v if isinstance(v, str) else None
+_ROBOT = re.compile(r"robot_name\s*:\s*'?([^,}'\s]+)")
+_MODE = re.compile(r"mode\s*:\s*([A-Za-z]+)")
+_KIND_BY_NAME = {"request": KIND_REQUEST, "Response": KIND_RESPONSE, "Feedback": KIND_FEEDBACK,
+                 "DelayedResponse": KIND_DELAYED}
 
 
-def _robot_of(req: Request) -> str | None:
-    args = req.args
-    name = _str(args.get("robot_name"))
-    if name:
-        return name
-    names = args.get("robot_names")
-    if isinstance(names, list) and names:
-        return ",".join(n for n in names if isinstance(n, str))
-    return None
-
-
-@dataclass(slots=True)
-class _Pending:
-    row: int
-    topic: str
-    robot: str | None
-    id: str | None
-
-
-@dataclass(slots=True)
-class _Delayed:
-    req: _Pending
-    start_ns: int
-    connection: int
+def _opt_int(v: object) -> int | None:
+    return None if v is None or v is pd.NA or (isinstance(v, float) and v != v) else int(v)  # type: ignore[call-overload]
 
 
 def build_report_data(
     capture: str,
-    findings: Iterable[Mapping[str, Any]] = (),
+    findings: Iterable[Mapping[str, Any]] | None = None,
     *,
-    checked: bool = True,
     kinematics: Kinematics | None = None,
     cell_note: str | None = None,
     problems: Iterable[str] = (),
+    config: Any = None,
 ) -> ReportData:
-    """Read a capture (file, directory or glob) and assemble the report's data around the given findings."""
-    from analyzer.capture import (
-        ConnectionEvent,
-        ConnectionEventKind,
-        GapRecord,
-        LineRecord,
-        ReadReport,
-        read_metadata,
-        read_records,
-        resolve_capture_paths,
-    )
+    """Check a capture (file, directory or glob) and assemble the report's data: one pass of the checker gives
+    the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own."""
+    from analyzer.capture import resolve_capture_paths
+    from analyzer.checks.run import check_capture
+    from analyzer.protocol.spec import load_spec
 
     paths = resolve_capture_paths(capture)
-    metas = read_metadata(paths)
-    meta = dict(metas[0]) if metas else {}
-    report = ReadReport()
-    lines = Lines()
-    conns: dict[int, dict[str, Any]] = {}
-    gaps: list[dict[str, Any]] = []
-    outstanding: dict[int, deque[_Pending]] = {}
-    by_seq: dict[int, _Delayed] = {}
+    spec = load_spec()
+    result = check_capture(paths, spec, config, capture=capture)
+    if findings is None:
+        found = [g.to_json() for g in result.groups.sorted()]
+    else:
+        found = [dict(f) for f in findings]
+    assert result.session is not None
+    return from_session(result.session, capture, found, kinematics=kinematics, cell_note=cell_note,
+                        problems=problems, n_paths=len(paths))
+
+
+def from_session(
+    session: Session,
+    capture: str,
+    findings: list[dict[str, Any]],
+    *,
+    kinematics: Kinematics | None = None,
+    cell_note: str | None = None,
+    problems: Iterable[str] = (),
+    n_paths: int = 1,
+) -> ReportData:
+    """The adapter from the checker's Session tables (lines, links, connections) to ReportData."""
+    lf = session.lines
+    n = len(lf)
+    conn = lf["connection"].astype("int64").to_numpy().tolist()
+    direc = lf["direction"].astype(object).to_numpy().tolist()
+    index = lf["index"].astype("int64").to_numpy().tolist()
+    times = lf["time_ns"].astype("int64").to_numpy().tolist()
+    texts = lf["text"].astype(object).to_numpy().tolist()
+    kind = [_KIND_BY_NAME.get(k, KIND_OTHER) for k in lf["kind"].astype(object).to_numpy().tolist()]
+    seq = lf["seq"].fillna(-1).astype("int64").to_numpy().tolist()
+    related = [-1] * n
+    row_of: dict[tuple[int, int], int] = {}  # (connection, index) -> row, one dict per direction
+    ctl_row: dict[tuple[int, int], int] = {}
+    for r in range(n):
+        (row_of if direc[r] == "client" else ctl_row)[(conn[r], index[r])] = r
+    lines = Lines(conn, direc, index, times, texts, related, kind, seq)
+
     moves: list[Move] = []
     mode_points: list[tuple[int, str]] = []
-    pieces: dict[tuple[int, str, int], int] = {}  # an oversize line's pieces become one row
-
-    for rec in read_records(paths, report):
-        if isinstance(rec, LineRecord):
-            ln = rec.line
-            d = rec.direction.value
-            if not ln.complete or ln.offset:
-                key = (rec.connection, d, ln.index)
-                row = pieces.get(key)
-                if row is not None:
-                    if len(lines.text[row]) < 4096:
-                        lines.text[row] += ln.data.decode("latin-1")[:4096]
-                    if ln.complete:
-                        del pieces[key]
-                    continue
-                row = lines.append(rec.connection, d, ln.index, rec.time_ns, ln.data.decode("latin-1")[:4096])
-                if not ln.complete:
-                    pieces[key] = row
+    lk = session.links
+    if len(lk):
+        cols = {c: lk[c].astype(object).where(lk[c].notna(), None).to_numpy().tolist() for c in (
+            "connection", "request_line", "topic", "id", "response_line", "response_ns", "response_code", "seq",
+            "delayed_line", "delayed_code", "feedback_lines")}
+        for i in range(len(lk)):
+            c = int(cols["connection"][i])
+            req = row_of.get((c, int(cols["request_line"][i])), -1)
+            replies = [cols["response_line"][i], cols["delayed_line"][i], *(cols["feedback_lines"][i] or ())]
+            rows = [ctl_row.get((c, int(x)), -1) for x in replies if x is not None]
+            for rr in rows:
+                if rr >= 0:
+                    related[rr] = req
+            topic = str(cols["topic"][i] or "")
+            low = topic.lower()
+            resp_ns = cols["response_ns"][i]
+            if resp_ns is None:
                 continue
-            text = ln.data.decode("latin-1")
-            if d == "client":
-                row = lines.append(rec.connection, d, ln.index, rec.time_ns, text)
-                parsed = parse_request(decode(ln.data)) if len(ln.data) < 2048 else None
-                if isinstance(parsed, Request):
-                    lines.kind[row] = KIND_REQUEST
-                    topic = parsed.topic_str or ""
-                    pid = parsed.id
-                    outstanding.setdefault(rec.connection, deque()).append(
-                        _Pending(row, topic, _robot_of(parsed), pid if isinstance(pid, str) else None))
-                continue
-            row = lines.append(rec.connection, d, ln.index, rec.time_ns, text)
-            reply = parse_reply(decode(ln.data))
-            if isinstance(reply, ParseError):
-                continue
-            lines.kind[row] = _KIND[reply.kind]
-            seq = reply.seq
-            if seq is None and reply.fields and reply.fields[0].isdigit():  # CSV without a spec: first field
-                seq = int(reply.fields[0])
-            lines.seq[row] = -1 if seq is None else seq
-            if reply.kind is ReplyKind.RESPONSE:
-                q = outstanding.get(rec.connection)
-                if not q:
-                    continue
-                req = q.popleft()
-                lines.related[row] = req.row
-                low = req.topic.lower()
-                if low == "getmode" and reply.code == 0:
-                    m = _str(reply.data.get("mode")) or (reply.fields[0] if reply.fields else None)
-                    if m:
-                        mode_points.append((rec.time_ns, m.upper()))
-                if seq is not None and reply.code == 0:
-                    by_seq[seq] = _Delayed(req, rec.time_ns, rec.connection)
+            code = cols["response_code"][i]
+            dl = cols["delayed_line"][i]
+            drow = ctl_row.get((c, int(dl)), -1) if dl is not None else -1
+            done_ns = times[drow] if drow >= 0 else None
+            if low == "getmode" and code == 0 and rows and rows[0] >= 0:
+                m = _MODE.search(texts[rows[0]])
+                if m or texts[rows[0]].count(",") >= 2:
+                    mode_points.append((int(resp_ns), (m.group(1) if m else texts[rows[0]].split(",")[2]).upper()))
+            if low in _MODE_AFTER:
+                if cols["seq"][i] is None and code == 0:
+                    mode_points.append((int(resp_ns), _MODE_AFTER[low]))
+                elif done_ns is not None and cols["delayed_code"][i] == 0:
+                    mode_points.append((done_ns, _MODE_AFTER[low]))
+            if low in MOVE_TOPICS:
+                rm = _ROBOT.search(texts[req]) if req >= 0 else None
+                s = cols["seq"][i]
+                if s is None:
+                    end: int | None = int(resp_ns)
+                    mcode = int(code) if code is not None else None
                 else:
-                    if low in _MODE_AFTER and reply.code == 0:
-                        mode_points.append((rec.time_ns, _MODE_AFTER[low]))
-                    if low in MOVE_TOPICS:
-                        moves.append(Move(req.robot or "?", seq, req.topic, rec.connection, rec.time_ns,
-                                          rec.time_ns, reply.code, req.row, req.id))
-            else:
-                pend = by_seq.get(seq) if seq is not None else None
-                if pend is None:
-                    continue
-                lines.related[row] = pend.req.row
-                if reply.kind is ReplyKind.DELAYED:
-                    del by_seq[seq]  # type: ignore[arg-type]
-                    low = pend.req.topic.lower()
-                    if low in _MODE_AFTER and reply.code == 0:
-                        mode_points.append((rec.time_ns, _MODE_AFTER[low]))
-                    if low in MOVE_TOPICS:
-                        moves.append(Move(pend.req.robot or "?", seq, pend.req.topic, pend.connection,
-                                          pend.start_ns, rec.time_ns, reply.code, pend.req.row, pend.req.id))
-        elif isinstance(rec, ConnectionEvent):
-            c = conns.setdefault(rec.connection, {"client": rec.client, "upstream": rec.upstream,
-                                                  "opened": None, "closed": None, "by": None, "reason": None})
-            if rec.kind is ConnectionEventKind.OPEN:
-                c["opened"] = rec.time_ns
-            elif rec.kind is ConnectionEventKind.CLOSE:
-                c["closed"] = rec.time_ns
-                c["by"] = rec.closed_by.value if rec.closed_by else None
-                c["reason"] = rec.reason
-            elif rec.kind in (ConnectionEventKind.REFUSED, ConnectionEventKind.REJECTED):
-                c["opened"] = c["opened"] or rec.time_ns
-                c["closed"] = rec.time_ns
-                c["reason"] = rec.kind.value
-            elif c["reason"] is None:
-                c["reason"] = rec.reason
-        elif isinstance(rec, GapRecord):
-            gaps.append({"connection": rec.connection, "direction": rec.direction.value if rec.direction else None,
-                         "time_ns": rec.time_ns, "lines_lost": rec.lines_lost, "bytes_lost": rec.bytes_lost,
-                         "reason": rec.reason})
-
-    # moves announced but never finished: open bars to the end of the capture
-    end = lines.time_ns[-1] if lines.time_ns else 0
-    for seq, pend in by_seq.items():
-        if pend.req.topic.lower() in MOVE_TOPICS:
-            moves.append(Move(pend.req.robot or "?", seq, pend.req.topic, pend.connection, pend.start_ns, None,
-                              None, pend.req.row, pend.req.id))
+                    end = done_ns
+                    dc = cols["delayed_code"][i]
+                    mcode = int(dc) if dc is not None else None
+                ident = cols["id"][i]
+                moves.append(Move(rm.group(1) if rm else "?", None if s is None else int(s), topic, c, int(resp_ns),
+                                  end, mcode, req, None if ident is None else str(ident)))
     moves.sort(key=lambda m: m.start_ns)
 
-    connections = [Connection(k, v["client"], v["upstream"], v["opened"], v["closed"], v["by"], v["reason"])
-                   for k, v in sorted(conns.items())]
-    start = min([*lines.time_ns[:1], *(c.opened_ns for c in connections if c.opened_ns)], default=0)
-    stop = max([end, *(c.closed_ns for c in connections if c.closed_ns)], default=0)
+    connections = []
+    for rec in session.connections.to_dict("records"):
+        connections.append(Connection(int(rec["connection"]), str(rec["client"]), str(rec["upstream"]),
+                                      _opt_int(rec["opened_ns"]), _opt_int(rec["closed_ns"]),
+                                      rec["closed_by"] or None, rec["reason"] or rec["errors"] or None))
+    start = min([*times[:1], *(c.opened_ns for c in connections if c.opened_ns)], default=0)
+    stop = max([*times[-1:], *(c.closed_ns for c in connections if c.closed_ns)], default=0)
     data = ReportData(
-        capture=Path(capture).name if len(paths) == 1 else capture,
+        capture=Path(capture).name if n_paths == 1 else capture,
         capture_arg=capture,
-        meta=meta,
-        findings=[dict(f) for f in findings],
+        meta=dict(session.metadata[0]) if session.metadata else {},
+        findings=findings,
         lines=lines,
         connections=connections,
         moves=moves,
         modes=mode_intervals(mode_points, start, stop),
         kinematics=kinematics,
         rules=rules_table(),
-        problems=[*report.problems, *problems],
-        gaps=gaps,
-        checked=checked,
+        problems=[*session.report.problems, *problems],
     )
     if cell_note is not None:
         data.cell_note = cell_note
-    attach_robots(data)
+    attach_rows(data, row_of, ctl_row)
     return data
 
 
@@ -374,36 +327,18 @@ def mode_intervals(points: Sequence[tuple[int, str]], start: int, stop: int) -> 
     return [iv for iv in out if not (iv.mode == "UNKNOWN" and iv.end_ns <= iv.start_ns)]
 
 
-def attach_robots(data: ReportData) -> None:
-    """Give each finding a `row` (its line in the table, -1 if not found) and a `robot` where a request names one."""
-    want: dict[tuple[int, str, int], list[dict[str, Any]]] = {}
-    for f in data.findings:
-        f.setdefault("row", -1)
-        c, d, i = f.get("connection"), f.get("direction"), f.get("line")
-        if isinstance(c, int) and isinstance(d, str) and isinstance(i, int):
-            want.setdefault((c, d, i), []).append(f)
-    if not want:
-        return
+def attach_rows(data: ReportData, client_rows: Mapping[tuple[int, int], int],
+                controller_rows: Mapping[tuple[int, int], int]) -> None:
+    """Give each finding a `row` (its line in the table, -1: none) and a `robot` where its request names one."""
     L = data.lines
-    for r in range(len(L)):
-        key = (L.connection[r], L.direction[r], L.index[r])
-        fs = want.get(key)
-        if fs is None:
-            continue
-        for f in fs:
-            f["row"] = r
-    robot_by_row: dict[int, str] = {m.request_row: m.robot for m in data.moves if m.request_row >= 0}
     for f in data.findings:
-        if f.get("robot"):
-            continue
-        r = f["row"]
-        if r < 0:
+        c, d, i = f.get("connection"), f.get("direction"), f.get("line")
+        rows = client_rows if d == "client" else controller_rows
+        r = rows.get((c, i), -1) if isinstance(c, int) and isinstance(i, int) and d else -1
+        f["row"] = r
+        if f.get("robot") or r < 0:
             continue
         req = r if L.kind[r] == KIND_REQUEST else L.related[r]
-        robot = robot_by_row.get(req) if req >= 0 else None
-        if robot is None and req >= 0:
-            parsed = parse_request(decode(L.text[req].encode("latin-1")))
-            if isinstance(parsed, Request):
-                robot = _robot_of(parsed)
-        if robot:
-            f["robot"] = robot
+        m = _ROBOT.search(L.text[req]) if req >= 0 else None
+        if m:
+            f["robot"] = m.group(1)

@@ -52,8 +52,11 @@ def _finding(f: Mapping[str, Any], t0: int) -> dict[str, Any]:
             out[k] = str(v)
     t = f.get("time_ns")
     out["t"] = _rel(t, t0) if isinstance(t, int) else None
+    out.setdefault("row", -1)
     for src, dst in (("first", "first_t"), ("last", "last_t")):
         v = f.get(src)
+        if isinstance(v, Mapping):  # FindingGroup occurrence {connection, line, time_ns}
+            v = v.get("time_ns")
         if isinstance(v, int):
             out[dst] = v - t0
     return out
@@ -120,8 +123,7 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
         "t0": str(t0),
         "duration_ns": duration,
         "nlines": len(L),
-        "checked": data.checked,
-        "checker_note": None if data.checked else "no checker ran",
+        "checked": True,
         "findings": listed,
         "omitted": omitted,
         "max_per_rule": max_per_rule,

@@ -34,7 +34,7 @@ SESSION: list[Step] = [
     (1, "controller", "{topic: EnterOperationMode, type: DelayedResponse, id: 3, data: {seq: 2}}"),
     (1, "client", "{topic: Move, id: 4, data: {robot_name: robot1, target: home, move_type: roadmap, speed: 0.5}}"),
     (1, "controller", "{topic: Move, type: Response, id: 4, data: {seq: 3}}"),
-    (2, "client", "{topic: SetResponseType, data: {type: CSV}}"),
+    (2, "client", "{topic: SetResponseType, data: {response_type: CSV}}"),
     (2, "controller", "SetResponseType,0"),
     (1, "controller", "{topic: Move, type: Feedback, id: 4, data: {seq: 3}}"),
     (1, "controller", "{topic: Move, type: DelayedResponse, id: 4, data: {seq: 3}}"),

@@ -1,0 +1,135 @@
+"""The HTML report in a real headless Chromium (/usr/bin/chromium): verdict, filters, links, no network, XSS."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from analyzer.report import build_report_data, render_report
+from analyzer.report.sample import SESSION, XSS, XSS_ATTR, XSS_SESSION, big_script, write_script, xss_findings
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"{CHROMIUM} is not installed (system browser required)"),
+]
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[object]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+class Page:
+    """A page that records console errors, page errors, dialogs and every request other than the file itself."""
+
+    def __init__(self, browser: object, path: Path) -> None:
+        self.ctx = browser.new_context(viewport={"width": 1400, "height": 1000})  # type: ignore[attr-defined]
+        self.page = self.ctx.new_page()
+        self.errors: list[str] = []
+        self.dialogs: list[str] = []
+        self.requests: list[str] = []
+        url = path.resolve().as_uri()
+        self.page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.on("dialog", lambda d: (self.dialogs.append(d.message), d.dismiss()))
+        self.page.on("request", lambda r: r.url != url and self.requests.append(r.url))
+        self.page.goto(url)
+        self.page.wait_for_selector("#verdict-badge")
+        self.page.wait_for_function("document.querySelectorAll('#conv-view .cv-row').length > 0")
+
+    def close(self) -> None:
+        self.ctx.close()
+
+
+def _render(tmp_path: Path, name: str, script: list, extra: list | None = None, **kw: object) -> Path:
+    cap = write_script(tmp_path / f"{name}.mcap", script, **kw)  # type: ignore[arg-type]
+    data = build_report_data(str(cap))
+    if extra:
+        data = build_report_data(str(cap), [*data.findings, *extra])
+    out = tmp_path / f"{name}.html"
+    render_report(data, out)
+    return out
+
+
+def test_report_in_browser(browser: object, tmp_path: Path) -> None:
+    pg = Page(browser, _render(tmp_path, "session", SESSION))
+    page = pg.page
+    try:
+        assert page.inner_text("#verdict-badge") == "FAIL"
+        assert "error" in page.inner_text("#counts")
+        all_cards = page.locator(".finding").count()
+        assert all_cards >= 4
+        page.click("#sev-filter button[data-sev=warning]")
+        sevs = page.eval_on_selector_all(".finding", "els => els.map(e => e.dataset.sev)")
+        assert sevs and set(sevs) == {"warning"} and len(sevs) < all_cards
+        page.click("#sev-filter button[data-sev=error]")
+        card = page.locator(".finding[data-code=RP113]").first
+        row = card.get_attribute("data-row")
+        card.locator("button.goto").click()
+        target = page.locator(f'#conv-view .cv-row[data-row="{row}"]')
+        target.wait_for()
+        assert "hl" in (target.get_attribute("class") or "")
+        assert "collision_check: maybe" in target.inner_text()
+        box = target.bounding_box()
+        assert box is not None and box["y"] >= 0 and box["y"] + box["height"] <= 1000, box
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "report-session-jump.png"))
+        page.evaluate("window.scrollTo(0, 0)")
+        page.screenshot(path=str(ARTIFACTS / "report-session.png"), full_page=True)
+        # the timeline draws bars and markers, and zooms
+        assert page.locator("#timeline-svg .tl-move").count() >= 3
+        assert page.locator("#timeline-svg .tl-finding").count() >= 3
+        page.click("text=Zoom in")
+        assert page.locator("#timeline-svg").count() == 1
+        assert "no cell model given (use --cell)" in page.inner_text("#kinematics")
+        assert pg.errors == [] and pg.requests == [] and pg.dialogs == []
+    finally:
+        pg.close()
+
+
+def test_xss_capture_renders_inert(browser: object, tmp_path: Path) -> None:
+    out = _render(tmp_path, "xss", XSS_SESSION, xss_findings(), clients={1: '<img src=x onerror=alert("c")>:1'})
+    pg = Page(browser, out)
+    page = pg.page
+    try:
+        page.wait_for_timeout(300)
+        assert pg.dialogs == []
+        assert page.evaluate("document.querySelectorAll('img, iframe, object, embed').length") == 0
+        assert page.evaluate("[...document.querySelectorAll('b')].filter(b => b.textContent === 'bold').length") == 0
+        assert page.evaluate("document.querySelectorAll('script').length") == 3
+        assert page.evaluate("document.querySelectorAll('#app svg [onload], #app [onerror]').length") == 0
+        text = page.inner_text("body")
+        assert XSS in text and XSS_ATTR in text and "<b>bold</b>" in text
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "report-xss.png"), full_page=True)
+        assert pg.errors == [] and pg.requests == []
+    finally:
+        pg.close()
+
+
+def test_compressed_lines_unpack(browser: object, tmp_path: Path) -> None:
+    out = _render(tmp_path, "big", list(big_script(30_000)), step_ns=2_000_000)
+    assert 'id="rp-lines">{' not in out.read_text()
+    pg = Page(browser, out)
+    page = pg.page
+    try:
+        status = page.inner_text("#conv-status")
+        assert status.endswith("lines") and "30,0" in status
+        page.select_option("#conv-conn", "2")
+        assert page.locator("#conv-view .cv-row .cn").first.inner_text() == "#2"
+        assert pg.errors == [] and pg.requests == []
+    finally:
+        pg.close()
