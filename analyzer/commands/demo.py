@@ -1,8 +1,63 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail
 
 
-def demo() -> None:
-    """The whole main job on the embedded demo cell: sim, proxy, scripted client, check, report."""
-    not_built("demo", 7)
+def demo(
+    captures: Annotated[Path, typer.Option("--captures", help="where the capture goes")] = Path("captures"),
+    reports: Annotated[Path, typer.Option("--reports", help="where the HTML report goes")] = Path("reports"),
+    speedup: Annotated[float, typer.Option("--speedup", help="simulated motion runs this much faster")] = 20.0,
+) -> None:
+    """The whole main job on the embedded demo cell: sim, recording proxy, scripted client, check, report.
+
+    Nothing else to install or start. The scripted commissioning session makes four deliberate mistakes
+    (a misspelled optional key, a bad boolean, a direct move that clips the fixture, a setting not reissued
+    after a reload); the check finds them and the report explains them. Exits 0 when the job ran.
+    """
+    import asyncio
+
+    from analyzer.capture import CaptureError
+    from analyzer.checks.run import check_capture
+    from analyzer.demo import default_capture_path, record_demo
+    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.report import render_report
+    from analyzer.report.data import from_session
+
+    try:
+        spec = load_spec()
+        capture = default_capture_path(captures)
+        typer.echo("demo: simulator (demo cell) + recording proxy + scripted commissioning session ...")
+        rec = asyncio.run(record_demo(capture, spec, speedup))
+        result = check_capture([capture], spec, capture=str(capture))
+    except (CaptureError, SpecError) as e:
+        fail(str(e))
+    except OSError as e:
+        fail(f"demo: {e.strerror or e}")
+    assert result.session is not None
+    groups = result.groups.sorted()
+    data = from_session(result.session, str(capture), [g.to_json() for g in groups])
+    out = reports / f"{capture.stem}.html"
+    try:
+        render_report(data, out)
+    except OSError as e:
+        fail(f"cannot write {out}: {e.strerror or e}")
+    counts = result.counts()
+    from analyzer.protocol.spec import Severity
+
+    typer.echo(f"capture: {capture}  ({result.lines} lines, {result.requests} requests on "
+               f"{result.connections} connections; {rec.refused} refused by the controller)")
+    typer.echo(f"report:  {out}")
+    typer.echo("findings:")
+    for g in groups:
+        f = g.first
+        where = f"conn {f.connection} line {f.line}" if f.line is not None else "capture"
+        times = f" x{g.count}" if g.count > 1 else ""
+        typer.echo(f"  {f.severity.label:<8}{f.code} {f.rule:<34}{where:<18}{f.message}{times}")
+    verdict = "FAIL" if counts[Severity.ERROR] else "PASS"
+    typer.echo(f"verdict: {verdict}  ({counts[Severity.ERROR]} errors, {counts[Severity.WARNING]} warnings, "
+               f"{counts[Severity.INFO]} info) - the demo's mistakes are deliberate; open the report to see them")

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Union
+from typing import Any, Union
 
 import yaml
 
@@ -53,6 +54,7 @@ class _Bail(Exception):
 # test (tests/test_inline_yaml.py) checks it on generated inputs.
 _SAFE = re.compile(r"[A-Za-z0-9_.+\-~/ {}\[\],:]*")
 _BAD_DASH = re.compile(r"[{\[,:]-(?![0-9.])")
+_json_loads: Callable[[str], Any]
 try:  # orjson reads the JSON form about 4x faster than the standard library; either gives the same values
     from orjson import loads as _json_loads
 except ImportError:  # pragma: no cover

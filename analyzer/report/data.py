@@ -246,7 +246,7 @@ def from_session(
         for i in range(len(lk)):
             c = int(cols["connection"][i])
             req = row_of.get((c, int(cols["request_line"][i])), -1)
-            replies = [cols["response_line"][i], cols["delayed_line"][i], *(cols["feedback_lines"][i] or ())]
+            replies = [cols["response_line"][i], cols["delayed_line"][i], *(() if cols["feedback_lines"][i] is None else cols["feedback_lines"][i])]
             rows = [ctl_row.get((c, int(x)), -1) for x in replies if x is not None]
             for rr in rows:
                 if rr >= 0:
