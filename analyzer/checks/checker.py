@@ -499,7 +499,7 @@ class Checker:
                 grace = (0, 0)
             n_pending = sum(1 for p in c.pending if not p.reported)
             n_seq = sum(1 for s in self._outstanding.values() if s.connection == c.id and not s.reported)
-            self._dispatch("connection", ConnectionSeen(ev, n_pending, n_seq))
+            self._dispatch("connection", ConnectionSeen(ev, n_pending, n_seq, c.reset_reported))
             self._close_outstanding(c, ev.time_ns, grace[0], grace[1], "closed")
             c.closed = True
             if c.ip is not None:
@@ -511,6 +511,8 @@ class Checker:
                     self._ip_open[c.ip] = n
         else:
             self.connections.add(ev.connection)
+            if kind is ConnectionEventKind.ERROR:
+                self._conn(ev.connection).reset_reported = True
             self._dispatch("connection", ConnectionSeen(ev))
 
     def _close_outstanding(self, c: _Conn, now: int, resp_grace: int, delayed_grace: int, why: str) -> None:

@@ -119,3 +119,4 @@ class ConnectionSeen:
     event: ConnectionEvent
     unanswered: int = 0  # requests without Response when it closed
     undelayed: int = 0  # announced seqs without DelayedResponse when it closed
+    errored: bool = False  # an error event on this connection came before this close

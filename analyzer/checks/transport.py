@@ -29,6 +29,8 @@ def connection_reset(ctx: Context, seen: ConnectionSeen) -> None:
             left.append(f"{seen.unanswered} request(s) without Response")
         if seen.undelayed:
             left.append(f"{seen.undelayed} seq(s) without DelayedResponse")
+        if seen.errored:
+            return  # the error event was reported already
         if ev.reason not in _ORDERLY:
             ctx.emit("connection-reset", f"connection {ev.connection} ended{by} with {ev.reason}"
                      + (f", leaving {' and '.join(left)}" if left else ""), key=f"close|{ev.reason}",

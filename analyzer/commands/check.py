@@ -1,11 +1,60 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail, not_built
 
 
-def check() -> None:
-    """Check a capture against the rule catalog."""
-    not_built("check", 5)
+def check(
+    capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
+    cell: Annotated[Path | None, typer.Option("--cell", help="cell model (RP4xx kinematic rules)")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="text | json | junit | sarif")] = "text",
+    output: Annotated[Path | None, typer.Option("--output", "-o", help="write the report here (default stdout)")] = None,
+    config: Annotated[Path | None, typer.Option("--config", help="YAML: select, ignore, severity, thresholds")] = None,
+    select: Annotated[list[str] | None, typer.Option("--select", help="codes, symbols or prefixes (RP2)")] = None,
+    ignore: Annotated[list[str] | None, typer.Option("--ignore", help="codes, symbols or prefixes to skip")] = None,
+    strict: Annotated[bool, typer.Option("--strict", help="do not cap findings on assumed facts at warning")] = False,
+) -> None:
+    """Check a capture against the rule catalog. Exit 0: no error; 1: an error finding; 2: unreadable input."""
+    import sys
+
+    from analyzer.capture import CaptureError, resolve_capture_paths
+    from analyzer.checks.config import ConfigError, load_config
+    from analyzer.checks.output import FORMATS, write
+    from analyzer.checks.registry import RegistryError, verify_registry
+    from analyzer.checks.run import check_capture
+    from analyzer.protocol.spec import SpecError, load_spec
+
+    if fmt not in FORMATS:
+        fail(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    try:
+        spec = load_spec()
+        verify_registry(spec)
+        cfg = load_config(config).with_options(select, ignore, strict)
+        cfg.validate(spec.catalog.rules)
+        paths = resolve_capture_paths(capture)
+        result = check_capture(paths, spec, cfg, capture)
+    except (CaptureError, ConfigError, SpecError, RegistryError) as e:
+        fail(str(e))
+    except OSError as e:
+        fail(f"{capture}: cannot read ({e.strerror or e})")
+    if cell is not None and not cell.is_file():
+        fail(f"--cell {cell}: no such file")
+    try:
+        if output is None:
+            write(result, fmt, sys.stdout, color=sys.stdout.isatty())
+        else:
+            output.parent.mkdir(parents=True, exist_ok=True)
+            with output.open("w", encoding="utf-8") as fh:
+                write(result, fmt, fh)
+    except BrokenPipeError:  # `check ... | head`: the reader went away; the verdict still stands
+        pass
+    except OSError as e:
+        fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
+    raise typer.Exit(1 if result.failed else 0)
 
 
 def spec_diff() -> None:

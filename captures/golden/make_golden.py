@@ -1,0 +1,229 @@
+"""Regenerate the golden captures: scripted clients against the real simulator, findings next to each capture.
+
+One command: `.venv/bin/python captures/golden/make_golden.py` (rewrites `*.mcap` and `*.findings.json` here).
+
+How this works: the simulator's sans-IO `ControllerState` runs on a fake clock (no sockets, no wall time), so
+every run gives byte-identical traffic; the client and controller byte streams are framed by the real
+`LineFramer` into the records the proxy's recorder would produce and written with the real `CaptureWriter`.
+The expected findings are the current `check --format json` output; `tests/test_checks_golden.py` re-checks
+each capture and compares. Review the diff of the `.findings.json` files when a rule changes.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from analyzer.capture.records import (  # noqa: E402
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    LineRecord,
+    Record,
+)
+from analyzer.checks.script import T0, UPSTREAM, write_capture  # noqa: E402
+from analyzer.protocol.framer import LineFramer  # noqa: E402
+from analyzer.sim.faults import Fault  # noqa: E402
+from analyzer.sim.state import Close, ControllerState, Send  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+PROJECT = "demo"
+
+
+class Drive:
+    """Scripted clients talking to a ControllerState on a fake clock; collects capture records."""
+
+    def __init__(self, faults: frozenset[Fault] = frozenset(), speedup: float = 20.0) -> None:
+        self.sim = ControllerState(faults=faults, speedup=speedup)
+        self.now = 0.0
+        self.records: list[Record] = []
+        self.framers: dict[tuple[int, Direction], LineFramer] = {}
+        self.peers: dict[int, str] = {}
+        self.closed: set[int] = set()
+
+    def _t(self) -> int:
+        return T0 + round(self.now * 1e9)
+
+    def _emit(self, out: list) -> None:
+        for ev in out:
+            if isinstance(ev, Send):
+                self._line(ev.conn, Direction.CONTROLLER, ev.data)
+            elif isinstance(ev, Close) and ev.conn not in self.closed:
+                self._close(ev.conn, ClosedBy.CONTROLLER, "reset" if ev.reset else "eof")
+
+    def _line(self, conn: int, d: Direction, data: bytes) -> None:
+        fr = self.framers.setdefault((conn, d), LineFramer())
+        for ln in fr.feed(data):
+            self.records.append(LineRecord(conn, d, self._t(), ln))
+
+    def _close(self, conn: int, by: ClosedBy, reason: str) -> None:
+        for d in Direction:
+            fr = self.framers.pop((conn, d), None)
+            if fr is not None:
+                for ln in fr.close():
+                    self.records.append(LineRecord(conn, d, self._t(), ln))
+        if reason == "reset":
+            self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.ERROR, self.peers[conn],
+                                                UPSTREAM, by, "reset"))
+        self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.CLOSE, self.peers[conn], UPSTREAM,
+                                            by, reason))
+        self.closed.add(conn)
+        self.sim.close(conn, self.now)
+
+    def wait(self, seconds: float) -> Drive:
+        end = self.now + seconds
+        while True:
+            nxt = self.sim.next_deadline()
+            if nxt is None or nxt > end:
+                break
+            self.now = max(self.now, nxt)
+            self._emit(self.sim.poll(self.now))
+        self.now = end
+        self._emit(self.sim.poll(self.now))
+        return self
+
+    def open(self, conn: int, ip: str = "10.0.0.7") -> Drive:
+        self.peers[conn] = f"{ip}:{50000 + conn}"
+        self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.OPEN, self.peers[conn], UPSTREAM))
+        self._emit(self.sim.open(conn, ip, self.now))
+        return self
+
+    def send(self, conn: int, line: str | bytes, wait: float = 0.05) -> Drive:
+        data = line if isinstance(line, bytes) else line.encode() + b"\r\n"
+        if conn in self.closed:
+            return self
+        self._line(conn, Direction.CLIENT, data)
+        self._emit(self.sim.receive(conn, data, self.now))
+        return self.wait(wait)
+
+    def close(self, conn: int) -> Drive:
+        if conn not in self.closed:
+            self._close(conn, ClosedBy.CLIENT, "eof")
+        return self
+
+
+def setup(d: Drive, conn: int = 1) -> Drive:
+    d.open(conn)
+    d.send(conn, "{topic: GetMode, id: 1}")
+    d.send(conn, f"{{topic: LoadProject, id: 2, data: {{project_name: {PROJECT}}}}}", wait=2.0)
+    d.send(conn, "{topic: EnterOperationMode, id: 3}", wait=2.0)
+    return d
+
+
+def cycle(d: Drive, conn: int, n: int, first_id: int = 10) -> Drive:
+    i = first_id
+    for _ in range(n):
+        for target in ("pick_approach", "pick", "pick_approach", "place_approach", "place", "home"):
+            d.send(conn, f"{{topic: Move, id: {i}, data: {{robot_name: robot1, target: {target}, move_type: direct}}}}",
+                   wait=3.0)
+            i += 1
+            d.send(conn, f"{{topic: GetJointConfiguration, id: {i}, data: {{robot_name: robot1}}}}")
+            i += 1
+    return d
+
+
+def clean() -> Drive:
+    d = setup(Drive())
+    cycle(d, 1, 2)
+    d.send(1, "{topic: SetResponseType, id: 90, data: {response_type: csv, set_ip_default: yes}}")
+    d.send(1, "{topic: GetMode, id: 91}")
+    d.send(1, "{topic: Move, id: 92, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=3.0)
+    d.open(2)  # a second connection from the same IP inherits CSV (set_ip_default)
+    d.send(2, "{topic: GetMode}")
+    d.send(2, "{topic: GetJointConfiguration, data: {robot_name: robot1}}")
+    d.close(2)
+    d.send(1, "{topic: SetResponseType, id: 93, data: {response_type: yaml}}")
+    d.send(1, "{topic: EnterConfigurationMode, id: 94}", wait=2.0)
+    d.send(1, "{topic: GetMode, id: 95}")
+    return d.close(1)
+
+
+def client_mistakes() -> Drive:
+    """Formation mistakes a PLC programmer makes, repeated every cycle (grouping)."""
+    d = setup(Drive())
+    for k in range(3):
+        d.send(1, f"{{topic: Move, id: {100 + k}, data: {{robot_name: robot1, target: pick, sped: 0.2}}}}", wait=3.0)
+        d.send(1, "{topic: ClearFaults, data: {reset_connection: maybe}}")
+        d.send(1, "{topic: GetModes}")
+        d.send(1, b"{topic: GetMode}\n")
+        d.send(1, f"{{topic: Move, id: {200 + k}, data: {{robot_name: robot1, target: pick, speed: 1.5}}}}")
+        d.send(1, "{topic: GetJointAngles, data: {robot_name: robot1}}")
+        d.send(1, "{topic: LoadProject, data: {project_name: NULL}}")
+    d.send(1, "{topic: UserLog, data: {message: " + "x" * 2100 + "}}")
+    return d.wait(1.0)
+
+
+def faulty(fault: Fault, body: Callable[[Drive], None] | None = None, speedup: float = 20.0) -> Callable[[], Drive]:
+    def make() -> Drive:
+        d = setup(Drive(frozenset({fault}), speedup))
+        if body is not None:
+            body(d)
+        else:
+            cycle(d, 1, 1)
+        d.wait(5.0)
+        return d.close(1)
+
+    return make
+
+
+def _csv(d: Drive) -> None:
+    d.send(1, "{topic: SetResponseType, id: 50, data: {response_type: csv}}")
+    d.send(1, "{topic: GetMode}")
+    d.send(1, "{topic: GetJointConfiguration, data: {robot_name: robot1}}")
+
+
+def _wrong_mode(d: Drive) -> None:
+    d.send(1, "{topic: EnterConfigurationMode, id: 60}", wait=2.0)
+    d.send(1, "{topic: CancelMove, id: 61, data: {robot_name: robot1}}")
+
+
+def _reset(d: Drive) -> None:
+    d.send(1, "{topic: Move, id: 70, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=5.0)
+
+
+SCENARIOS: dict[str, Callable[[], Drive]] = {
+    "clean": clean,
+    "client-mistakes": client_mistakes,
+    "drop-delayed": faulty(Fault.DROP_DELAYED),
+    "wrong-id": faulty(Fault.WRONG_ID),
+    "duplicate-seq": faulty(Fault.DUPLICATE_SEQ),
+    "yaml-in-csv-mode": faulty(Fault.YAML_IN_CSV_MODE, _csv),
+    "accept-in-wrong-mode": faulty(Fault.ACCEPT_IN_WRONG_MODE, _wrong_mode),
+    "slow": faulty(Fault.SLOW, speedup=0.25),  # 500 ms / 0.25 = 2 s late: over the 1 s threshold
+    "reset-mid-move": faulty(Fault.RESET_MID_MOVE, _reset),
+}
+
+
+def expected_findings(path: Path) -> dict[str, object]:
+    from analyzer.checks.output import to_json
+    from analyzer.checks.run import check_capture
+    from analyzer.protocol.spec import load_spec
+
+    out = to_json(check_capture([path], load_spec(), capture=path.name))
+    out.pop("tool_version", None)
+    return out
+
+
+def main() -> None:
+    names = sys.argv[1:] or list(SCENARIOS)
+    for name in names:
+        d = SCENARIOS[name]()
+        path = HERE / f"{name}.mcap"
+        path.unlink(missing_ok=True)
+        write_capture(path, d.records, session_start="2023-11-14T22:13:20Z", start_time="2023-11-14T22:13:20Z")
+        exp = expected_findings(path)
+        (HERE / f"{name}.findings.json").write_text(json.dumps(exp, indent=2) + "\n")
+        s = exp["summary"]
+        assert isinstance(s, dict)
+        print(f"{name:22} lines {s['lines']:5}  error {s['error']:3}  warning {s['warning']:3}  info {s['info']:3}  "
+              + " ".join(sorted({f['code'] for f in exp['findings']})))  # type: ignore[index, union-attr]
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,186 @@
+"""The rule checker: registry vs catalog, every RP2xx catalog conversation, each rule and a near miss."""
+
+from __future__ import annotations
+
+import pytest
+
+from analyzer.capture.records import Direction
+from analyzer.checks import CheckConfig, Checker, FindingGroups, registry, verify_registry
+from analyzer.checks.config import ConfigError, Thresholds, config_from_mapping
+from analyzer.checks.finding import Finding
+from analyzer.checks.script import Script
+from analyzer.protocol.spec import ApiSpec, Severity, load_spec
+
+
+def run(spec: ApiSpec, s: Script, config: CheckConfig | None = None) -> list[Finding]:
+    ch = Checker(spec, config)
+    return ch.feed_all(s.records) + ch.finish()
+
+
+def codes(findings: list[Finding]) -> set[str]:
+    return {f.code for f in findings}
+
+
+def conv(spec: ApiSpec, steps: list[dict[str, str]], config: CheckConfig | None = None) -> list[Finding]:
+    s = Script().open(1).conversation(1, steps).wait(10).close(1)
+    return run(spec, s, config)
+
+
+def test_registry_matches_catalog(spec: ApiSpec) -> None:
+    verify_registry(spec)
+    impls = registry()
+    for m in spec.catalog.rules:
+        if m.code[:3] in ("RP1", "RP2", "RP5"):
+            assert m.symbol in impls, m.code
+
+
+_CATALOG = load_spec().catalog.rules
+RP2 = [m for m in _CATALOG if m.code.startswith("RP2") and isinstance(m.bad, list)]
+
+
+@pytest.mark.parametrize("meta", RP2, ids=[m.code for m in RP2])
+def test_catalog_conversations(spec: ApiSpec, meta) -> None:  # type: ignore[no-untyped-def]
+    bad = conv(spec, meta.bad)
+    assert meta.code in codes(bad), [f.code for f in bad]
+    good = conv(spec, meta.good)
+    assert not [f for f in good if f.severity >= Severity.WARNING], good
+    assert meta.code not in codes(good)
+
+
+RP1 = [m for m in _CATALOG if m.code.startswith("RP1")]
+
+
+@pytest.mark.parametrize("meta", RP1, ids=[m.code for m in RP1])
+def test_catalog_request_lines(spec: ApiSpec, meta) -> None:  # type: ignore[no-untyped-def]
+    bad = str(meta.bad)
+    s = Script().open(1).client(1, bad.encode("utf-8") if bad.endswith("\n") else bad).close(1)
+    assert meta.code in codes(run(spec, s))
+    s = Script().open(1).client(1, str(meta.good)).close(1)
+    assert meta.code not in codes(run(spec, s))
+
+
+def test_slow_response_threshold(spec: ApiSpec) -> None:
+    def s(delay: float) -> Script:
+        return (Script().open(1).client(1, "{topic: GetMode, id: 1}")
+                .controller(1, "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}", after=delay).close(1))
+
+    assert "RP214" in codes(run(spec, s(3.0)))
+    assert "RP214" not in codes(run(spec, s(0.004)))
+    cfg = CheckConfig(thresholds=Thresholds(slow_response_s=5.0))
+    assert "RP214" not in codes(run(spec, s(3.0), cfg))
+
+
+def test_accepted_invalid_request_and_near_miss(spec: ApiSpec) -> None:
+    bad = (Script().open(1).client(1, "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}")
+           .controller(1, "{topic: Move, type: Response, id: 4, data: {seq: 1}}")
+           .controller(1, "{topic: Move, type: DelayedResponse, id: 4, data: {seq: 1}}").close(1))
+    f = [x for x in run(spec, bad) if x.code == "RP211"]
+    assert f and "argument-out-of-range" in f[0].message and f[0].direction == "controller"
+    refused = (Script().open(1).client(1, "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}")
+               .controller(1, "{topic: Move, type: Response, id: 4, error: {code: 2003, msg: ARGUMENTS_INVALID}}")
+               .close(1))
+    out = run(spec, refused)
+    assert "RP211" not in codes(out)
+    failed = [x for x in out if x.code == "RP212"]
+    assert failed and "ARGUMENTS_INVALID" in failed[0].message and failed[0].severity is Severity.INFO
+
+
+def test_set_ip_default_applies_to_later_connections_from_same_ip(spec: ApiSpec) -> None:
+    def session(ip_default: str, second_ip: str, keep_first_open: bool) -> list[Finding]:
+        s = Script().open(1, "10.1.1.1:4000")
+        s.client(1, f"{{topic: SetResponseType, data: {{response_type: csv, set_ip_default: {ip_default}}}}}")
+        s.controller(1, "SetResponseType,0")
+        if not keep_first_open:
+            s.close(1)
+        s.open(2, f"{second_ip}:4001").client(2, "{topic: GetMode}").controller(2, "GetMode,0,CONFIG").close(2)
+        if keep_first_open:
+            s.close(1)
+        return [f for f in run(spec, s) if f.code == "RP209"]
+
+    assert not session("yes", "10.1.1.1", True)  # inherits CSV: no finding
+    assert session("no", "10.1.1.1", True)  # no ip default: YAML expected, CSV came
+    assert session("yes", "10.1.1.2", True)  # other IP
+    assert session("yes", "10.1.1.1", False)  # the IP had no open connection left: the default lapsed
+
+
+def test_pairing_resyncs_over_a_dropped_request(spec: ApiSpec) -> None:
+    s = (Script().open(1).client(1, "{topic: GetMode, id: 1}").client(1, "{topic: GetUnits, id: 2}")
+         .controller(1, "{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}").close(1))
+    out = run(spec, s)
+    assert [f.code for f in out if f.severity is Severity.ERROR] == ["RP201"]
+    assert [f.line for f in out if f.code == "RP201"] == [1]
+
+
+def test_client_close_right_after_request_is_not_missing_response(spec: ApiSpec) -> None:
+    s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1, after=0.01)
+    assert "RP201" not in codes(run(spec, s))
+    s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1, by="controller", after=0.01)
+    assert "RP201" in codes(run(spec, s))
+
+
+def test_capture_end_spares_young_requests_and_live_tick_reports_old_ones(spec: ApiSpec) -> None:
+    s = Script().open(1).client(1, "{topic: GetMode, id: 1}")
+    ch = Checker(spec)
+    ch.feed_all(s.records)
+    assert not ch.tick(s.t + 1_000_000)
+    late = ch.tick(s.t + 6_000_000_000)
+    assert codes(late) == {"RP201"}
+    assert not ch.tick(s.t + 7_000_000_000)  # once
+    assert "RP201" not in codes(ch.finish())
+
+
+def test_reset_gap_and_oversize(spec: ApiSpec) -> None:
+    s = (Script().open(1).client(1, "{topic: Move, id: 1, data: {robot_name: robot1, target: pick}}")
+         .controller(1, "{topic: Move, type: Response, id: 1, data: {seq: 7}}").error(1).close(1, "controller", "reset"))
+    out = run(spec, s)
+    assert [f.code for f in out].count("RP501") == 1 and "RP205" in codes(out)
+    clean = (Script().open(1).client(1, "{topic: GetMode}").controller(1, "{topic: GetMode, type: Response}")
+             .close(1))
+    assert not run(spec, clean)
+    g = Script().open(1).gap(1, Direction.CONTROLLER).close(1)
+    assert codes(run(spec, g)) == {"RP502"}
+    big = "{topic: UserLog, data: {message: " + "x" * 3000 + "}}"
+    closed = Script().open(1).client(1, big).close(1, "controller")
+    out = run(spec, closed)
+    assert "RP102" in codes(out) and "RP213" not in codes(out)
+    assert next(f for f in out if f.code == "RP102").severity is Severity.ERROR  # well over 2 KB: documented
+
+
+def test_assumed_facts_capped_unless_strict(spec: ApiSpec) -> None:
+    steps = [{"dir": "client", "line": "{topic: LoadProject, id: 2, data: {project_name: cell_a}}"},
+             {"dir": "controller", "line": "{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}"},
+             {"dir": "controller", "line": "{topic: LoadProject, type: DelayedResponse, id: 3, data: {seq: 1}}"}]
+    f = next(x for x in conv(spec, steps) if x.code == "RP204")
+    assert f.confidence.label == "assumed" and f.severity is Severity.WARNING
+    f = next(x for x in conv(spec, steps, CheckConfig(strict=True)) if x.code == "RP204")
+    assert f.severity is Severity.ERROR
+
+
+def test_select_ignore_and_severity_config(spec: ApiSpec) -> None:
+    s = Script().open(1).client(1, b"{topic: GetMode, dat: 1}\n").controller(1, "{topic: GetMode, type: Response}")
+    s.close(1)
+    assert codes(run(spec, s)) == {"RP101", "RP115"}
+    assert codes(run(spec, s, CheckConfig().with_options(ignore=["missing-crlf"]))) == {"RP115"}
+    assert codes(run(spec, s, CheckConfig().with_options(select=["RP10"]))) == {"RP101"}
+    cfg = config_from_mapping({"severity": {"RP115": "error"}, "ignore": ["RP1"], "select": ["RP11"]})
+    assert codes(run(spec, s, cfg)) == set()
+    cfg = config_from_mapping({"severity": {"unknown-argument": "error"}})
+    assert {f.code: f.severity for f in run(spec, s, cfg)}["RP115"] is Severity.ERROR
+    with pytest.raises(ConfigError):
+        config_from_mapping({"select": ["RP9"]}).validate(spec.catalog.rules)
+    with pytest.raises(ConfigError):
+        config_from_mapping({"thresholds": {"slow": 1}})
+
+
+def test_grouping_repeated_findings(spec: ApiSpec) -> None:
+    s = Script().open(1)
+    for i in range(50):
+        s.client(1, f"{{topic: Move, id: {i}, data: {{robot_name: robot1, target: pick, sped: 0.{i % 9 + 1}}}}}")
+        s.controller(1, f"{{topic: Move, type: Response, id: {i}, error: {{code: 3102, msg: TARGET_NOT_FOUND}}}}")
+    s.close(1)
+    groups = FindingGroups()
+    groups.extend(run(spec, s))
+    assert groups.total == 100
+    assert sorted((g.first.code, g.count) for g in groups) == [("RP115", 50), ("RP212", 50)]
+    g = next(g for g in groups if g.first.code == "RP115")
+    assert g.first.line == 1 and g.last.line == 50

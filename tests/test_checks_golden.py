@@ -1,0 +1,37 @@
+"""Golden captures (captures/golden/, made by make_golden.py from the simulator) still give their findings."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from analyzer.checks.output import to_json
+from analyzer.checks.run import check_capture
+from analyzer.protocol.spec import ApiSpec
+
+GOLDEN = Path(__file__).resolve().parents[1] / "captures" / "golden"
+CASES = sorted(p.stem for p in GOLDEN.glob("*.mcap"))
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_golden(spec: ApiSpec, name: str) -> None:
+    path = GOLDEN / f"{name}.mcap"
+    got = to_json(check_capture([path], spec, capture=path.name))
+    got.pop("tool_version")
+    want = json.loads((GOLDEN / f"{name}.findings.json").read_text())
+    assert got == want
+
+
+def test_clean_session_has_no_warnings(spec: ApiSpec) -> None:
+    got = to_json(check_capture([GOLDEN / "clean.mcap"], spec))
+    assert got["summary"]["error"] == 0 and got["summary"]["warning"] == 0
+    assert got["summary"]["connections"] == 2
+
+
+@pytest.mark.parametrize("name,code", [("drop-delayed", "RP205"), ("wrong-id", "RP204"), ("duplicate-seq", "RP207"),
+                                       ("yaml-in-csv-mode", "RP209"), ("slow", "RP214"), ("reset-mid-move", "RP501")])
+def test_fault_profiles_found(spec: ApiSpec, name: str, code: str) -> None:
+    got = to_json(check_capture([GOLDEN / f"{name}.mcap"], spec))
+    assert code in {f["code"] for f in got["findings"]}
