@@ -55,7 +55,10 @@ class _Client(asyncio.Protocol):
         srv.dispatch(out)
 
     def eof_received(self) -> bool | None:
-        return False  # half-close from the client: close our side too (replies already sent are flushed)
+        # A half-close ends the connection (replies already written are flushed). Replies still pending
+        # (DelayedResponses of running moves) are lost, as the connection no longer counts as open for
+        # set_ip_default either: use `nc -q SECONDS` / keep the socket open to see them.
+        return False
 
     def connection_lost(self, exc: Exception | None) -> None:
         srv = self.server
