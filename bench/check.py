@@ -1,0 +1,160 @@
+"""End-to-end speed of `check`: capture paths -> findings, against a naive mcap + yaml.CBaseLoader baseline.
+
+One command: `.venv/bin/python bench/check.py [LINES]` (default 1,000,000). It writes a synthetic capture with
+the real CaptureWriter (a realistic mix on 4 connections: moves with seq, Feedback and DelayedResponse, joint
+and mode queries, one connection in CSV, a few formation mistakes and failed requests), then times, each in a
+fresh process so peak memory is its own:
+- ours: `check_capture` (reader, check_line / parse_reply, reply lifecycle, every rule, Session tables)
+- baseline: `mcap.reader` over every message + `json.loads` + `yaml.load(text, CBaseLoader)`, nothing else.
+The last line is one JSON object.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
+
+
+def generate(path: Path, n_lines: int, seed: int = 7) -> None:
+    from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+    from analyzer.capture.writer import CaptureWriter
+    from analyzer.protocol.framer import Line, Terminator
+
+    rng = random.Random(seed)
+    w = CaptureWriter(path, {"listen": "bench", "upstream": "bench"}, queue_size=50_000_000, queue_bytes=1 << 40,
+                      foxglove_log=False)
+    t = 1_700_000_000_000_000_000
+    conns = 4
+    idx = {(c, d): 0 for c in range(1, conns + 1) for d in Direction}
+    seq = 0
+    lines = 0
+
+    def put(c: int, d: Direction, text: str, term: Terminator = Terminator.CRLF) -> None:
+        nonlocal t, lines
+        idx[(c, d)] += 1
+        t += rng.randint(200_000, 3_000_000)
+        w.submit(LineRecord(c, d, t, Line(idx[(c, d)], text.encode(), term)))
+        lines += 1
+
+    for c in range(1, conns + 1):
+        w.submit(ConnectionEvent(c, t, ConnectionEventKind.OPEN, f"10.0.0.{c}:5000", "10.0.0.100:9999"))
+    csv_conn = 4
+    put(csv_conn, Direction.CLIENT, "{topic: SetResponseType, data: {response_type: csv}}")
+    put(csv_conn, Direction.CONTROLLER, "SetResponseType,0")
+    i = 0
+    C, R = Direction.CLIENT, Direction.CONTROLLER
+    while lines < n_lines:
+        c = rng.randint(1, conns)
+        csv = c == csv_conn
+        robot = f"robot{rng.randint(1, 2)}"
+        i += 1
+        r = rng.random()
+        if r < 0.30:  # a move: request, Response with seq, Feedback now and then, DelayedResponse
+            seq += 1
+            target = rng.choice(TARGETS)
+            put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: {target}, move_type: direct}}}}")
+            put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
+            if rng.random() < 0.2:
+                put(c, R, f"MoveFeedback,0,{seq}" if csv else
+                    f"{{topic: Move, type: Feedback, data: {{seq: {seq}}}}}")
+            put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
+        elif r < 0.55:
+            put(c, C, f"{{topic: GetJointConfiguration, data: {{robot_name: {robot}}}}}")
+            joints = [f"{rng.uniform(-170, 170):.2f}" for _ in range(6)]
+            put(c, R, "GetJointConfiguration,0," + ",".join(joints) if csv else
+                f"{{topic: GetJointConfiguration, type: Response, data: {{joints: [{', '.join(joints)}]}}}}")
+        elif r < 0.75:
+            put(c, C, "{topic: GetMode}")
+            put(c, R, "GetMode,0,OPERATION" if csv else "{topic: GetMode, type: Response, data: {mode: OPERATION}}")
+        elif r < 0.85:
+            pose = ", ".join(f"{rng.uniform(-900, 900):.1f}" for _ in range(6))
+            put(c, C, f"{{topic: GetTCPPose, id: {i}, data: {{robot_name: {robot}}}}}")
+            put(c, R, f"GetTCPPose,0,{pose.replace(' ', '')}" if csv else
+                f"{{topic: GetTCPPose, type: Response, id: {i}, data: {{pose: [{pose}]}}}}")
+        elif r < 0.93:
+            put(c, C, f"{{topic: SetMaxLinearSpeed, data: {{robot_name: {robot}, speed: 500}}}}")
+            put(c, R, "SetMaxLinearSpeed,0" if csv else "{topic: SetMaxLinearSpeed, type: Response}")
+        elif r < 0.97:  # the same PLC mistake every cycle: a misspelled key, LF only
+            put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: pick, sped: 0.5}}}}", Terminator.LF)
+            seq += 1
+            put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
+            put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
+        else:  # a failed request with its code
+            put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: nowhere}}}}")
+            put(c, R, "Move,3102" if csv else
+                "{topic: Move, type: Response, error: {code: 3102, msg: TARGET_NOT_FOUND}}")
+    for c in range(1, conns + 1):
+        t += 1000
+        w.submit(ConnectionEvent(c, t, ConnectionEventKind.CLOSE, f"10.0.0.{c}:5000", "10.0.0.100:9999", None, "eof"))
+    w.close()
+
+
+def measure(which: str, path: Path) -> None:
+    t0 = time.perf_counter()
+    if which == "ours":
+        from analyzer.checks.run import check_capture
+        from analyzer.protocol.spec import load_spec
+
+        r = check_capture([path], load_spec())
+        lines = r.lines
+        extra = {"findings": r.groups.total, "groups": len(r.groups),
+                 "counts": {k.label: v for k, v in r.counts().items()}}
+    else:
+        import yaml
+        from mcap.reader import make_reader
+
+        lines = 0
+        with path.open("rb") as fh:
+            for _schema, channel, message in make_reader(fh).iter_messages():
+                if channel.topic != "/rapidplan/lines":
+                    continue
+                text = json.loads(message.data)["text"]
+                yaml.load(text, Loader=yaml.CBaseLoader)
+                lines += 1
+        extra = {}
+    dt = time.perf_counter() - t0
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps({"seconds": dt, "lines": lines, "rss_mb": rss, **extra}))
+
+
+def _child(which: str, path: Path) -> dict:
+    out = subprocess.run([sys.executable, __file__, "--measure", which, str(path)], capture_output=True, text=True,
+                         check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--measure":
+        measure(sys.argv[2], Path(sys.argv[3]))
+        return
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
+    path = Path("/tmp") / f"rapidplan-bench-check-{n}.mcap"
+    if not path.exists():
+        t0 = time.perf_counter()
+        generate(path, n)
+        print(f"generated {path} ({path.stat().st_size / 1e6:.1f} MB) in {time.perf_counter() - t0:.1f} s")
+    ours = _child("ours", path)
+    base = _child("baseline", path)
+    lps = ours["lines"] / ours["seconds"]
+    blps = base["lines"] / base["seconds"]
+    print(f"ours:     {ours['lines']:>9,} lines in {ours['seconds']:.2f} s = {lps:>9,.0f} lines/s, "
+          f"peak {ours['rss_mb']:.0f} MB; {ours['findings']} findings in {ours['groups']} groups {ours['counts']}")
+    print(f"baseline: {base['lines']:>9,} lines in {base['seconds']:.2f} s = {blps:>9,.0f} lines/s, "
+          f"peak {base['rss_mb']:.0f} MB")
+    print(json.dumps({"bench": "check", "lines": ours["lines"], "lines_per_s": round(lps),
+                      "baseline_lines_per_s": round(blps), "ratio": round(lps / blps, 2),
+                      "peak_rss_mb": round(ours["rss_mb"])}))
+
+
+if __name__ == "__main__":
+    main()
