@@ -133,3 +133,33 @@ def test_compressed_lines_unpack(browser: object, tmp_path: Path) -> None:
         assert pg.errors == [] and pg.requests == []
     finally:
         pg.close()
+
+
+def test_kinematics_panel_draws_when_given(browser: object, tmp_path: Path) -> None:
+    import math
+
+    from analyzer.report import CollisionSnapshot, JointSeries, Kinematics, MoveKinematics
+    from analyzer.report.sample import T0
+
+    cap = write_script(tmp_path / "k.mcap", SESSION)
+    data = build_report_data(str(cap))
+    times = [T0 + 500_000_000 + i * 10_000_000 for i in range(21)]
+    joints = [JointSeries(f"joint_{j + 1}", -170.0, 170.0 if j != 2 else 60.0,
+                          [80 * math.sin(i / 6 + j) for i in range(21)]) for j in range(6)]
+    snap = CollisionSnapshot(times[12], "link_5 hits fence", [(0, 0, 0, 400), (0, 400, 350, 650), (350, 650, 620, 560)],
+                             [(560, 0, 120, 900)], (610, 560))
+    data.kinematics = Kinematics("demo", [MoveKinematics("robot1", 3, 1, times, joints,
+                                                         [120 - 6 * i for i in range(21)], 40.0, [snap], "Move seq 3")])
+    out = tmp_path / "k.html"
+    render_report(data, out)
+    pg = Page(browser, out)
+    try:
+        page = pg.page
+        assert page.locator("#kin-view .km-chart").count() == 6 + 1 + 1
+        assert page.locator("#kin-view .km-chart.over").count() == 1  # joint_3 goes above its 60 limit
+        page.locator("#kinematics").scroll_into_view_if_needed()
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.locator("#kinematics").screenshot(path=str(ARTIFACTS / "report-kinematics.png"))
+        assert pg.errors == [] and pg.requests == []
+    finally:
+        pg.close()

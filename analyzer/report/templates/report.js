@@ -547,7 +547,10 @@
     view.appendChild(grid);
     if (m.clearance) {
       view.appendChild(h("div", { class: "km-section", text: "Minimum clearance" + (m.margin != null ? " (margin " + m.margin + " mm)" : "") }));
-      view.appendChild(h("div", { class: "km-chart" }, chart(t, m.clearance, m.margin != null ? [m.margin, null] : [null, null], "margin")));
+      var below = m.margin != null && m.clearance.some(function (v) { return v < m.margin; });
+      view.appendChild(h("div", { class: "km-charts" }, h("div", { class: "km-chart" + (below ? " over" : "") },
+        h("h4", null, "clearance ", h("small", { text: "min " + Math.min.apply(null, m.clearance).toFixed(1) + " mm" + (below ? " · below margin" : "") })),
+        chart(t, m.clearance, m.margin != null ? [m.margin, null] : [null, null], "margin"))));
     }
     if (m.collisions && m.collisions.length) {
       view.appendChild(h("div", { class: "km-section", text: "Collisions" }));
