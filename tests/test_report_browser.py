@@ -156,7 +156,8 @@ def test_kinematics_panel_draws_when_given(browser: object, tmp_path: Path) -> N
     try:
         page = pg.page
         assert page.locator("#kin-view .km-chart").count() == 6 + 1 + 1
-        assert page.locator("#kin-view .km-chart.over").count() == 1  # joint_3 goes above its 60 limit
+        # joint_3 goes above its 60 limit and the clearance falls below the 40 mm margin
+        assert page.locator("#kin-view .km-chart.over").count() == 2
         page.locator("#kinematics").scroll_into_view_if_needed()
         ARTIFACTS.mkdir(exist_ok=True)
         page.locator("#kinematics").screenshot(path=str(ARTIFACTS / "report-kinematics.png"))

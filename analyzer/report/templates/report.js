@@ -389,13 +389,19 @@
       g.appendChild(r);
     });
     var used = {}, colour = { error: "#a8322a", warning: "#b98a1c", info: "#2f5d8a" };
-    D.findings.slice().sort(function (a, b) { return (a.severity === "error") - (b.severity === "error"); }).forEach(function (f) {
-      if (f.t == null || f.t < T.v0 || f.t > T.v1) return;
-      var x = X(f.t), key = Math.round(x / 2);
+    var marks = [];
+    D.findings.forEach(function (f) {
+      if (f.t != null) marks.push([f.t, f]);
+      if (f.count > 1 && f.last_t != null && f.last_t !== f.t) marks.push([f.last_t, f]);  // a group: its last one too
+    });
+    marks.sort(function (a, b) { return (a[1].severity === "error") - (b[1].severity === "error"); }).forEach(function (mk) {
+      var f = mk[1], ft = mk[0];
+      if (ft < T.v0 || ft > T.v1) return;
+      var x = X(ft), key = Math.round(x / 2);
       if (used[key] === "error" || (used[key] && f.severity !== "error")) return;
       used[key] = f.severity;
       var p = s("path", { d: "M" + x + " " + (lf.y + 2) + " l5 7 l-5 7 l-5 -7 z", fill: colour[f.severity] || "#888", class: "tl-finding" },
-        title(f.code + " " + (f.rule || "") + " at " + fmtRel(f.t) + "\n" + (f.message || "")));
+        title(f.code + " " + (f.rule || "") + " at " + fmtRel(ft) + (f.count > 1 ? " (one of " + f.count + ")" : "") + "\n" + (f.message || "")));
       if (f.row >= 0) p.addEventListener("click", function () { if (!T.moved) jumpTo(f.row); });
       g.appendChild(p);
     });
