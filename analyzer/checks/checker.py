@@ -90,13 +90,15 @@ class Observer(Protocol):
 class Context:
     """What a rule unit gets: the spec, the configuration and `emit()`."""
 
-    __slots__ = ("_meta", "_sev", "config", "out", "spec", "strict")
+    __slots__ = ("_meta", "_sev", "cell", "config", "kinematics", "out", "spec", "strict")
 
     def __init__(self, spec: ApiSpec, config: CheckConfig, enabled: Iterable[RuleMeta]) -> None:
         self.spec = spec
         self.config = config
         self.strict = config.strict
         self.out: list[Finding] = []
+        self.cell: Any = None  # analyzer.cell.Cell when RP4xx runs (check --cell)
+        self.kinematics: Any = None  # the RP4xx replay state (analyzer.checks.kinematics)
         self._meta: dict[str, RuleMeta] = {m.symbol: m for m in enabled}
         self._sev: dict[str, Severity] = {m.symbol: config.severity_of(m) for m in self._meta.values()}
 
@@ -159,7 +161,8 @@ def _id_text(v: object) -> str | None:
 class Checker:
     """Feed capture records, get findings. One instance per session (offline) or per proxy run (live)."""
 
-    def __init__(self, spec: ApiSpec, config: CheckConfig | None = None, observer: Observer | None = None) -> None:
+    def __init__(self, spec: ApiSpec, config: CheckConfig | None = None, observer: Observer | None = None,
+                 cell: Any = None) -> None:
         self.spec = spec
         self.config = config or CheckConfig()
         impls = registry()
@@ -176,6 +179,11 @@ class Checker:
                 self._violation[impl.symbol] = impl.fn
             else:
                 self._hooks.setdefault(impl.hook, []).append(impl.fn)
+        if cell is not None:  # RP4xx: the kinematic replay collects from every request and reply
+            from analyzer.checks.kinematics import install
+
+            self.ctx.cell = cell
+            install(self.ctx, self._hooks)
         self.observer = observer
         self._conns: dict[int, _Conn] = {}
         self._ip_open: dict[str, int] = {}

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records
 from analyzer.capture.session import Session, SessionBuilder
@@ -33,11 +34,11 @@ class CheckResult:
 
 
 def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | None = None, capture: str = "",
-                  session: bool = True) -> CheckResult:
+                  session: bool = True, cell: Any = None) -> CheckResult:
     """Check the files of one capture; CaptureError propagates for files that cannot be read at all."""
     meta = read_metadata(paths)
     builder = SessionBuilder() if session else None
-    checker = Checker(spec, config, builder)
+    checker = Checker(spec, config, builder, cell=cell)
     groups = FindingGroups()
     report = ReadReport()
     feed = checker.feed

@@ -36,13 +36,24 @@ def check(
         cfg = load_config(config).with_options(select, ignore, strict)
         cfg.validate(spec.catalog.rules)
         paths = resolve_capture_paths(capture)
-        result = check_capture(paths, spec, cfg, capture)
+    except (CaptureError, ConfigError, SpecError, RegistryError) as e:
+        fail(str(e))
+    cell_model = None
+    if cell is not None:  # RP4xx runs only with a cell; a bad cell file is one line naming file and key
+        from analyzer.cell import CellError, load_cell
+
+        if not cell.is_file():
+            fail(f"--cell {cell}: no such file")
+        try:
+            cell_model = load_cell(cell)
+        except CellError as e:
+            fail(str(e))
+    try:
+        result = check_capture(paths, spec, cfg, capture, cell=cell_model)
     except (CaptureError, ConfigError, SpecError, RegistryError) as e:
         fail(str(e))
     except OSError as e:
         fail(f"{capture}: cannot read ({e.strerror or e})")
-    if cell is not None and not cell.is_file():
-        fail(f"--cell {cell}: no such file")
     try:
         if output is None:
             write(result, fmt, sys.stdout, color=sys.stdout.isatty())
