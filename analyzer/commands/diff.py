@@ -1,8 +1,62 @@
 from __future__ import annotations
 
-from analyzer.commands import not_built
+import json
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from analyzer.commands import fail
 
 
-def diff() -> None:
-    """Diff two captures request by request."""
-    not_built("diff", 8)
+class DiffFormat(StrEnum):
+    TEXT = "text"
+    JSON = "json"
+
+
+Tolerances = Annotated[
+    list[str] | None,
+    typer.Option("--tolerance", help="NUMBER for every number, or KEY=NUMBER for one data key (joints, pose, ...)"),
+]
+LatencyFactor = Annotated[float | None, typer.Option(help="latency difference only beyond this factor (default 3)")]
+LatencyFloor = Annotated[
+    float | None, typer.Option(help="... and beyond this many milliseconds (default 50)")
+]
+
+
+def diff(
+    old: Annotated[str, typer.Argument(help="the original capture (file, directory or glob)")],
+    new: Annotated[str, typer.Argument(help="the capture to compare with it (e.g. a replay)")],
+    format: Annotated[DiffFormat, typer.Option("--format", help="text or json")] = DiffFormat.TEXT,
+    output: Annotated[Path | None, typer.Option(help="write the result here instead of stdout")] = None,
+    tolerance: Tolerances = None,
+    latency_factor: LatencyFactor = None,
+    latency_floor_ms: LatencyFloor = None,
+    feedback_tolerance: Annotated[int | None, typer.Option(help="Feedback count difference allowed")] = None,
+) -> None:
+    """Diff two captures request by request: exit 0 when they agree, 1 when a difference beyond tolerance exists,
+    2 when an input cannot be read."""
+    from analyzer.capture.writer import CaptureError
+    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.replay.diff import config_from_options, diff_conversations, format_text, parse_replay_map
+    from analyzer.replay.source import load_capture
+
+    try:
+        config = config_from_options(tolerance or [], latency_factor, latency_floor_ms, feedback_tolerance)
+        spec = load_spec()
+        a = load_capture(old, spec)
+        b = load_capture(new, spec)
+    except (ValueError, CaptureError, SpecError) as e:
+        fail(str(e))
+    result = diff_conversations(a.conversation, b.conversation, spec, config, parse_replay_map(b.metadata),
+                                old, new, a.notes + b.notes)
+    text = json.dumps(result.to_json(), indent=2) if format is DiffFormat.JSON else format_text(result)
+    if output is not None:
+        try:
+            output.write_text(text + "\n")
+        except OSError as e:
+            fail(f"cannot write {output}: {e.strerror or e}")
+    else:
+        typer.echo(text)
+    raise typer.Exit(1 if result.differs else 0)
