@@ -4,6 +4,7 @@ recorder thread for every line, and `json.dumps` of a dict is about three times 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from json.encoder import encode_basestring_ascii as _quote  # the C function when available
 from typing import Any
 
@@ -17,6 +18,12 @@ from analyzer.capture.records import (
     LineRecord,
 )
 from analyzer.protocol.framer import Line, Terminator
+
+_loads: Callable[[bytes], Any]
+try:  # orjson decodes these small objects ~4x faster than the stdlib; it is a dependency, the stdlib a fallback
+    from orjson import loads as _loads
+except ImportError:  # pragma: no cover
+    _loads = json.loads
 
 _BOOL = ("false", "true")
 _ARROW = {Direction.CLIENT: ">", Direction.CONTROLLER: "<"}
@@ -100,7 +107,7 @@ _CLOSERS = {c.value: c for c in ClosedBy}
 
 
 def decode_line(data: bytes, time_ns: int) -> LineRecord:
-    d: dict[str, Any] = json.loads(data)
+    d: dict[str, Any] = _loads(data)
     return LineRecord(
         d["connection"],
         _DIRECTIONS[d["direction"]],
@@ -117,7 +124,7 @@ def decode_line(data: bytes, time_ns: int) -> LineRecord:
 
 
 def decode_event(data: bytes, time_ns: int) -> ConnectionEvent:
-    d = json.loads(data)
+    d = _loads(data)
     closed_by = d.get("closed_by")
     return ConnectionEvent(
         d["connection"],
@@ -131,7 +138,7 @@ def decode_event(data: bytes, time_ns: int) -> ConnectionEvent:
 
 
 def decode_gap(data: bytes, time_ns: int) -> GapRecord:
-    d = json.loads(data)
+    d = _loads(data)
     direction = d.get("direction")
     return GapRecord(
         d["connection"],

@@ -107,14 +107,18 @@ class _File:
             except ValueError:  # empty file
                 return b""
 
-    def messages(self, metadata_only: bool = False) -> Iterator[tuple[str, int, bytes]]:
+    def messages(
+        self, metadata_only: bool = False, wanted: frozenset[str] | None = None
+    ) -> Iterator[tuple[str, int, bytes]]:
+        """(topic, log_time, payload) of every message; with `wanted`, only of those topics (the others are
+        skipped without copying their payload: the foxglove.Log twin of every line, for instance)."""
         buf = self._open()
         try:
             if bytes(buf[:8]) != MAGIC:
                 self.problem = "not an MCAP file" if len(buf) >= 8 else "empty or truncated file"
                 return
             topics: dict[int, str] = {}
-            yield from self._walk(buf, 8, len(buf), topics, metadata_only, top=True)
+            yield from self._walk(buf, 8, len(buf), topics, metadata_only, True, wanted)
             if not self.complete and self.problem is None:
                 self.problem = "no summary (the recorder did not finish: killed or crashed)"
         finally:
@@ -122,7 +126,8 @@ class _File:
                 buf.close()
 
     def _walk(
-        self, buf: bytes | mmap.mmap, pos: int, n: int, topics: dict[int, str], metadata_only: bool, top: bool
+        self, buf: bytes | mmap.mmap, pos: int, n: int, topics: dict[int, str], metadata_only: bool, top: bool,
+        wanted: frozenset[str] | None = None,
     ) -> Iterator[tuple[str, int, bytes]]:
         unpack_rec = _REC.unpack_from
         unpack_msg = _MSG.unpack_from
@@ -139,7 +144,7 @@ class _File:
             if op == _OP_MESSAGE:
                 chan, _seq, log_time = unpack_msg(buf, body)
                 topic = topics.get(chan)
-                if topic is not None:
+                if topic is not None and (wanted is None or topic in wanted):
                     yield topic, log_time, bytes(buf[body + 22 : end])
             elif op == _OP_CHUNK and top:
                 if metadata_only:
@@ -163,7 +168,7 @@ class _File:
                 except Exception as e:
                     self.problem = f"damaged chunk at byte {pos}: {e}"
                     return
-                yield from self._walk(data, 0, len(data), topics, metadata_only, top=False)
+                yield from self._walk(data, 0, len(data), topics, metadata_only, False, wanted)
                 if self.problem:
                     return
             elif op == _OP_CHANNEL:
@@ -183,12 +188,13 @@ class _File:
 def read_records(paths: Iterable[Path | str], report: ReadReport | None = None) -> Iterator[Record]:
     """Every line, connection event and gap of a capture (one file or a rotated set), in capture order."""
     decoders = _DECODERS
+    wanted = frozenset(decoders)
     for path in paths:
         f = _File(Path(path))
         if report is not None:
             report.files.append(f.path)
         try:
-            for topic, log_time, data in f.messages():
+            for topic, log_time, data in f.messages(wanted=wanted):
                 decode = decoders.get(topic)
                 if decode is not None:
                     yield decode(data, log_time)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 from analyzer.protocol.framer import Line
 
@@ -33,8 +34,10 @@ class ClosedBy(Enum):
     PROXY = "proxy"
 
 
-@dataclass(frozen=True, slots=True)
-class LineRecord:
+class LineRecord(NamedTuple):
+    """One line (or piece) of one direction. A NamedTuple, not a frozen dataclass: one is built per line read,
+    and a frozen dataclass's per-field object.__setattr__ was a measurable share of reading a capture."""
+
     connection: int
     direction: Direction
     time_ns: int

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any
+from typing import Any, NamedTuple
 
 from analyzer.capture.records import ConnectionEvent
 from analyzer.protocol.framer import Line
@@ -58,8 +58,11 @@ class SeqStatus(Enum):
     AFTER_DELAYED = "after-delayed"  # Feedback / DelayedResponse after the seq's DelayedResponse
 
 
-@dataclass(frozen=True, slots=True)
-class RequestEvent:
+# The three events built per line are NamedTuples (immutable like the rest, but built in one C call: a frozen
+# dataclass sets each field through object.__setattr__, which cost more than some rules).
+
+
+class RequestEvent(NamedTuple):
     connection: int
     line: Line
     time_ns: int
@@ -69,14 +72,12 @@ class RequestEvent:
     id: str | None
 
 
-@dataclass(frozen=True, slots=True)
-class ViolationEvent:
+class ViolationEvent(NamedTuple):
     request: RequestEvent
     violation: Violation
 
 
-@dataclass(frozen=True, slots=True)
-class ReplyEvent:
+class ReplyEvent(NamedTuple):
     connection: int
     line: int
     time_ns: int

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 from analyzer.protocol.inline_yaml import Value
 
@@ -32,8 +33,12 @@ class Mode(Enum):
     CALIBRATION = "CALIBRATION"
 
 
-@dataclass(frozen=True, slots=True)
-class Request:
+# Request and Reply are immutable NamedTuples rather than frozen dataclasses: one is built for every line of a
+# capture, and a frozen dataclass sets each field through object.__setattr__ (a 10-field Reply cost about a
+# third of parsing its line). Build them with keywords or in field order; copy with `_replace`.
+
+
+class Request(NamedTuple):
     """One client line read as an inline-YAML mapping. Every scalar is still the string the client wrote."""
 
     topic: Value | None  # None: no `topic` key
@@ -51,8 +56,7 @@ class Request:
         return self.data if isinstance(self.data, dict) else {}
 
 
-@dataclass(frozen=True, slots=True)
-class Reply:
+class Reply(NamedTuple):
     """One controller line read as a YAML or CSV reply.
 
     `topic` is the request topic the reply belongs to (a CSV `MoveResult` has topic `Move`, kind DELAYED).
@@ -67,7 +71,7 @@ class Reply:
     error_msg: str | None = None
     id: Value | None = None
     seq: int | None = None
-    data: dict[str, Value] = field(default_factory=dict)
+    data: dict[str, Value] = {}  # noqa: RUF012  (never mutated; parse_reply always passes its own dict)
     fields: tuple[str, ...] = ()  # CSV only: the fields after `Topic,code`
     wire_topic: str = ""  # the topic exactly as written (CSV: with its Feedback/Result suffix)
 

@@ -8,6 +8,7 @@ values; we split such keys back into key and value, as a real client must.
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING
 
 from analyzer.protocol.inline_yaml import Value, YamlFailure, load_flow
@@ -71,13 +72,21 @@ def parse_reply(text: str, spec: ApiSpec | None = None) -> Reply | ParseError:
     return _parse_csv_reply(text, spec)
 
 
+# A key written right after '{' or ',' with no space after its colon: the vendor's `{code:1004,msg:X}`.
+_TIGHT_KEY = re.compile(r"([{,] ?[A-Za-z_][A-Za-z0-9_]*):(?! )")
+
+
 def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
+    quirk = text.count(":") != text.count(": ")
+    if quirk:
+        # Give such keys their space back, so the line reads as the controller meant it (and takes the fast
+        # path); whatever the rewrite does not cover is split by _fix_colon_pairs below.
+        text = _TIGHT_KEY.sub(r"\1: ", text)
     value = load_flow(text)
     if isinstance(value, YamlFailure):
         return ParseError("malformed-response", value.reason, value.column)
     if not isinstance(value, dict):
         return ParseError("malformed-response", "not a mapping")
-    quirk = text.count(":") != text.count(": ")  # only then can a key hold 'code:1004'
     if quirk:
         value = _fix_colon_pairs(value)
     topic = value.get("topic")
@@ -120,36 +129,33 @@ def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
 
 def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
     parts = text.split(",")
+    if " " in text or "\t" in text:
+        parts = [p.strip() for p in parts]
     if len(parts) < 2:
         return ParseError("malformed-response", "neither a YAML mapping nor Topic,code CSV")
-    wire_topic = parts[0].strip()
-    code = _int(parts[1])
-    if not wire_topic or code is None or not wire_topic.replace("_", "").isalnum():
+    wire_topic = parts[0]
+    raw_code = parts[1]
+    code = int(raw_code) if raw_code.isdigit() else _int(raw_code)
+    if code is None or not wire_topic.isidentifier() or not wire_topic.isascii():
         return ParseError("malformed-response", "neither a YAML mapping nor Topic,code CSV")
-    fields = tuple(p.strip() for p in parts[2:])
-    topic, kind = _resolve_csv_topic(wire_topic, spec)
-    data: dict[str, Value] = {}
-    seq: int | None = None
-    if spec is not None:
-        cmd = spec.command(topic)
-        if cmd is not None:
-            topic = cmd.name
-            reply_spec = cmd.replies.get(kind)
-            if reply_spec is not None:
-                data = _name_fields(reply_spec.csv_fields, fields)
-            raw_seq = data.get("seq")
-            seq = _int(raw_seq) if isinstance(raw_seq, str) else None
-    return Reply(topic, kind, ReplyFormat.CSV, code, None, None, seq, data, fields, wire_topic)
+    fields = tuple(parts[2:])
+    resolved = spec.csv_topic(wire_topic) if spec is not None else None
+    if resolved is None:
+        topic, kind = _resolve_csv_topic(wire_topic)
+        return Reply(topic, kind, ReplyFormat.CSV, code, None, None, None, {}, fields, wire_topic)
+    cmd, kind = resolved
+    reply_spec = cmd.replies.get(kind)
+    data = _name_fields(reply_spec.csv_fields, fields) if reply_spec is not None and fields else {}
+    raw_seq = data.get("seq")
+    seq = _int(raw_seq) if isinstance(raw_seq, str) else None
+    return Reply(cmd.name, kind, ReplyFormat.CSV, code, None, None, seq, data, fields, wire_topic)
 
 
-def _resolve_csv_topic(wire_topic: str, spec: ApiSpec | None) -> tuple[str, ReplyKind]:
-    if spec is not None and spec.command(wire_topic) is not None:
-        return wire_topic, ReplyKind.RESPONSE
+def _resolve_csv_topic(wire_topic: str) -> tuple[str, ReplyKind]:
+    """Without a spec (or for a topic it does not know): go by the suffix alone."""
     for suffix, kind in _CSV_SUFFIXES:
         if wire_topic.endswith(suffix) and len(wire_topic) > len(suffix):
-            base = wire_topic[: -len(suffix)]
-            if spec is None or spec.command(base) is not None:
-                return base, kind
+            return wire_topic[: -len(suffix)], kind
     return wire_topic, ReplyKind.RESPONSE
 
 

@@ -231,10 +231,15 @@ class ApiSpec:
     catalog: Catalog
     source_dir: Path
     _by_lower: Mapping[str, CommandSpec] = field(default_factory=dict, repr=False)
+    _csv_topics: Mapping[str, tuple[CommandSpec, ReplyKind]] = field(default_factory=dict, repr=False)
 
     def command(self, topic: str) -> CommandSpec | None:
         """The command for a topic, case-insensitively (formation rule: topics are case-insensitive)."""
         return self._by_lower.get(topic.lower())
+
+    def csv_topic(self, wire_topic: str) -> tuple[CommandSpec, ReplyKind] | None:
+        """What a CSV reply's first field names: `Move` (Response), `MoveFeedback`, `MoveResult`."""
+        return self._csv_topics.get(wire_topic.lower())
 
     def suggest_topic(self, topic: str) -> str | None:
         match = difflib.get_close_matches(topic.lower(), list(self._by_lower), n=1, cutoff=0.6)
@@ -591,6 +596,15 @@ def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name:
         if not isinstance(f.value, int):
             raise r.fail(f"error_policy.{k}.value", "expected an integer error code")
         policy[str(k)] = f
+    fb = conventions.get("csv_feedback_suffix")
+    dl = conventions.get("csv_delayed_suffix")
+    csv_topics: dict[str, tuple[CommandSpec, ReplyKind]] = {}
+    for suffix, kind in ((str(fb.value) if fb else "Feedback", ReplyKind.FEEDBACK),
+                         (str(dl.value) if dl else "Result", ReplyKind.DELAYED)):
+        for name, c in commands.items():
+            csv_topics[(name + suffix).lower()] = (c, kind)
+    for name, c in commands.items():  # a topic's own name wins over a suffixed one
+        csv_topics[name.lower()] = (c, ReplyKind.RESPONSE)
     return ApiSpec(
         version=str(meta.get("api_version", "2.4")),
         commands=commands,
@@ -602,6 +616,7 @@ def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name:
         catalog=_catalog(catalog_raw, catalog_name),
         source_dir=source_dir,
         _by_lower={name.lower(): c for name, c in commands.items()},
+        _csv_topics=csv_topics,
     )
 
 
