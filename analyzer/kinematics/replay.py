@@ -53,6 +53,7 @@ SPEED_TOLERANCE = 1.05  # measured average TCP speed may exceed the cap by 5 % (
 TIMING_SLACK_NS = 20_000_000  # and the move's duration is taken 20 ms longer than captured
 METRE_LOOKING_MM = 5.0  # |x|, |y|, |z| all below this while units say mm (and the robot reaches much further)
 _NS = 1e-9
+JOINT_TIME_PLAUSIBLE = 1.5  # a capture whose timing needs joints 1.5x faster than their limits is not real time
 
 
 @dataclass(frozen=True, slots=True)
@@ -739,12 +740,15 @@ class KinematicReplay:
         worst = 0.0
         for (ta, qa), (tb, qb) in itertools.pairwise(states):
             dt = (tb - ta + TIMING_SLACK_NS) * _NS
-            if g.move_type == "direct" and g.interp == "joint" and len(states) == 2:
-                qs = np.linspace(qa, qb, 20)
-                pts = np.array([model.tcp_pose(q)[:3, 3] for q in qs])
-                dist = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-            else:
-                dist = float(np.linalg.norm(model.tcp_pose(qb)[:3, 3] - model.tcp_pose(qa)[:3, 3]))
+            if model.velocity is not None:
+                # the capture's clock must be physically possible for this robot: a simulator at speedup, or a
+                # clock jump, moves the joints faster than their velocity limits; such timing proves nothing
+                joint_s = float(np.max(np.abs(qb - qa) / np.maximum(model.velocity, 1e-9), initial=0.0))
+                if joint_s > JOINT_TIME_PLAUSIBLE * dt:
+                    return
+            # the straight TCP chord: a lower bound of the path length whatever the path, so the average speed
+            # computed from it is a lower bound of the peak speed
+            dist = float(np.linalg.norm(model.tcp_pose(qb)[:3, 3] - model.tcp_pose(qa)[:3, 3]))
             worst = max(worst, dist / dt)
         if worst > vmax * SPEED_TOLERANCE:
             self._emit("linear-speed-exceeded", f"{st.name} move seq {run.seq}: average TCP speed {worst:.0f} mm/s"
