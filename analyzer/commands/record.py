@@ -14,6 +14,8 @@ def record(
     upstream: Annotated[str, typer.Option(help="HOST:PORT of the RapidPlan controller")],
     out: Annotated[Path | None, typer.Option(help="capture file (default captures/<UTC time>.mcap)")] = None,
     live: Annotated[bool, typer.Option("--live/--no-live", help="terminal view, or one line per event")] = True,
+    check: Annotated[bool, typer.Option("--check/--no-check", help="run the rule checker live; findings in the"
+                                        " view (--live) or one line each (--no-live)")] = True,
     allow: Annotated[list[str] | None, typer.Option(help="client address or CIDR allowed to connect (repeat)")] = None,
     rotate_size: Annotated[float | None, typer.Option(help="start a new numbered file after this many MB")] = None,
     rotate_time: Annotated[float | None, typer.Option(help="start a new numbered file after this many minutes")] = None,
@@ -42,7 +44,7 @@ def record(
     except CaptureError as e:
         fail(str(e))
     try:
-        result = run_record(listen_addr, upstream_addr, writer, live, networks)
+        result = run_record(listen_addr, upstream_addr, writer, live, networks, live_checker=_live_checker(check))
     except OSError as e:  # cannot bind
         writer.close()
         fail(f"cannot listen on {listen}: {e.strerror or e}")
@@ -59,3 +61,14 @@ def record(
     )
     if result.error:
         typer.echo(f"rapidplan-analyzer: RECORDING FAILED during the run: {result.error}", err=True)
+
+
+def _live_checker(enabled: bool):  # type: ignore[no-untyped-def]
+    """The live checking tap factory for the proxy run (the proxy itself knows no rule)."""
+    if not enabled:
+        return None
+    from analyzer.protocol.spec import load_spec
+    from analyzer.proxy.livecheck import LiveChecker
+
+    spec = load_spec()
+    return lambda console: LiveChecker(console, spec)

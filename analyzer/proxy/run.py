@@ -6,6 +6,7 @@ import asyncio
 import contextlib
 import signal
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,7 +15,7 @@ from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.proxy.live import LiveView, PlainLog
 from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Network, Proxy, ProxyStats
-from analyzer.proxy.taps import NoteLevel, build_taps
+from analyzer.proxy.taps import Console, NoteLevel, Tap, build_taps
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,7 +44,9 @@ async def record_session(
     live: bool,
     allow: list[Network],
     stop: asyncio.Event | None = None,
+    live_checker: Callable[[Console], Tap] | None = None,
 ) -> RecordResult:
+    """`live_checker`: builds the live checking tap on the run's console (made by the command layer)."""
     console: LiveView | PlainLog = LiveView() if live else PlainLog()
 
     def loud(message: str) -> None:
@@ -51,7 +54,7 @@ async def record_session(
         console.note(f"RECORDING FAILED: {message}", NoteLevel.ERROR)
 
     writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
-    taps = build_taps(RecorderTap(writer), console)
+    taps = build_taps(RecorderTap(writer), console, live_checker(console) if live_checker is not None else None)
     proxy = Proxy(listen, upstream, taps, allow=allow)
     loop = asyncio.get_running_loop()
     stop = stop or asyncio.Event()
@@ -86,7 +89,8 @@ def run_record(
     writer: CaptureWriter,
     live: bool,
     allow: list[Network],
+    live_checker: Callable[[Console], Tap] | None = None,
 ) -> RecordResult:
     # The writer thread must not hold the GIL for the default 5 ms while a reply waits to be forwarded.
     sys.setswitchinterval(0.0005)
-    return asyncio.run(record_session(listen, upstream, writer, live, allow))
+    return asyncio.run(record_session(listen, upstream, writer, live, allow, live_checker=live_checker))

@@ -55,14 +55,15 @@ class Console(Protocol):
     def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None: ...
 
 
-def build_taps(recorder: Tap | None, console: Tap) -> list[Tap]:
-    """The taps of a `record` run, in call order: recorder first (it sees every line), then the console.
-
-    The live rule checker, when it lands, is added here: `LiveChecker(console)` between the two.
+def build_taps(recorder: Tap | None, console: Tap, live_checker: Tap | None = None) -> list[Tap]:
+    """The taps of a `record` run, in call order: recorder first (it sees every line), then the live checker
+    (analyzer.proxy.livecheck.LiveChecker, built by the command layer: the proxy knows no rule), then the console.
     """
     taps: list[Tap] = []
     if recorder is not None:
         taps.append(recorder)
+    if live_checker is not None:
+        taps.append(live_checker)
     taps.append(console)
     return taps
 

@@ -1,0 +1,89 @@
+"""The live checker tap: a real proxy on loopback in front of the simulator; findings reach the console sink,
+repeats are grouped, missing replies fire on the timer, and the bytes pass through unchanged."""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Any
+
+from analyzer.capture.records import ConnectionEvent, Direction, LineRecord
+from analyzer.checks.config import CheckConfig, Thresholds
+from analyzer.protocol.spec import load_spec
+from analyzer.proxy.livecheck import LiveChecker
+from analyzer.proxy.server import Proxy
+from analyzer.proxy.taps import NoteLevel, Tap, build_taps
+from analyzer.sim.server import start_sim
+
+SPEC = load_spec()
+
+
+class Notes:
+    def __init__(self) -> None:
+        self.notes: list[tuple[str, NoteLevel]] = []
+
+    def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None:
+        self.notes.append((text, level))
+
+
+class Wire(Tap):
+    def __init__(self) -> None:
+        self.lines: list[LineRecord] = []
+
+    def line(self, record: LineRecord) -> None:
+        self.lines.append(record)
+
+    def connection(self, event: ConnectionEvent) -> None:
+        pass
+
+    def bytes(self, direction: Direction) -> bytes:
+        return b"".join(r.line.wire for r in self.lines if r.direction is direction)
+
+
+async def _session(sends: list[bytes], config: CheckConfig | None = None, wait_s: float = 0.0) -> dict[str, Any]:
+    sim = await start_sim(speedup=50.0)
+    notes, wire = Notes(), Wire()
+    live = LiveChecker(notes, SPEC, config, tick_s=0.05)
+    proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(wire, notes, live))  # type: ignore[arg-type]
+    await proxy.start()
+    r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
+    received = b""
+    for line in sends:
+        w.write(line)
+        await w.drain()
+        received += await asyncio.wait_for(r.readline(), 3.0)
+    await asyncio.sleep(wait_s)
+    w.close()
+    await proxy.stop(drain_seconds=0.2)
+    await sim.close()
+    return {"notes": notes.notes, "received": received, "sent": b"".join(sends), "wire": wire, "live": live}
+
+
+def test_bad_boolean_reaches_the_console_and_bytes_are_identical() -> None:
+    sends = [b"{topic: GetMode, id: 1}\r\n", b"{topic: ClearFaults, id: 2, data: {reset_connection: maybe}}\r\n"] * 3
+    out = asyncio.run(_session(sends))
+    texts = [t for t, _ in out["notes"]]
+    first = [t for t in texts if t.startswith("RP113 invalid-boolean [error]")]
+    assert len(first) == 1 and "line 2" in first[0], texts  # printed once ...
+    assert any(t.startswith("RP113 invalid-boolean: 3 times in all") for t in texts), texts  # ... summed at the end
+    assert [lv for t, lv in out["notes"] if t is first[0]] == [NoteLevel.ERROR]
+    assert out["wire"].bytes(Direction.CLIENT) == out["sent"]
+    assert out["wire"].bytes(Direction.CONTROLLER) == out["received"]
+
+
+def test_timer_reports_a_missing_response_while_the_wire_is_quiet() -> None:
+    """tick() on the tap's timer path reports a request whose Response is overdue."""
+    cfg = CheckConfig(thresholds=Thresholds(response_timeout_s=0.01, slow_response_s=10.0))
+    live = LiveChecker(Notes(), SPEC, cfg)
+    # feed a request by hand, then let the clock run past the timeout: tick() must report it once
+    from analyzer.checks.script import Script
+
+    s = Script().open(1).client(1, "{topic: GetMode, id: 1}")
+    for rec in s.records:
+        if isinstance(rec, LineRecord):
+            live.line(rec)
+        else:
+            live.connection(rec)  # type: ignore[arg-type]
+    live.clock = lambda: s.t + 1_000_000_000
+    live._report(live.checker.tick(live.clock()))
+    notes = [t for t, _ in live.console.notes]  # type: ignore[attr-defined]
+    assert any(t.startswith("RP201 missing-response") for t in notes), notes
