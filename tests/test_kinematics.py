@@ -81,7 +81,7 @@ def test_direct_move_through_the_fixture_is_a_collision(tmp_path, spec, cell):
     assert f.code == "RP402" and f.severity is Severity.ERROR
     assert "(gripper, fixture)" in f.message and "seq 1" in f.message and "robot1" in f.message
     assert f.topic == "Move" and f.id == "2" and f.line == 2 and f.related_line is not None
-    assert T0 < f.time_ns  # between the move's Response and its DelayedResponse
+    assert f.time_ns > T0  # between the move's Response and its DelayedResponse
     assert not [x for x in found if x.rule in ("goal-not-reached", "joint-limit-violation")]
 
 
@@ -306,11 +306,11 @@ def test_check_command_runs_rp4_with_the_cell(tmp_path):
     rules = [f["code"] for f in json.loads(p.stdout)["findings"]]
     assert "RP402" in rules
     # without --cell the same capture passes (RP4xx needs the cell model)
-    p = subprocess.run(cmd[:5] + ["--format", "json"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    p = subprocess.run([*cmd[:5], "--format", "json"], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 0 and "RP402" not in p.stdout
     # a bad cell file: one line naming the file and key, exit 2
     bad = tmp_path / "cell.yaml"
     bad.write_text("units: {length: mm, angle: deg}\nrobots: {}\nsafety: {clearance_margn: 3}\n")
-    p = subprocess.run(cmd[:6] + [str(bad)], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    p = subprocess.run([*cmd[:6], str(bad)], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "cell.yaml" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr
