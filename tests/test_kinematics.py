@@ -293,6 +293,14 @@ def test_simulator_pick_and_place_cycle_is_clean(tmp_path, spec, cell):
         d.send(f"{{topic: Move, id: {i}, data: {{robot_name: robot1, target: {target}, move_type: direct}}}}", wait=6.0)
         d.send(f"{{topic: GetJointConfiguration, id: {i + 1}, data: {{robot_name: robot1}}}}")
         i += 2
+    # a pose goal (the TCP of `pick`, 20 mm higher), direct linear, then back
+    pose = cell.robot("robot1").tcp_pose_xyzrpy(cell.robot("robot1").targets["pick"])
+    pose[2] += 20
+    p = ", ".join(f"{v:.3f}" for v in pose)
+    d.send(f"{{topic: Move, id: 90, data: {{robot_name: robot1, pose: [{p}], move_type: direct, interp: linear}}}}",
+           wait=6.0)
+    d.send("{topic: GetJointConfiguration, id: 91, data: {robot_name: robot1}}")
+    d.send("{topic: GetTCPPose, id: 92, data: {robot_name: robot1}}")
     found = _rp4(_check(tmp_path, spec, cell, d.records))
     assert found == [], [f.message for f in found]
 

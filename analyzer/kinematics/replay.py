@@ -146,7 +146,8 @@ class RobotState:
     moved_since_report: bool = False
     active: list[MoveRun] = field(default_factory=list)  # accepted, not finished, in start order
     last_end_ns: int = 0
-    expect: tuple[np.ndarray, MoveRun, Confidence, int] | None = None  # goal to see in the next observation
+    # the goal to see in the next observation; by_pose: compare TCPs (the controller may pick another IK branch)
+    expect: tuple[np.ndarray, MoveRun, Confidence, bool] | None = None
     stopped: Stopped | None = None
     vmax_mm_s: float | None = None
     targets: dict[str, np.ndarray] = field(default_factory=dict)
@@ -627,8 +628,8 @@ class KinematicReplay:
         st.config_ns = t_end
         st.reported = False
         st.moved_since_report = True
-        if a is not None:
-            st.expect = (a, run, Confidence.INFERRED, delayed_line)
+        if a is not None and run.goals:
+            st.expect = (a, run, Confidence.INFERRED, "pose" in run.goals[-1].spec)
 
     def _check_path(self, st: RobotState, run: MoveRun, g: Goal, a: np.ndarray | None, b: np.ndarray,
                     conf: Confidence, t0: int, t1: int, delayed_line: int,
@@ -785,9 +786,16 @@ class KinematicReplay:
                                  s.interp, True, 1.0), s.start, q, s.goal_conf, s.t_start, t, s.delayed_line,
                                  observed=s.run.observed, stop=True)
         elif st.expect is not None:
-            goal, run, conf, _dline = st.expect
+            goal, run, conf, by_pose = st.expect
             diff = np.abs(q - goal)
-            if float(diff.max(initial=0.0)) > self.safety.joint_tolerance:
+            if by_pose:
+                fk_q, fk_g = st.model.tcp_pose(q), st.model.tcp_pose(goal)
+                dpos = float(np.linalg.norm(fk_q[:3, 3] - fk_g[:3, 3]))
+                if dpos > self.safety.tcp_tolerance_mm:
+                    self._emit("goal-not-reached", f"{st.name} move seq {run.seq}: reported {_fmt(q)} after the move"
+                               f" succeeded puts the TCP {dpos:.2f} mm from the pose goal", run.req,
+                               min(conf, self.pose_conf), time_ns=t, key=f"{st.name}:pose", related_line=line)
+            elif float(diff.max(initial=0.0)) > self.safety.joint_tolerance:
                 j = int(np.argmax(diff))
                 self._emit("goal-not-reached", f"{st.name} move seq {run.seq}: reported {_fmt(q)} after the move"
                            f" succeeded, goal {_fmt(goal)} ({st.model.joint_names[j]} off by {diff[j]:.2f})",
