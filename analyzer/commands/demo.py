@@ -22,6 +22,7 @@ def demo(
     import asyncio
 
     from analyzer.capture import CaptureError
+    from analyzer.cell import CellError, load_cell
     from analyzer.checks.run import check_capture
     from analyzer.demo import default_capture_path, record_demo
     from analyzer.protocol.spec import SpecError, load_spec
@@ -33,8 +34,10 @@ def demo(
         capture = default_capture_path(captures)
         typer.echo("demo: simulator (demo cell) + recording proxy + scripted commissioning session ...")
         rec = asyncio.run(record_demo(capture, spec, speedup))
-        result = check_capture([capture], spec, capture=str(capture))
-    except (CaptureError, SpecError) as e:
+        typer.echo("demo: checking the capture, with the kinematic replay through the demo cell ...")
+        cell = load_cell(rec.cell)
+        result = check_capture([capture], spec, capture=str(capture), cell=cell)
+    except (CaptureError, SpecError, CellError) as e:
         fail(str(e))
     except OSError as e:
         fail(f"demo: {e.strerror or e}")
