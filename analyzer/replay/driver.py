@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import gc
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -219,10 +220,19 @@ async def replay_session(
                          tuple(next(c for c in plan.connections if c.number == n) for n in order), plan.steps)
     run = _Run(ordered, spec, proxy.port, Pairer(spec))
     loop = asyncio.get_running_loop()
+    recorded = plan.timing is Timing.RECORDED
+    gc_was_enabled = gc.isenabled()
+    if recorded:
+        # a full collection of a big heap stops the loop for milliseconds: collect now, then not while sending
+        # (the replay itself makes few reference cycles; collection resumes when it ends)
+        gc.collect()
+        gc.disable()
     t0 = loop.time() + 0.05  # a moment to settle, so the first deadline is not already late
     try:
         await _run_timeline(run, t0)
     finally:
+        if recorded and gc_was_enabled:
+            gc.enable()
         for client in run.clients.values():
             with contextlib.suppress(Exception):
                 await client.close()
