@@ -9,6 +9,7 @@ connection in CSV. The capture is then an ordinary MCAP file that `check` and `r
 from __future__ import annotations
 
 import asyncio
+import socket
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -46,16 +47,42 @@ async def _run(client: LineClient, steps: tuple[Step, ...], counts: list[int]) -
             counts[1] += 1
 
 
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+async def _start_recording_proxy(capture: Path, upstream: tuple[str, int], cell: Path) -> tuple[Proxy, CaptureWriter]:
+    """The proxy on a free loopback port, recording into `capture`. The port is chosen before the writer opens
+    the file, so the capture's metadata names the address the clients really used."""
+    for attempt in range(5):
+        port = _free_port()
+        writer = CaptureWriter(capture, metadata_for(f"127.0.0.1:{port}", f"{upstream[0]}:{upstream[1]}",
+                                                      demo="true", cell=str(cell)))
+        proxy = Proxy(("127.0.0.1", port), upstream, [RecorderTap(writer)])
+        try:
+            await proxy.start()
+            return proxy, writer
+        except OSError:  # somebody took the port in between: try another
+            writer.close()
+            capture.unlink(missing_ok=True)
+            if attempt == 4:
+                raise
+    raise AssertionError("unreachable")
+
+
 async def record_demo(capture: Path, spec: ApiSpec | None = None, speedup: float = DEMO_SPEEDUP) -> DemoRecording:
     """Record the demo session into `capture` (raises CaptureError when it cannot be written)."""
     spec = spec or load_spec()
     cell = demo_cell_path()
     check_writable(capture)
     sim = await start_sim("127.0.0.1", 0, cells=(cell,), speedup=speedup)
-    writer = CaptureWriter(capture, metadata_for("127.0.0.1:0", f"{sim.host}:{sim.port}", demo="true",
-                                                  cell=str(cell)))
-    proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), [RecorderTap(writer)])
-    await proxy.start()
+    try:
+        proxy, writer = await _start_recording_proxy(capture, (sim.host, sim.port), cell)
+    except BaseException:
+        await sim.close()
+        raise
     counts = [0, 0]
     try:
         plc = await LineClient.connect("127.0.0.1", proxy.port, spec)
