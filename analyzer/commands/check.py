@@ -49,7 +49,8 @@ def check(
         except CellError as e:
             fail(str(e))
     try:
-        result = check_capture(paths, spec, cfg, capture, cell=cell_model)
+        # Only the text format shows each finding's counterpart line; CI formats skip the Session tables.
+        result = check_capture(paths, spec, cfg, capture, session=fmt == "text", cell=cell_model)
     except (CaptureError, ConfigError, SpecError, RegistryError) as e:
         fail(str(e))
     except OSError as e:
