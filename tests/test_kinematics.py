@@ -322,3 +322,18 @@ def test_check_command_runs_rp4_with_the_cell(tmp_path):
     p = subprocess.run([*cmd[:6], str(bad)], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "cell.yaml" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_replay_trace_for_the_report_panel(tmp_path, spec, cell):
+    from analyzer.kinematics.report import replay_capture, to_report
+
+    c = Conv().joints(HOME).move("target: fixture_clip, move_type: direct, interp: joint").joints(CLIP)
+    c.move("target: home, move_type: roadmap")
+    path = write_capture(tmp_path / "t.mcap", c.records())
+    replay = replay_capture([path], spec, cell)
+    assert replay.trace is not None and len(replay.trace) == 2
+    kin = to_report(replay, cell)
+    m0, m1 = kin.moves
+    assert m0.seq == 1 and len(m0.times_ns) == len(m0.joints[0].values) == len(m0.clearance) > 10
+    assert min(m0.clearance) == 0.0 and m0.collisions and "fixture" in m0.collisions[0].label
+    assert m1.collisions == [] and len(m1.times_ns) == 2  # roadmap: the endpoints only

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from analyzer.cell import Cell, CollisionChecker, RobotModel, interpolate_linear
+from analyzer.cell import Cell, CollisionChecker, RobotModel, interpolate_joint, interpolate_linear
 from analyzer.cell.geometry import Shape
 from analyzer.cell.robot import JointKind
 from analyzer.cell.spatial import matrix_to_xyzrpy, xyzrpy_to_matrix
@@ -70,6 +70,22 @@ class KinFinding:
     key: str = ""
     related_line: int | None = None
     related_direction: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class MoveTrace:
+    """One checked segment as samples, for the report: configurations (API order, mm/deg) and exact clearance."""
+
+    robot: str
+    seq: int
+    connection: int
+    times_ns: list[int]
+    configs: np.ndarray  # (K, n)
+    clearance_mm: list[float]  # 0 in collision
+    margin_mm: float
+    label: str
+    collision: tuple[int, np.ndarray, tuple[str, str] | None] | None = None  # time, configuration, pair
+    scene: tuple[tuple[str, np.ndarray, np.ndarray], ...] = ()  # boxes: name, size mm, pose 4x4 (cell frame)
 
 
 @dataclass(slots=True)
@@ -182,6 +198,7 @@ class KinematicReplay:
         self.cell = cell
         self.safety = cell.safety
         self.findings: list[KinFinding] = []
+        self.trace: list[MoveTrace] | None = None  # set to [] to record per-move samples (the report's panel)
         self._robots: dict[str, RobotState] = {}
         for name, model in cell.robots.items():
             st = RobotState(name, model)
@@ -654,11 +671,17 @@ class KinematicReplay:
                 worst = (collision, dist, q, t, pair, how)
 
         direct = g.move_type == "direct"
+        observed = [(tt, q) for tt, q in observed if t0 <= tt <= t1]
+        trace_pts: list[tuple[float, np.ndarray]] = []
         if direct and a is not None:
             if g.interp == "linear":
                 path, how = self._linear(st, run, a, b, t0, t1, delayed_line, conf)
             else:
                 path, how = [a, b], "joint-interpolated path"
+            if self.trace is not None:
+                dense = (interpolate_joint(a, b, 2.0) if g.interp != "linear" else np.array(path))
+                idx = np.unique(np.linspace(0, len(dense) - 1, min(len(dense), 60)).round().astype(int))
+                trace_pts = [(float(i) / max(len(dense) - 1, 1), dense[i]) for i in idx]
             n = len(path) - 1
             for k in range(n):
                 r = ck.check_segment(path[k], path[k + 1], max_step_deg=self.safety.joint_resolution_deg)
@@ -670,6 +693,7 @@ class KinematicReplay:
             for tt, q in observed:
                 frac = 0.0 if t1 <= t0 else min(1.0, max(0.0, (tt - t0) / (t1 - t0)))
                 pts.append((frac, q, "observed configuration"))
+            trace_pts = sorted(((f, np.asarray(q)) for f, q, _ in pts), key=lambda x: x[0])
             for frac, q, how in pts:
                 r0 = ck.check(q)
                 consider(r0.collision, r0.min_distance_mm, np.asarray(q), frac, r0.pair, how)
@@ -682,6 +706,8 @@ class KinematicReplay:
                 self._emit("path-not-observed", f"{what}: direct move from an unknown configuration (none observed"
                            " before it): only its goal was checked", req, Confidence.DOCUMENTED, time_ns=t1,
                            key=f"{st.name}:direct-unknown-start", related_line=delayed_line)
+        if self.trace is not None and trace_pts:
+            self._record_trace(st, run, ck, trace_pts, t0, t1, worst, stop)
         if worst is None:
             return
         collision, dist, q, t, pair, how = worst
@@ -704,6 +730,25 @@ class KinematicReplay:
                        key=f"{st.name}:{pair_s}", related_line=delayed_line)
         if st.vmax_mm_s:
             self._speed(st, run, g, a, b, observed, t0, t1, delayed_line, conf)
+
+    def _record_trace(self, st: RobotState, run: MoveRun, ck: CollisionChecker,
+                      pts: Sequence[tuple[float, np.ndarray]], t0: int, t1: int, worst: Any, stop: bool) -> None:
+        assert self.trace is not None
+        times = [int(t0 + f * (t1 - t0)) for f, _ in pts]
+        configs = np.array([q for _, q in pts], dtype=float)
+        clear = []
+        for q in configs:
+            r = ck.check(q)
+            clear.append(0.0 if r.collision else float(r.min_distance_mm))
+        coll = None
+        if worst is not None and worst[0]:
+            coll = (int(t0 + worst[3] * (t1 - t0)), np.asarray(worst[2]), worst[4])
+        g = run.goals[0].spec if run.goals else {}
+        goal = g.get("target") or ("pose" if "pose" in g else "config" if "config" in g else "?")
+        label = f"{st.name} seq {run.seq} -> {goal}" + (" (stopped)" if stop else "")
+        scene = tuple((n, sz, pose) for n, (sz, pose) in run.scene.items())
+        self.trace.append(MoveTrace(st.name, run.seq, run.req.connection, times, configs, clear,
+                                    self.safety.clearance_margin_mm, label, coll, scene))
 
     def _alt_interp_conf(self, st: RobotState, run: MoveRun, a: np.ndarray, b: np.ndarray, conf: Confidence,
                          t0: int, t1: int, delayed_line: int, c: Confidence) -> Confidence:
