@@ -4,9 +4,12 @@ repeats are grouped, missing replies fire on the timer, and the bytes pass throu
 from __future__ import annotations
 
 import asyncio
+import statistics
+import time
 from typing import Any
 
 from analyzer.capture.records import ConnectionEvent, Direction, LineRecord
+from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig, Thresholds
 from analyzer.protocol.spec import load_spec
 from analyzer.proxy.livecheck import LiveChecker
@@ -87,3 +90,63 @@ def test_timer_reports_a_missing_response_while_the_wire_is_quiet() -> None:
     live._report(live.checker.tick(live.clock()))
     notes = [t for t, _ in live.console.notes]  # type: ignore[attr-defined]
     assert any(t.startswith("RP201 missing-response") for t in notes), notes
+
+
+class _SlowChecker(Checker):
+    """A checker that takes 20 ms per record: inline on the loop it would add >= 40 ms to every round trip."""
+
+    def feed(self, record: Any) -> list[Any]:
+        time.sleep(0.02)
+        return super().feed(record)
+
+
+def test_a_slow_checker_does_not_delay_forwarding() -> None:
+    async def run() -> dict[str, Any]:
+        sim = await start_sim(speedup=50.0)
+        notes = Notes()
+        live = LiveChecker(notes, SPEC)
+        live.checker = _SlowChecker(SPEC)
+        proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(None, notes, live))  # type: ignore[arg-type]
+        await proxy.start()
+        r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
+        rtts = []
+        sends = [b"{topic: GetMode, id: %d}\r\n" % i for i in range(20)]
+        sends.append(b"{topic: ClearFaults, id: 99, data: {reset_connection: maybe}}\r\n")
+        for line in sends:
+            t0 = time.perf_counter()
+            w.write(line)
+            await w.drain()
+            await asyncio.wait_for(r.readline(), 3.0)
+            rtts.append(time.perf_counter() - t0)
+        before_stop = [t for t, _ in notes.notes]
+        w.close()
+        await proxy.stop(drain_seconds=0.2)  # done() waits for the worker to catch up
+        await sim.close()
+        return {"rtts": rtts, "before": before_stop, "after": [t for t, _ in notes.notes]}
+
+    out = asyncio.run(run())
+    assert statistics.median(out["rtts"]) < 0.010, out["rtts"]  # the checker's 20 ms per record is not on the path
+    assert not any(t.startswith("RP113") for t in out["before"]), out["before"]  # still behind when the reply came
+    assert any(t.startswith("RP113 invalid-boolean [error]") for t in out["after"]), out["after"]  # ... but arrives
+
+
+def test_overflow_is_counted_and_said_once() -> None:
+    notes = Notes()
+    live = LiveChecker(notes, SPEC, queue_size=3)
+    live.checker = _SlowChecker(SPEC)
+    live.running(None)  # type: ignore[arg-type]
+    from analyzer.checks.script import Script
+
+    s = Script().open(1)
+    for i in range(30):
+        s.client(1, f"{{topic: GetMode, id: {i}}}")
+        s.controller(1, f"{{topic: GetMode, type: Response, id: {i}, data: {{mode: CONFIG}}}}")
+    s.close(1)
+    for rec in s.records:
+        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    live.done()
+    texts = [t for t, _ in notes.notes]
+    assert live.skipped > 0
+    assert sum("live check is behind" in t for t in texts) == 1, texts
+    assert any(f"{live.skipped:,} lines were not checked live" in t for t in texts), texts
+    assert not any(t.startswith(("RP201", "RP203", "RP501")) for t in texts), texts  # skipped lines are no findings
