@@ -3,6 +3,7 @@ fault profiles seen through the diff, recorded-timing accuracy, and the safety g
 
 from __future__ import annotations
 
+import asyncio
 import random
 import socket
 import sys
@@ -28,7 +29,7 @@ from analyzer.cli import app
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.spec import ApiSpec
 from analyzer.replay.diff import DiffConfig, DiffKind, DiffResult, diff_conversations, parse_replay_map
-from analyzer.replay.driver import ReplayResult, connection_order, replay_to
+from analyzer.replay.driver import ReplayResult, connection_order, event_loop_factory, replay_to
 from analyzer.replay.pairing import pair_records
 from analyzer.replay.plan import Timing, WaitKind, WaitPolicy, check_target, describe, plan_replay
 from analyzer.replay.source import load_capture
@@ -53,7 +54,10 @@ def replay(spec: ApiSpec, capture: Path, out: Path, faults: Sequence[Fault] = ()
         return CaptureWriter(out, metadata_for("replay", upstream, replay_of=str(capture),
                                                replay_connections=",".join(map(str, order))))
 
-    return run(replay_to(plan, None, open_writer, spec, sim_faults=faults, sim_speedup=SPEEDUP), timeout=30)
+    # as run_replay, with a bound: recorded timing runs on its select(2) loop
+    with asyncio.Runner(loop_factory=event_loop_factory(plan)) as runner:
+        return runner.run(asyncio.wait_for(
+            replay_to(plan, None, open_writer, spec, sim_faults=faults, sim_speedup=SPEEDUP), 30))
 
 
 def diff_of(spec: ApiSpec, old: Path, new: Path, config: DiffConfig | None = None) -> DiffResult:

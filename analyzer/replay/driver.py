@@ -8,8 +8,9 @@ opened one at a time in plan order, so the proxy numbers them 1, 2, ... in the o
 
 - lockstep: before each step, await its waits (replies the original had by then), each bounded by its timeout;
 - recorded: sleep until `t0 + offset / rate` — every deadline is computed from the start, never by adding up
-  delays, so lateness does not accumulate — coarse `asyncio.sleep` to 2 ms before, then yielding until due
-  (the selector's timeout has millisecond granularity). Send times are measured right before the write.
+  delays, so lateness does not accumulate — `asyncio.sleep` to 0.3 ms before, then yielding until due, on an
+  event loop over select(2), whose timeout has microsecond granularity (epoll's is a millisecond, rounded up);
+  the garbage collector is paused meanwhile. Send times are measured right before the write.
 
 A connection whose controller closed it gets no more steps (they are counted as not sent). Closing a connection
 first awaits the replies the original got after its last line (in `recorded` mode in the background, so the
@@ -21,6 +22,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import gc
+import selectors
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -37,7 +39,7 @@ from analyzer.replay.plan import PlannedConnection, ReplayPlan, Step, Timing, Wa
 from analyzer.sim.faults import Fault
 
 _NS = 1_000_000_000
-_SPIN_S = 0.002  # the last stretch before a deadline is spent yielding, not sleeping
+_SPIN_S = 0.0003  # the last stretch before a deadline is spent yielding to the loop, not sleeping
 _EOF_WAIT_S = 1.0
 
 
@@ -277,7 +279,16 @@ def run_replay(
 ) -> ReplayResult:
     """Blocking entry point of the `replay` command."""
     sys.setswitchinterval(0.0005)  # as `record`: the writer thread must not delay replies by 5 ms GIL slices
-    return asyncio.run(replay_to(plan, upstream, open_writer, spec, console, sim_faults, sim_speedup))
+    with asyncio.Runner(loop_factory=event_loop_factory(plan)) as runner:
+        return runner.run(replay_to(plan, upstream, open_writer, spec, console, sim_faults, sim_speedup))
+
+
+def event_loop_factory(plan: ReplayPlan) -> Callable[[], asyncio.AbstractEventLoop] | None:
+    """For recorded timing, an event loop on select(2): epoll and poll wait in whole milliseconds (rounded up),
+    select in microseconds, so timers fire within tens of microseconds without spinning the CPU."""
+    if plan.timing is not Timing.RECORDED or not hasattr(selectors, "SelectSelector"):
+        return None
+    return lambda: asyncio.SelectorEventLoop(selectors.SelectSelector())
 
 
 def send_errors(result: ReplayResult) -> Sequence[float]:
