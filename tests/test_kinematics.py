@@ -337,3 +337,17 @@ def test_replay_trace_for_the_report_panel(tmp_path, spec, cell):
     assert m0.seq == 1 and len(m0.times_ns) == len(m0.joints[0].values) == len(m0.clearance) > 10
     assert min(m0.clearance) == 0.0 and m0.collisions and "fixture" in m0.collisions[0].label
     assert m1.collisions == [] and len(m1.times_ns) == 2  # roadmap: the endpoints only
+
+
+def test_csv_replies_combined_moves_and_relative_goals_from_the_simulator(tmp_path, spec, cell):
+    d = SimDrive(frozenset({Fault.TCP_OFFSET})).setup()
+    d.send("{topic: SetResponseType, id: 3, data: {response_type: csv}}")
+    d.send("{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
+    d.send("{topic: CombinedMove, id: 5, data: {robot_name: robot1, moves: [{target: pick_approach, move_type: direct},"
+           " {target: pick, move_type: direct, interp: joint}, {config: [0, 0, -10, 0, 0, 0], relative: yes,"
+           " move_type: direct}]}}", wait=10.0)
+    d.send("{topic: GetJointConfiguration, id: 6, data: {robot_name: robot1}}")
+    d.send("{topic: GetTCPPose, id: 7, data: {robot_name: robot1}}")
+    assert any(b"CombinedMoveFeedback" in r.line.data for r in d.records if isinstance(r, LineRecord))
+    found = _rp4(_check(tmp_path, spec, cell, d.records))
+    assert [f.rule for f in found] == ["tcp-pose-mismatch"], [f.message for f in found]  # no RP405: relative ok
