@@ -192,10 +192,11 @@ def plan_replay(
 def describe(plan: ReplayPlan, target: str) -> str:
     """What the replay will send, printed before anything is sent."""
     total = sum(len(s.wire) for s in plan.steps)
-    rate = f" at --rate {plan.rate:g}" if plan.timing is Timing.RECORDED else ""
+    span = plan.duration_ns / _NS
+    timing = (f"recorded at --rate {plan.rate:g} (~{span / plan.rate:.1f} s)" if plan.timing is Timing.RECORDED
+              else "lockstep")
     head = (f"replay {plan.source} -> {target}: {len(plan.connections)} connection(s), {plan.requests} line(s), "
-            f"{plan.moves} move(s), {total} bytes, timing {plan.timing.value}{rate}, "
-            f"~{plan.duration_ns / _NS / (plan.rate if plan.timing is Timing.RECORDED else 1):.1f} s originally")
+            f"{plan.moves} move(s), {total} bytes; the original took {span:.1f} s; timing {timing}")
     rows = [head]
     for c in plan.connections:
         extra = []
