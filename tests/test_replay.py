@@ -197,6 +197,18 @@ def test_slow_gives_latency_differences(spec: ApiSpec, original: Path, tmp_path:
     assert not diff_of(spec, original, new).differs  # the default 50 ms floor hides 10 ms
 
 
+def test_reset_mid_move_ends_the_connection_there(spec: ApiSpec, original: Path, tmp_path: Path) -> None:
+    new = tmp_path / "new.mcap"
+    result = replay(spec, original, new, [Fault.RESET_MID_MOVE])
+    assert result.not_sent == 10  # connection 1's lines after its first move
+    d = diff_of(spec, original, new)
+    first = [x for x in d.differences if x.connection == 1]
+    assert (first[0].kind, first[0].line, first[0].reply) == (DiffKind.RESPONSE, 5, "delayed")
+    assert [(x.kind, x.line) for x in first[1:]] == [(DiffKind.REQUEST, n) for n in range(6, 16)]
+    events = [r for r in read_records([new]) if isinstance(r, ConnectionEvent) and r.connection == 1]
+    assert ConnectionEventKind.ERROR in [e.kind for e in events]  # the reset is in the new capture
+
+
 # -- planning (sans-IO) -----------------------------------------------------------------------------------------
 
 
@@ -339,6 +351,17 @@ def test_refuses_a_non_loopback_target_without_connecting(
     assert "refusing to replay" in r.output and "--i-understand-this-moves-robots" in r.output
     assert attempts == []
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_cli_replay_toward_a_closed_loopback_port_is_exit_2(original: Path, tmp_path: Path) -> None:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()  # nobody listens there now
+    r = CliRunner().invoke(app, ["replay", str(original), "--upstream", f"127.0.0.1:{port}", "--no-live",
+                                 "--out", str(tmp_path / "x.mcap")])
+    assert r.exit_code == 2, r.output
+    assert "refused every connection" in r.output and "Traceback" not in r.output
 
 
 def test_cli_replay_against_the_in_process_simulator(original: Path, tmp_path: Path) -> None:

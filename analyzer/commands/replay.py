@@ -97,6 +97,9 @@ def replay(
         fail(str(e))
     except OSError as e:
         fail(f"cannot replay toward {upstream}: {e.strerror or e}")
+    if result.refused and result.refused >= len(plan.connections):
+        fail(f"cannot replay: {upstream} refused every connection (or cannot be reached); the new capture "
+             f"{result.files[0] if result.files else out} records the attempts")
     lateness = sorted(abs(s.sent_s - s.scheduled_s) for s in result.sent)
     typer.echo(f"replayed {len(result.sent)} line(s) in {result.duration_s:.2f} s"
                + (f", {result.not_sent} not sent (connection closed by the controller)" if result.not_sent else "")

@@ -60,6 +60,7 @@ class ReplayResult:
     recorder_error: str | None
     connection_map: tuple[int, ...]  # original connection number of new connection 1, 2, ...
     duration_s: float
+    refused: int = 0  # connections the upstream refused or could not be reached for
 
 
 def connection_order(plan: ReplayPlan) -> tuple[int, ...]:
@@ -240,7 +241,7 @@ async def replay_session(
                 await client.close()
         await proxy.stop()
     return ReplayResult(tuple(run.sent), run.not_sent, tuple(run.timeouts), tuple(str(p) for p in writer.paths),
-                        writer.error, order, loop.time() - t0)
+                        writer.error, order, max(0.0, loop.time() - t0), proxy.stats.refused)
 
 
 async def replay_to(
