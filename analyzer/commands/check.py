@@ -5,7 +5,7 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail, not_built
+from analyzer.commands import fail
 
 
 def check(
@@ -69,6 +69,41 @@ def check(
     raise typer.Exit(1 if result.failed else 0)
 
 
-def spec_diff() -> None:
-    """Report what the controller did where rules/ says assumed or inferred."""
-    not_built("spec-diff", 5)
+def spec_diff(
+    capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
+    fmt: Annotated[str, typer.Option("--format", help="text | json")] = "text",
+    output: Annotated[Path | None, typer.Option("--output", "-o", help="write the report here (default stdout)")] = None,
+) -> None:
+    """Report what the controller did where rules/ says assumed or inferred. Exit 0: everything observed agrees;
+    1: something disagrees; 2: unreadable input. See docs/spec-diff.md."""
+    import sys
+
+    from analyzer.capture import CaptureError, resolve_capture_paths
+    from analyzer.checks.specdiff import FORMATS, write
+    from analyzer.checks.specdiff import spec_diff as diff_capture
+    from analyzer.protocol.spec import SpecError, load_spec
+
+    if fmt not in FORMATS:
+        fail(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    try:
+        spec = load_spec()
+        paths = resolve_capture_paths(capture)
+        diff = diff_capture(paths, spec, capture)
+    except (CaptureError, SpecError) as e:
+        fail(str(e))
+    except OSError as e:
+        fail(f"{capture}: cannot read ({e.strerror or e})")
+    if diff.report.problems and not diff.report.records:  # nothing readable at all (e.g. not an MCAP file)
+        fail(diff.report.problems[0])
+    try:
+        if output is None:
+            write(diff, fmt, sys.stdout, color=sys.stdout.isatty())
+        else:
+            output.parent.mkdir(parents=True, exist_ok=True)
+            with output.open("w", encoding="utf-8") as fh:
+                write(diff, fmt, fh)
+    except BrokenPipeError:
+        pass
+    except OSError as e:
+        fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
+    raise typer.Exit(1 if diff.disagrees else 0)
