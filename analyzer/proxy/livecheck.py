@@ -25,8 +25,16 @@ repeated. A checker that raises is switched off with one loud note; forwarding a
 
 Measured (2000 sequential GetMode round trips client -> proxy -> `rapidplan-analyzer sim` on loopback, three
 separate processes, 2 noisy cores, switch interval 0.5 ms as in `run_record`; added latency = round trip through
-the proxy minus direct round trip, per percentile; MEASUREMENTS below, 5 runs each):
-MEASUREMENTS
+the proxy minus the direct round trip, paired per request, interleaved direct/proxy; 5 runs of 2000 each):
+
+    proxy, no live checker:        added p50  69 us (runs 52-130)   added p99  802 us (runs 675-848)
+    checker inline on the loop:    added p50 166 us (runs 65-185)   added p99  696 us (runs 691-811)  (before)
+    checker on this worker thread: added p50  97 us (runs 56-162)   added p99 1030 us (runs 968-1278) (now)
+
+The median cost of the checker (~100 us per round trip, inline) is off the forwarding path. The tail is not yet
+better: the worker competes with the loop for the GIL (and for 2 cores with client, simulator and proxy), so a
+reply arriving while the worker feeds waits for the GIL (at most the 0.5 ms switch interval). Not yet done:
+shorter GIL holds (yield after every record) or a checker process.
 """
 
 from __future__ import annotations
