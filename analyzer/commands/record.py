@@ -19,6 +19,9 @@ def record(
     allow: Annotated[list[str] | None, typer.Option(help="client address or CIDR allowed to connect (repeat)")] = None,
     rotate_size: Annotated[float | None, typer.Option(help="start a new numbered file after this many MB")] = None,
     rotate_time: Annotated[float | None, typer.Option(help="start a new numbered file after this many minutes")] = None,
+    observe_joints: Annotated[float | None, typer.Option("--observe-joints", metavar="HZ",
+                                                         help="poll moving robots' joints at HZ on a connection of"
+                                                         " our own (recorded as its own connection; RP4xx)")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.writer import CaptureError
@@ -33,6 +36,8 @@ def record(
         fail(str(e))
     if (rotate_size is not None and rotate_size <= 0) or (rotate_time is not None and rotate_time <= 0):
         fail("--rotate-size and --rotate-time must be positive")
+    if observe_joints is not None and not 0 < observe_joints <= 100:
+        fail("--observe-joints: HZ must be in (0, 100]")
     if out is None:
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ") + ".mcap")
     try:
@@ -44,7 +49,8 @@ def record(
     except CaptureError as e:
         fail(str(e))
     try:
-        result = run_record(listen_addr, upstream_addr, writer, live, networks, live_checker=_live_checker(check))
+        result = run_record(listen_addr, upstream_addr, writer, live, networks, live_checker=_live_checker(check),
+                            observe_hz=observe_joints)
     except OSError as e:  # cannot bind
         writer.close()
         fail(f"cannot listen on {listen}: {e.strerror or e}")

@@ -45,8 +45,10 @@ async def record_session(
     allow: list[Network],
     stop: asyncio.Event | None = None,
     live_checker: Callable[[Console], Tap] | None = None,
+    observe_hz: float | None = None,
 ) -> RecordResult:
-    """`live_checker`: builds the live checking tap on the run's console (made by the command layer)."""
+    """`live_checker`: builds the live checking tap on the run's console (made by the command layer).
+    `observe_hz`: also poll the moving robots' joints on a connection of our own (analyzer.proxy.observer)."""
     console: LiveView | PlainLog = LiveView() if live else PlainLog()
 
     def loud(message: str) -> None:
@@ -55,6 +57,14 @@ async def record_session(
 
     writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
     taps = build_taps(RecorderTap(writer), console, live_checker(console) if live_checker is not None else None)
+    observer = None
+    if observe_hz:
+        from analyzer.protocol.spec import load_spec
+        from analyzer.proxy.observer import JointObserver
+
+        observer = JointObserver(upstream, observe_hz, writer.submit, lambda: proxy.reserve_connection_number(),
+                                 load_spec())
+        taps.insert(1, observer)
     proxy = Proxy(listen, upstream, taps, allow=allow)
     loop = asyncio.get_running_loop()
     stop = stop or asyncio.Event()
@@ -67,6 +77,8 @@ async def record_session(
         flush=True,
     )
     await stop.wait()
+    if observer is not None:
+        await observer.stop()  # before the proxy tells the recorder to close the file
     await proxy.stop()
     return RecordResult(
         proxy.stats, dict(writer.stats.lines), writer.stats.gaps, writer.stats.lines_lost, list(writer.paths),
@@ -90,7 +102,9 @@ def run_record(
     live: bool,
     allow: list[Network],
     live_checker: Callable[[Console], Tap] | None = None,
+    observe_hz: float | None = None,
 ) -> RecordResult:
     # The writer thread must not hold the GIL for the default 5 ms while a reply waits to be forwarded.
     sys.setswitchinterval(0.0005)
-    return asyncio.run(record_session(listen, upstream, writer, live, allow, live_checker=live_checker))
+    return asyncio.run(record_session(listen, upstream, writer, live, allow, live_checker=live_checker,
+                                      observe_hz=observe_hz))

@@ -353,6 +353,11 @@ class Proxy:
     def connections(self) -> list[_Pair]:
         return list(self._pairs.values())
 
+    def reserve_connection_number(self) -> int:
+        """A connection number for a connection the proxy did not accept (the joint observer's own)."""
+        self._next += 1
+        return self._next
+
     def allowed(self, peer: Any) -> bool:
         if not self.allow:
             return True
