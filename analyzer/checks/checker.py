@@ -90,7 +90,7 @@ class Observer(Protocol):
 class Context:
     """What a rule unit gets: the spec, the configuration and `emit()`."""
 
-    __slots__ = ("_meta", "_sev", "cell", "config", "kinematics", "out", "spec", "strict")
+    __slots__ = ("_meta", "_sev", "cell", "config", "kinematics", "out", "spec", "state", "strict")
 
     def __init__(self, spec: ApiSpec, config: CheckConfig, enabled: Iterable[RuleMeta]) -> None:
         self.spec = spec
@@ -99,6 +99,7 @@ class Context:
         self.out: list[Finding] = []
         self.cell: Any = None  # analyzer.cell.Cell when RP4xx runs (check --cell)
         self.kinematics: Any = None  # the RP4xx replay state (analyzer.checks.kinematics)
+        self.state: dict[str, Any] = {}  # per-run state of rule modules, by module (e.g. the RP3xx tracker)
         self._meta: dict[str, RuleMeta] = {m.symbol: m for m in enabled}
         self._sev: dict[str, Severity] = {m.symbol: config.severity_of(m) for m in self._meta.values()}
 
@@ -178,7 +179,10 @@ class Checker:
             if impl.hook == "violation":
                 self._violation[impl.symbol] = impl.fn
             else:
-                self._hooks.setdefault(impl.hook, []).append(impl.fn)
+                # One function may implement several symbols (the RP3xx state machine): call it once per event.
+                fns = self._hooks.setdefault(impl.hook, [])
+                if impl.fn not in fns:
+                    fns.append(impl.fn)
         if cell is not None:  # RP4xx: the kinematic replay collects from every request and reply
             from analyzer.checks.kinematics import install
 

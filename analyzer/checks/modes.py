@@ -35,7 +35,6 @@ are plain functions; every unit of this module feeds the same event to the track
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -63,7 +62,6 @@ _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _MOVES = frozenset({"Move", "CombinedMove"})
 _NS = 1_000_000_000
-_TRACKERS_MAX = 64
 _ARGS_CACHE_MAX = 4096
 _RECENT_MAX = 64  # completed commands kept per robot for RP307
 
@@ -455,69 +453,30 @@ class _Tracker:
             cmds.sort(key=lambda c: c.sent_ns)
 
 
-# ---------------------------------------------------------------------------------------------- per-run tables
-
-_TRACKERS: OrderedDict[int, tuple[Context, _Tracker]] = OrderedDict()
+# ---------------------------------------------------------------------------------------------- the rule units
 
 
 def _tracker(ctx: Context) -> _Tracker:
-    hit = _TRACKERS.get(id(ctx))
-    if hit is not None and hit[0] is ctx:
-        return hit[1]
-    th = ctx.config.thresholds
-    t = _Tracker(ctx.spec, int(th.response_timeout_s * _NS), int(th.delayed_timeout_s * _NS))
-    _TRACKERS[id(ctx)] = (ctx, t)
-    while len(_TRACKERS) > _TRACKERS_MAX:
-        _TRACKERS.popitem(last=False)
+    """This run's tracker, kept in the context (spec-diff reads the mode it follows, too)."""
+    t = ctx.state.get(__name__)
+    if t is None:
+        th = ctx.config.thresholds
+        t = ctx.state[__name__] = _Tracker(ctx.spec, int(th.response_timeout_s * _NS), int(th.delayed_timeout_s * _NS))
+    assert isinstance(t, _Tracker)
     return t
 
 
-def _unit(symbol: str, ctx: Context, ev: ReplyEvent) -> None:
-    for sym, message, where in _tracker(ctx).observe(ev):
-        if sym == symbol:
-            ctx.emit(sym, message, **where)
-
-
+# The nine RP3xx rules share one state machine, so one unit implements them all and runs once per reply;
+# emit() drops the findings of rules the configuration turned off.
 @rule("command-not-allowed-in-mode", "reply")
-def command_not_allowed_in_mode(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("command-not-allowed-in-mode", ctx, ev)
-
-
 @rule("accepted-in-wrong-mode", "reply")
-def accepted_in_wrong_mode(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("accepted-in-wrong-mode", ctx, ev)
-
-
 @rule("mode-mismatch", "reply")
-def mode_mismatch(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("mode-mismatch", ctx, ev)
-
-
 @rule("move-without-control", "reply")
-def move_without_control(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("move-without-control", ctx, ev)
-
-
 @rule("preset-axes-change-without-release", "reply")
-def preset_axes_change_without_release(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("preset-axes-change-without-release", ctx, ev)
-
-
 @rule("setting-lost-after-reload", "reply")
-def setting_lost_after_reload(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("setting-lost-after-reload", ctx, ev)
-
-
 @rule("unsynchronized-multi-source", "reply")
-def unsynchronized_multi_source(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("unsynchronized-multi-source", ctx, ev)
-
-
 @rule("command-during-fault", "reply")
-def command_during_fault(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("command-during-fault", ctx, ev)
-
-
 @rule("no-project-loaded", "reply")
-def no_project_loaded(ctx: Context, ev: ReplyEvent) -> None:
-    _unit("no-project-loaded", ctx, ev)
+def mode_and_state_rules(ctx: Context, ev: ReplyEvent) -> None:
+    for sym, message, where in _tracker(ctx).observe(ev):
+        ctx.emit(sym, message, **where)
