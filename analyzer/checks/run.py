@@ -24,6 +24,7 @@ class CheckResult:
     requests: int
     connections: int
     session: Session | None
+    replay: Any = None  # the kinematic replay with per-move traces (analyzer.kinematics), when a cell was given
 
     def counts(self) -> dict[Severity, int]:
         return self.groups.counts()
@@ -39,6 +40,10 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     meta = read_metadata(paths)
     builder = SessionBuilder() if session else None
     checker = Checker(spec, config, builder, cell=cell)
+    replay = None
+    if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
+        replay = checker.ctx.kinematics.replay
+        replay.trace = []
     groups = FindingGroups()
     report = ReadReport()
     feed = checker.feed
@@ -50,4 +55,4 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
         add(f)
     sess = builder.build(paths, report, meta) if builder is not None else None
     return CheckResult(capture or ", ".join(str(p) for p in paths), spec, groups, checker.lines, checker.requests,
-                       len(checker.connections), sess)
+                       len(checker.connections), sess, replay)

@@ -43,7 +43,11 @@ def demo(
         fail(f"demo: {e.strerror or e}")
     assert result.session is not None
     groups = result.groups.sorted()
-    data = from_session(result.session, str(capture), [g.to_json() for g in groups])
+    from analyzer.kinematics.report import to_report
+
+    kin = to_report(result.replay, cell, "demo cell") if result.replay is not None else None
+    data = from_session(result.session, str(capture), [g.to_json() for g in groups], kinematics=kin)
+    data.cell_arg = str(rec.cell)
     out = reports / f"{capture.stem}.html"
     try:
         render_report(data, out)

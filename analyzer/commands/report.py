@@ -33,11 +33,18 @@ def report(
         except (OSError, ValueError) as e:
             fail(f"{findings}: cannot read findings JSON: {e}")
         given = doc.get("findings", []) if isinstance(doc, dict) else list(doc)
-    cell_note = None
-    if cell is not None:
-        cell_note = f"cell {cell} given, but the kinematic replay is not built yet: no joint or clearance data"
+    cell_model = None
+    if cell is not None:  # the same replay `check --cell` runs gives the kinematic panels
+        from analyzer.cell import CellError, load_cell
+
+        if not Path(cell).is_file():
+            fail(f"--cell {cell}: no such file")
+        try:
+            cell_model = load_cell(cell)
+        except CellError as e:
+            fail(str(e))
     try:
-        data = build_report_data(capture, given, cell_note=cell_note)
+        data = build_report_data(capture, given, cell=cell_model, cell_arg=cell)
     except CaptureError as e:
         fail(str(e))
     out = output or _default_out(capture)

@@ -157,6 +157,7 @@ class ReportData:
     problems: list[str] = field(default_factory=list)  # capture damage, checker unavailable, ...
     gaps: list[dict[str, Any]] = field(default_factory=list)
     cell_note: str = "no cell model given (use --cell)"
+    cell_arg: str | None = None  # the --cell the kinematic findings need in their reproduce command
 
 
 # ------------------------------------------------------------------------------------------------ building
@@ -190,6 +191,8 @@ def build_report_data(
     cell_note: str | None = None,
     problems: Iterable[str] = (),
     config: Any = None,
+    cell: Any = None,
+    cell_arg: str | None = None,
 ) -> ReportData:
     """Check a capture (file, directory or glob) and assemble the report's data: one pass of the checker gives
     the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own."""
@@ -199,14 +202,20 @@ def build_report_data(
 
     paths = resolve_capture_paths(capture)
     spec = load_spec()
-    result = check_capture(paths, spec, config, capture=capture)
+    result = check_capture(paths, spec, config, capture=capture, cell=cell)
+    if cell is not None and kinematics is None and result.replay is not None:
+        from analyzer.kinematics.report import to_report
+
+        kinematics = to_report(result.replay, cell, cell_arg)
     if findings is None:
         found = [g.to_json() for g in result.groups.sorted()]
     else:
         found = [dict(f) for f in findings]
     assert result.session is not None
-    return from_session(result.session, capture, found, kinematics=kinematics, cell_note=cell_note,
+    data = from_session(result.session, capture, found, kinematics=kinematics, cell_note=cell_note,
                         problems=problems, n_paths=len(paths))
+    data.cell_arg = cell_arg
+    return data
 
 
 def from_session(

@@ -116,6 +116,7 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
         "v": 1,
         "capture": data.capture,
         "capture_arg": data.capture_arg,
+        "cell_arg": data.cell_arg,
         "meta": dict(data.meta),
         "tool_version": analyzer.__version__,
         "api_version": analyzer.API_VERSION,

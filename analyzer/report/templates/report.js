@@ -270,7 +270,8 @@
       h("div", { class: "f-actions" },
         f.row >= 0 ? h("button", { class: "btn goto", onclick: function () { jumpTo(f.row); } }, "Show in conversation →") : null,
         h("span", null, "Reproduce: "),
-        h("code", { class: "repro", text: "rapidplan-analyzer check " + shellQuote(D.capture_arg) + " --select " + f.code }),
+        h("code", { class: "repro", text: "rapidplan-analyzer check " + shellQuote(D.capture_arg) +
+          (f.code.startsWith("RP4") && D.cell_arg ? " --cell " + shellQuote(D.cell_arg) : "") + " --select " + f.code }),
         f.t != null ? h("span", { class: "note", text: "at " + absTime(f.t) }) : null));
     if (f.row >= 0) whenLines(function () { fillContext(ctx, f.row); });
     return card;
@@ -528,18 +529,23 @@
       return sec;
     }
     var view = h("div", { id: "kin-view" }), list = h("div", { class: "km-list" });
+    // Open on the first move that collided: that is what the reader came for.
+    var first = 0;
+    for (var k = 0; k < K.moves.length; k++) { if ((K.moves[k].collisions || []).length) { first = k; break; } }
     K.moves.forEach(function (m, i) {
       var bad = (m.collisions || []).length ? " · " + plural(m.collisions.length, "collision") : "";
-      list.appendChild(h("button", { "aria-pressed": i === 0 ? "true" : "false", onclick: function (ev) {
+      list.appendChild(h("button", { "aria-pressed": i === first ? "true" : "false", onclick: function (ev) {
         list.querySelectorAll("button").forEach(function (b) { b.setAttribute("aria-pressed", "false"); });
         ev.currentTarget.setAttribute("aria-pressed", "true"); drawMove(view, m);
       } }, (m.label || ("seq " + (m.seq == null ? "—" : m.seq))) + " · " + m.robot + bad));
     });
     sec.appendChild(h("p", { class: "note", text: "Cell: " + K.cell }));
     sec.appendChild(h("div", { class: "km-grid" }, list, view));
-    drawMove(view, K.moves[0]);
+    drawMove(view, K.moves[first]);
     return sec;
   }
+  // Limits come from radians in the URDF: show them as the degrees (or mm) a user wrote, not 180.0000000005848.
+  function limit(x) { return String(Math.round(x * 100) / 100); }
   function drawMove(view, m) {
     view.textContent = "";
     var t = m.t;
@@ -547,7 +553,7 @@
     var grid = h("div", { class: "km-charts" });
     m.joints.forEach(function (j) {
       var over = j.values.some(function (v) { return v < j.lower || v > j.upper; });
-      grid.appendChild(h("div", { class: "km-chart" + (over ? " over" : "") }, h("h4", null, j.name + " ", h("small", { text: "limits " + j.lower + " … " + j.upper + (over ? " · outside limits" : "") })),
+      grid.appendChild(h("div", { class: "km-chart" + (over ? " over" : "") }, h("h4", null, j.name + " ", h("small", { text: "limits " + limit(j.lower) + " … " + limit(j.upper) + (over ? " · outside limits" : "") })),
         chart(t, j.values, [j.lower, j.upper], "limit")));
     });
     view.appendChild(grid);
