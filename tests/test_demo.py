@@ -43,7 +43,7 @@ def test_demo_finds_its_deliberate_mistakes(demo_run: tuple[Path, Path, str]) ->
                            "--format", "json"], capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert proc.returncode == 1, proc.stderr
     codes = {f["code"] for f in json.loads(proc.stdout)["findings"]}
-    assert DELIBERATE <= codes
+    assert codes >= DELIBERATE
     collision = next(f for f in json.loads(proc.stdout)["findings"] if f["code"] == "RP402")
     assert "gripper" in collision["message"] and "fixture" in collision["message"]
 

@@ -60,7 +60,8 @@ def _walk_examples(node: object) -> Iterator[tuple[str, str]]:
 
 
 def _shared_examples() -> Iterator[Any]:
-    if not SHARED_SPEC.is_dir():
+    if not SHARED_SPEC.is_dir():  # a checkout without ../shared beside it: rules/ carries the same examples
+        yield pytest.param("", "", id="no-shared-spec", marks=pytest.mark.skip(reason=f"{SHARED_SPEC} not found"))
         return
     for path in sorted(SHARED_SPEC.glob("*.yaml")):
         for i, (kind, text) in enumerate(_walk_examples(yaml.safe_load(path.read_text()))):
