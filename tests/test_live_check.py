@@ -1,9 +1,11 @@
-"""The live checker tap: a real proxy on loopback in front of the simulator; findings reach the console sink,
-repeats are grouped, missing replies fire on the timer, and the bytes pass through unchanged."""
+"""The live checker tap: a real proxy on loopback in front of the simulator, the checker in its child process;
+findings reach the console sink, repeats are grouped, missing replies fire on the timer, the bytes pass through
+unchanged, a slow or crashing checker process does not hold forwarding up."""
 
 from __future__ import annotations
 
 import asyncio
+import os
 import statistics
 import time
 from typing import Any
@@ -104,8 +106,7 @@ def test_a_slow_checker_does_not_delay_forwarding() -> None:
     async def run() -> dict[str, Any]:
         sim = await start_sim(speedup=50.0)
         notes = Notes()
-        live = LiveChecker(notes, SPEC)
-        live.checker = _SlowChecker(SPEC)
+        live = LiveChecker(notes, SPEC, checker_class=_SlowChecker)  # the class is imported in the child
         proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(None, notes, live))  # type: ignore[arg-type]
         await proxy.start()
         r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
@@ -120,7 +121,7 @@ def test_a_slow_checker_does_not_delay_forwarding() -> None:
             rtts.append(time.perf_counter() - t0)
         before_stop = [t for t, _ in notes.notes]
         w.close()
-        await proxy.stop(drain_seconds=0.2)  # done() waits for the worker to catch up
+        await proxy.stop(drain_seconds=0.2)  # done() waits for the child to catch up
         await sim.close()
         return {"rtts": rtts, "before": before_stop, "after": [t for t, _ in notes.notes]}
 
@@ -132,8 +133,7 @@ def test_a_slow_checker_does_not_delay_forwarding() -> None:
 
 def test_overflow_is_counted_and_said_once() -> None:
     notes = Notes()
-    live = LiveChecker(notes, SPEC, queue_size=3)
-    live.checker = _SlowChecker(SPEC)
+    live = LiveChecker(notes, SPEC, queue_size=3, checker_class=_SlowChecker)
     live.running(None)  # type: ignore[arg-type]
     from analyzer.checks.script import Script
 
@@ -150,3 +150,80 @@ def test_overflow_is_counted_and_said_once() -> None:
     assert sum("live check is behind" in t for t in texts) == 1, texts
     assert any(f"{live.skipped:,} lines were not checked live" in t for t in texts), texts
     assert not any(t.startswith(("RP201", "RP203", "RP501")) for t in texts), texts  # skipped lines are no findings
+
+
+class _CrashingChecker(Checker):
+    """A checker whose process dies hard (no exception, no cleanup) on the 5th record."""
+
+    fed = 0
+
+    def feed(self, record: Any) -> list[Any]:
+        self.fed += 1
+        if self.fed == 5:
+            os._exit(3)
+        return super().feed(record)
+
+
+def test_a_checker_process_that_dies_does_not_stop_forwarding() -> None:
+    async def run() -> dict[str, Any]:
+        sim = await start_sim(speedup=50.0)
+        notes, wire = Notes(), Wire()
+        live = LiveChecker(notes, SPEC, checker_class=_CrashingChecker)
+        proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(wire, notes, live))  # type: ignore[arg-type]
+        await proxy.start()
+        r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
+        sends = [b"{topic: GetMode, id: %d}\r\n" % i for i in range(200)]
+        received = b""
+        died_at = None
+        for i, line in enumerate(sends):
+            w.write(line)
+            await w.drain()
+            received += await asyncio.wait_for(r.readline(), 3.0)
+            if died_at is None and any("LIVE CHECK STOPPED" in t for t, _ in notes.notes):
+                died_at = i
+            if i % 10 == 0:
+                await asyncio.sleep(0.03)  # let the sender hand batches over
+        deadline = time.monotonic() + 10
+        while died_at is None and time.monotonic() < deadline:
+            await asyncio.sleep(0.05)
+            if any("LIVE CHECK STOPPED" in t for t, _ in notes.notes):
+                died_at = len(sends)
+        for i in range(20):  # and still forwarding after the death was noticed
+            w.write(b"{topic: GetMode, id: %d}\r\n" % (1000 + i))
+            await w.drain()
+            received += await asyncio.wait_for(r.readline(), 3.0)
+        w.close()
+        t0 = time.monotonic()
+        await proxy.stop(drain_seconds=0.2)
+        stop_s = time.monotonic() - t0
+        await sim.close()
+        return {"notes": notes.notes, "wire": wire, "received": received, "died_at": died_at, "stop_s": stop_s}
+
+    out = asyncio.run(run())
+    texts = [t for t, _ in out["notes"]]
+    assert out["died_at"] is not None, texts
+    stopped = [(t, lv) for t, lv in out["notes"] if "LIVE CHECK STOPPED" in t]
+    assert len(stopped) == 1 and stopped[0][1] is NoteLevel.ERROR and "exit code 3" in stopped[0][0], texts
+    assert out["received"].count(b"\n") == 220  # every request answered, before and after the death
+    assert out["wire"].bytes(Direction.CONTROLLER) == out["received"]
+    assert out["stop_s"] < 5, out["stop_s"]
+
+
+class _UnstartableChecker(Checker):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        raise RuntimeError("no rules today")
+
+
+def test_a_checker_that_cannot_start_is_said_once_and_the_run_goes_on() -> None:
+    notes = Notes()
+    live = LiveChecker(notes, SPEC, checker_class=_UnstartableChecker)
+    live.start()
+    from analyzer.checks.script import Script
+
+    s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1)
+    for rec in s.records:
+        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    live.done(timeout=10)
+    texts = [t for t, _ in notes.notes]
+    assert sum("LIVE CHECK FAILED to start" in t for t in texts) == 1, texts
+    assert live._proc is not None and not live._proc.is_alive()

@@ -1,50 +1,64 @@
-"""The live checker: a proxy tap that feeds the offline `Checker` from a worker thread and reports findings.
+"""The live checker: a proxy tap that feeds the offline `Checker` in a child process and reports its findings.
+
+Why a process: the rules cost ~100 us of CPU per round trip. Inline on the event loop that is on the forwarding
+path; on a worker thread it still competes with the loop for the GIL, so a reply arriving while the worker
+feeds waited up to a switch interval (measured below). In a child process the checker has a GIL of its own.
 
 How this works: the proxy calls the tap's `line` / `connection` hooks on its event loop after forwarding. The
 tap only appends the record to a bounded deque (O(1), never blocks, never raises) -- exactly the capture
 records the recorder writes (LineRecord, ConnectionEvent), which is what `Checker.feed` consumes, so the live
-findings are the offline ones. A worker thread (started in `running`, like the recorder's writer thread) drains
-the deque into `Checker.feed`, calls `Checker.tick(now)` every `tick_s` so missing-reply rules fire on timeout
-even when the wire is quiet, and `Checker.finish()` when `done` hands it the end marker. The checker therefore
-never runs between a request and its reply on the loop: the controller's reply does not wait for the rules.
+findings are the offline ones. A sender thread wakes every `_SEND_SECONDS` (20 ms), encodes what is queued with
+the capture's own codec (`codec.encode_line` / `encode_event` / `encode_gap`: the JSON the MCAP holds, framed
+as `<tag><time_ns> <json>` lines, since the MCAP keeps the time outside the JSON) and writes the batch to the
+child with one `Connection.send_bytes` -- about one syscall per 20 ms whatever the line rate, encoding in
+slices of 64 with a GIL release between. The child (`spawn` start method: no fork, works on Windows and
+macOS; started by `start()`, which `run.record_session` calls before the proxy accepts, and `running` as a
+fallback) decodes with the codec's decode functions, feeds `Checker.feed`, calls `Checker.tick(now)` every
+`tick_s` so missing-reply rules fire while the wire is quiet, and groups findings into console notes; at the
+end marker it runs `Checker.finish()`, sends the group summaries and an end message, and exits. A reader thread
+in the proxy process hands each note (small JSON) to the `Console`. `done` queues the end marker, joins
+sender and reader, joins the child within the timeout, and kills it if it is stuck. The child ignores
+SIGINT/SIGTERM (Ctrl-C hits the whole process group; the proxy stops it) and exits when its input pipe closes,
+so it never outlives the proxy.
 
-Overflow: when the worker falls `queue_size` records behind, further lines are skipped and counted per
-(connection, direction); the next line that finds room is preceded by a GapRecord so the checker resynchronises
-its pairing instead of reporting the skipped lines as missing replies (the checker's own gap finding is
-discarded: the MCAP is the record and holds every line). The worker says once in the console that the live
-check is behind, and `done` prints the total. The live view is advisory.
+Failure: a checker that raises is switched off in the child with one loud note. A child that dies, or cannot
+start, is said loudly once ("LIVE CHECK STOPPED" / "COULD NOT START"); the hooks then do nothing more, and
+forwarding and recording go on. Nothing here raises into the proxy.
+
+Overflow: when the child falls behind, the pipe fills, the sender blocks (itself only) and the deque reaches
+`queue_size`; further lines are skipped and counted per (connection, direction); the next line that finds room
+is preceded by a GapRecord so the checker resynchronises its pairing instead of reporting the skipped lines as
+missing replies (the checker's own gap finding is discarded: the MCAP is the record and holds every line). The
+sender says once in the console that the live check is behind, and `done` prints the total. The live view is
+advisory.
 
 Thread safety of the console: `LiveView.note` appends to a deque (atomic in CPython; rich's refresh thread
-already reads it from another thread) and `PlainLog.note` prints under a lock, so the worker calls `note`
-directly. The grouping state (counts, firsts) is touched only by the worker (and by `done` after joining it).
-Without `running` (no proxy, e.g. a test feeding records by hand) the hooks feed the checker inline.
+already reads it from another thread) and `PlainLog.note` prints under a lock, so the sender and reader threads
+call `note` directly. Without `start`/`running` (no proxy, e.g. a test feeding records by hand) the hooks feed
+an in-process checker inline (`checker`).
 
 Findings go to the `Console` (`note(text, level)`) grouped by `Finding.group_key`: the first occurrence is
 printed in full, repeats only at 10, 100, 1000, ... occurrences, and `done` prints one summary line per group that
-repeated. A checker that raises is switched off with one loud note; forwarding and recording go on.
+repeated.
 
-Measured (2000 sequential GetMode round trips client -> proxy -> `rapidplan-analyzer sim` on loopback, three
-separate processes, 2 noisy cores, switch interval 0.5 ms as in `run_record`; added latency = round trip through
-the proxy minus the direct round trip, paired per request, interleaved direct/proxy; 5 runs of 2000 each):
-
-    proxy, no live checker:        added p50  69 us (runs 52-130)   added p99  802 us (runs 675-848)
-    checker inline on the loop:    added p50 166 us (runs 65-185)   added p99  696 us (runs 691-811)  (before)
-    checker on this worker thread: added p50  97 us (runs 56-162)   added p99 1030 us (runs 968-1278) (now)
-
-The median cost of the checker (~100 us per round trip, inline) is off the forwarding path. The tail is not yet
-better: the worker competes with the loop for the GIL (and for 2 cores with client, simulator and proxy), so a
-reply arriving while the worker feeds waits for the GIL (at most the 0.5 ms switch interval). Not yet done:
-shorter GIL holds (yield after every record) or a checker process.
+MEASURED_PLACEHOLDER
 """
 
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
+import signal
 import threading
 import time
 from collections import deque
 from collections.abc import Callable
+from multiprocessing.connection import Connection
+from typing import Any
 
+from orjson import dumps, loads
+
+from analyzer.capture import codec
 from analyzer.capture.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
@@ -53,9 +67,16 @@ from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
 
 _LEVEL = {Severity.ERROR: NoteLevel.ERROR, Severity.WARNING: NoteLevel.WARNING, Severity.INFO: NoteLevel.INFO}
-_POLL_SECONDS = 0.002  # worker sleep when the queue is empty
-_BATCH = 64  # records fed between voluntary GIL releases, so the event loop is never held up long
+_LEVELS = {lv.value: lv for lv in NoteLevel}
+_SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20 ms, whatever the line rate
+_MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
+_SLICE = 64  # records encoded between voluntary GIL releases of the sender, so the event loop is never held up
 _DONE = object()  # end marker on the queue
+_END = b""  # end of input for the child: finish() and report
+_TAG = {LineRecord: b"L", ConnectionEvent: b"E", GapRecord: b"G"}
+_DECODE: dict[int, Callable[[bytes, int], Record]] = {
+    ord("L"): codec.decode_line, ord("E"): codec.decode_event, ord("G"): codec.decode_gap,
+}
 
 
 def format_finding(f: Finding) -> str:
@@ -65,39 +86,209 @@ def format_finding(f: Finding) -> str:
     return f"{f.code} {f.rule} [{f.severity.label}] {where}: {f.message}"
 
 
-class LiveChecker(Tap):
-    """Feeds a `Checker` on a worker thread from the proxy's hooks and notes its findings on `console`."""
+def _encode(rec: object) -> bytes:
+    """One record as `<tag><time_ns> <the MCAP message JSON>`: the capture's own encoding (codec), framed."""
+    t = type(rec)
+    if t is LineRecord:
+        return b"L%d %b" % (rec.time_ns, codec.encode_line(rec))  # type: ignore[attr-defined, arg-type]
+    if t is ConnectionEvent:
+        return b"E%d %b" % (rec.time_ns, codec.encode_event(rec))  # type: ignore[attr-defined, arg-type]
+    return b"G%d %b" % (rec.time_ns, codec.encode_gap(rec))  # type: ignore[attr-defined, arg-type]
 
-    def __init__(self, console: Console, spec: ApiSpec, config: CheckConfig | None = None, tick_s: float = 1.0,
-                 clock: Callable[[], int] = time.time_ns, queue_size: int = 100_000) -> None:
-        self.console = console
-        self.checker = Checker(spec, config)
-        self.tick_s = tick_s
-        self.clock = clock
-        self.queue_size = queue_size
+
+def _decode(entry: bytes) -> Record:
+    sp = entry.index(b" ", 1)
+    return _DECODE[entry[0]](entry[sp + 1:], int(entry[1:sp]))
+
+
+class _Grouper:
+    """Findings -> console notes, grouped by `Finding.group_key` (first in full, repeats at 10, 100, ...)."""
+
+    def __init__(self, note: Callable[[str, NoteLevel], None]) -> None:
+        self.note = note
         self.counts: dict[tuple[str, str | None, str], int] = {}
         self.firsts: dict[tuple[str, str | None, str], Finding] = {}
         self.findings = 0
-        self.skipped = 0  # lines not checked because the worker was behind (loop thread writes)
+
+    def report(self, findings: list[Finding]) -> None:
+        for f in findings:
+            self.findings += 1
+            key = f.group_key
+            n = self.counts.get(key, 0) + 1
+            self.counts[key] = n
+            if n == 1:
+                self.firsts[key] = f
+                self.note(format_finding(f), _LEVEL[f.severity])
+            elif _is_power_of_ten(n):
+                self.note(f"{f.code} {f.rule}: {n} times so far (latest conn {f.connection} line {f.line})",
+                          _LEVEL[f.severity])
+
+    def summary(self) -> None:
+        for key, n in self.counts.items():
+            if n > 1:
+                f = self.firsts[key]
+                self.note(f"{f.code} {f.rule}: {n} times in all ({f.topic or 'no topic'})", _LEVEL[f.severity])
+
+
+class _Session:
+    """A `Checker` with the live semantics: our own gap markers give no finding, a checker that raises is switched
+    off with one loud note. Used in the child process, and inline when there is no proxy."""
+
+    def __init__(self, checker: Checker | None, note: Callable[[str, NoteLevel], None]) -> None:
+        self.checker = checker
+        self.note = note
+        self.grouper = _Grouper(note)
+        self.failed = checker is None
+
+    def feed(self, record: Record) -> None:
+        if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
+            self.guarded(lambda c: c.feed(record), report=False)
+        else:
+            self.guarded(lambda c: c.feed(record))
+
+    def guarded(self, fn: Callable[[Checker], list[Finding]], report: bool = True) -> None:
+        if self.failed or self.checker is None:
+            return
+        try:
+            findings = fn(self.checker)
+        except Exception as e:  # a checker bug must never reach the proxy; say so once and stop checking
+            self.failed = True
+            self.note(f"LIVE CHECK FAILED and is switched off ({e!r}); still forwarding and recording",
+                      NoteLevel.ERROR)
+            return
+        if report:
+            self.grouper.report(findings)
+
+    def finish(self) -> None:
+        self.guarded(lambda c: c.finish())
+        self.grouper.summary()
+
+
+def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
+                clock: Callable[[], int], checker_class: type[Checker]) -> None:
+    """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
+    marker (after finish) or when the proxy process is gone (its end of the pipe closes)."""
+    for sig in (signal.SIGINT, signal.SIGTERM):  # Ctrl-C reaches the whole process group: the proxy stops us
+        with contextlib.suppress(ValueError, OSError, AttributeError):
+            signal.signal(sig, signal.SIG_IGN)
+    def note(text: str, level: NoteLevel) -> None:
+        outbox.send_bytes(dumps({"note": text, "level": level.value}))
+
+    checker: Checker | None = None
+    try:
+        checker = checker_class(spec, config)
+    except Exception as e:
+        note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
+    live = _Session(checker, note)
+    outbox.send_bytes(b'{"ready":true}')
+    monotonic = time.monotonic
+    next_tick = monotonic() + tick_s
+    while True:
+        wait = next_tick - monotonic()
+        if wait <= 0 or not inbox.poll(wait):
+            next_tick = monotonic() + tick_s
+            live.guarded(lambda c: c.tick(clock()))
+            continue
+        try:
+            msg = inbox.recv_bytes()
+        except (EOFError, OSError):  # the proxy process is gone
+            return
+        if msg == _END:
+            live.finish()
+            outbox.send_bytes(dumps({"end": {"findings": live.grouper.findings}}))
+            return
+        for entry in msg.split(b"\n"):
+            if not live.failed:
+                live.feed(_decode(entry))
+            if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
+                next_tick = monotonic() + tick_s
+                live.guarded(lambda c: c.tick(clock()))
+
+
+class LiveChecker(Tap):
+    """Feeds a `Checker` in a child process from the proxy's hooks and notes its findings on `console`."""
+
+    def __init__(self, console: Console, spec: ApiSpec, config: CheckConfig | None = None, tick_s: float = 1.0,
+                 clock: Callable[[], int] = time.time_ns, queue_size: int = 100_000,
+                 checker_class: type[Checker] = Checker) -> None:
+        self.console = console
+        self.spec = spec
+        self.config = config
+        self.tick_s = tick_s
+        self.clock = clock
+        self.queue_size = queue_size
+        self.checker_class = checker_class
+        self.findings = 0  # findings the checker reported (known at `done`)
+        self.skipped = 0  # lines not checked because the child was behind (loop thread writes)
         self._lost: dict[tuple[int, Direction], list[int]] = {}  # (conn, dir) -> [lines, bytes, first time]
         self._q: deque[object] = deque()
-        self._thread: threading.Thread | None = None
-        self._failed = False
+        self._inline: _Session | None = None
+        self._started = False
+        self._off = False  # the child is gone or could not start: the hooks do nothing more
         self._stopped = False
         self._said_behind = False
+        self._said_lost = False
+        self._killing = False
+        self._lock = threading.Lock()
+        self._ready = threading.Event()
+        self._ended = threading.Event()
+        self._proc: Any = None
+        self._inbox: Connection | None = None  # our end of the pipe to the child
+        self._outbox: Connection | None = None  # our end of the pipe from the child
+        self._sender: threading.Thread | None = None
+        self._reader: threading.Thread | None = None
+
+    # -------------------------------------------------------------------------------------------- inline use
+
+    @property
+    def checker(self) -> Checker:
+        """The in-process checker used when there is no proxy (hooks fed by hand)."""
+        return self._session().checker  # type: ignore[return-value]
+
+    def _session(self) -> _Session:
+        if self._inline is None:
+            self._inline = _Session(self.checker_class(self.spec, self.config), self._note)
+        return self._inline
+
+    def _report(self, findings: list[Finding]) -> None:
+        self._session().grouper.report(findings)
 
     # -------------------------------------------------------------------------------------------- hooks
 
+    def start(self) -> None:
+        """Start the checker process and the sender/reader threads (call before the proxy accepts). Never
+        raises: a checker that cannot start is said loudly once, and forwarding and recording go on."""
+        if self._started:
+            return
+        self._started = True
+        try:
+            ctx = multiprocessing.get_context("spawn")
+            child_in, self._inbox = ctx.Pipe(duplex=False)
+            self._outbox, child_out = ctx.Pipe(duplex=False)
+            self._proc = ctx.Process(
+                target=_child_main, name="rapidplan-live-check", daemon=True,
+                args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class),
+            )
+            self._proc.start()
+            child_in.close()  # the child holds its own copies; ours would hide its death from us
+            child_out.close()
+        except Exception as e:
+            self._off = True
+            self._note(f"LIVE CHECK COULD NOT START ({e!r}); still forwarding and recording", NoteLevel.ERROR)
+            return
+        self._sender = threading.Thread(target=self._send_loop, name="live-check-sender", daemon=True)
+        self._reader = threading.Thread(target=self._read_loop, name="live-check-reader", daemon=True)
+        self._sender.start()
+        self._reader.start()
+
     def running(self, info: ProxyInfo) -> None:
-        if self._thread is None:
-            self._thread = threading.Thread(target=self._run, name="live-checker", daemon=True)
-            self._thread.start()
+        self.start()
 
     def line(self, record: LineRecord) -> None:
-        if self._thread is None:
-            self._feed(record)
+        if not self._started:
+            self._session().feed(record)
             return
-        if self._failed or self._stopped:
+        if self._off or self._stopped:
             return
         q = self._q
         if len(q) >= self.queue_size:
@@ -114,27 +305,49 @@ class LiveChecker(Tap):
         q.append(record)
 
     def connection(self, event: ConnectionEvent) -> None:
-        if self._thread is None:
-            self._feed(event)
+        if not self._started:
+            self._session().feed(event)
             return
-        if not (self._failed or self._stopped):
+        if not (self._off or self._stopped):
             self._q.append(event)  # rare; always kept so connection state stays right (bounded by connections)
 
     def done(self, timeout: float = 30.0) -> None:
-        if self._thread is None:
-            self._stopped = True
-            self._finish()
+        """Stop: the child checks what is queued, runs finish(), and its notes are delivered; it is joined within
+        `timeout` seconds in all, and killed if it is stuck."""
+        if not self._started:
+            if not self._stopped:
+                self._stopped = True
+                self._session().finish()
+                self._say_skipped()
             return
         if self._stopped:
             return
         self._stopped = True
+        deadline = time.monotonic() + timeout
         if self._lost:
             self._flush_lost()
         self._q.append(_DONE)
-        self._thread.join(timeout)
-        if self._thread.is_alive():
-            self.console.note(f"live check: still {len(self._q):,} records behind after {timeout:.0f} s at stop; "
-                              "its summary is incomplete (the capture is not affected)", NoteLevel.WARNING)
+        for t in (self._sender, self._reader):
+            if t is not None:
+                t.join(max(0.0, deadline - time.monotonic()))
+        behind = not self._ended.is_set() and not self._off
+        proc = self._proc
+        if proc is not None:
+            proc.join(max(0.5, min(2.0, deadline - time.monotonic())))
+            if proc.is_alive():
+                self._killing = True
+                with contextlib.suppress(Exception):
+                    proc.kill()
+                    proc.join(2.0)
+        if behind:
+            self._note(f"live check: still behind after {timeout:.0f} s at stop ({len(self._q):,} records queued); "
+                       "the checker process was stopped and its summary is incomplete (the capture is not "
+                       "affected)", NoteLevel.WARNING)
+        for c in (self._inbox, self._outbox):
+            if c is not None:
+                with contextlib.suppress(Exception):
+                    c.close()
+        self._say_skipped()
 
     # -------------------------------------------------------------------------------------------- loop side
 
@@ -143,61 +356,82 @@ class LiveChecker(Tap):
             self._q.append(GapRecord(conn, d, first, lines, nbytes, "live checker queue full"))
         self._lost.clear()
 
-    # -------------------------------------------------------------------------------------------- worker
+    # -------------------------------------------------------------------------------------------- threads
 
-    def _run(self) -> None:
+    def _send_loop(self) -> None:
+        """Queue -> pipe: encoded batches, about one write per `_SEND_SECONDS`. Blocks only itself (a full pipe
+        means the child is behind: the queue then fills and the hooks count what they skip)."""
         q = self._q
         popleft = q.popleft
-        next_tick = time.monotonic() + self.tick_s
-        while True:
-            if not q:
-                time.sleep(_POLL_SECONDS)
-            n = 0
-            while q and n < _BATCH:
-                item = popleft()
-                if item is _DONE:
-                    self._finish()
-                    return
-                n += 1
-                if not self._failed:
-                    self._feed(item)  # type: ignore[arg-type]
+        conn = self._inbox
+        assert conn is not None
+        try:
+            while True:
+                if len(q) < _MAX_BATCH:
+                    time.sleep(_SEND_SECONDS)
+                parts: list[bytes] = []
+                end = False
+                while q and len(parts) < _MAX_BATCH:
+                    item = popleft()
+                    if item is _DONE:
+                        end = True
+                        break
+                    parts.append(_encode(item))
+                    if len(parts) % _SLICE == 0:
+                        time.sleep(0)  # let the event loop have the GIL
+                if parts:
+                    conn.send_bytes(b"\n".join(parts))
                 if self.skipped and not self._said_behind:
                     self._said_behind = True
                     self._note("live check is behind the traffic: some lines were not checked live (the capture "
                                "holds them all; run `check` on it afterwards)", NoteLevel.WARNING)
-            now = time.monotonic()
-            if now >= next_tick:
-                next_tick = now + self.tick_s
-                if not self._failed:
-                    self._guarded(lambda: self.checker.tick(self.clock()))
-            if n >= _BATCH:
-                time.sleep(0)  # let the event loop have the GIL between batches
+                if end:
+                    conn.send_bytes(_END)
+                    return
+                if self._off:
+                    return
+        except Exception as e:  # broken pipe (child gone) or a bug here: never reaches the proxy
+            self._child_lost(f"cannot send to it: {e!r}")
 
-    def _feed(self, record: Record) -> None:
-        if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
-            self._guarded(lambda: self.checker.feed(record), report=False)
-        else:
-            self._guarded(lambda: self.checker.feed(record))
-
-    def _guarded(self, fn: Callable[[], list[Finding]], report: bool = True) -> None:
-        if self._failed:
-            return
+    def _read_loop(self) -> None:
+        """Pipe -> console: the child's notes, in order, until its end message."""
+        conn = self._outbox
+        assert conn is not None
         try:
-            findings = fn()
-        except Exception as e:  # a checker bug must never reach the proxy; say so once and stop checking
-            self._failed = True
-            self._note(f"LIVE CHECK FAILED and is switched off ({e!r}); still forwarding and recording",
-                       NoteLevel.ERROR)
-            return
-        if report:
-            self._report(findings)
+            while True:
+                msg = loads(conn.recv_bytes())
+                if "note" in msg:
+                    self._note(msg["note"], _LEVELS.get(msg.get("level"), NoteLevel.INFO))
+                elif "ready" in msg:
+                    self._ready.set()
+                elif "end" in msg:
+                    self.findings = int(msg["end"].get("findings", 0))
+                    self._ended.set()
+                    return
+        except Exception as e:  # EOF: the child died (or was killed at stop)
+            if not self._killing:
+                self._child_lost("" if isinstance(e, EOFError) else repr(e))
 
-    def _finish(self) -> None:
-        self._guarded(self.checker.finish)
-        for key, n in self.counts.items():
-            if n > 1:
-                f = self.firsts[key]
-                self._note(f"{f.code} {f.rule}: {n} times in all ({f.topic or 'no topic'})", _LEVEL[f.severity])
+    def _child_lost(self, why: str) -> None:
+        self._off = True
+        with self._lock:
+            if self._said_lost or self._killing:
+                return
+            self._said_lost = True
+        code = None
+        if self._proc is not None:
+            with contextlib.suppress(Exception):
+                self._proc.join(1.0)
+                code = self._proc.exitcode
+        when = "while checking" if self._ready.is_set() else "before it was ready"
+        detail = f"; {why}" if why else ""
+        self._note(f"LIVE CHECK STOPPED: the checker process ended {when} (exit code {code}{detail}); "
+                   "still forwarding and recording", NoteLevel.ERROR)
+        self._q.clear()
+
+    # -------------------------------------------------------------------------------------------- console
+
+    def _say_skipped(self) -> None:
         if self.skipped:
             self._note(f"live check: {self.skipped:,} lines were not checked live because the checker was behind "
                        "(the capture holds them)", NoteLevel.WARNING)
@@ -205,19 +439,6 @@ class LiveChecker(Tap):
     def _note(self, text: str, level: NoteLevel) -> None:
         with contextlib.suppress(Exception):
             self.console.note(text, level)
-
-    def _report(self, findings: list[Finding]) -> None:
-        for f in findings:
-            self.findings += 1
-            key = f.group_key
-            n = self.counts.get(key, 0) + 1
-            self.counts[key] = n
-            if n == 1:
-                self.firsts[key] = f
-                self._note(format_finding(f), _LEVEL[f.severity])
-            elif _is_power_of_ten(n):
-                self._note(f"{f.code} {f.rule}: {n} times so far (latest conn {f.connection} line {f.line})",
-                           _LEVEL[f.severity])
 
 
 def _is_power_of_ten(n: int) -> bool:

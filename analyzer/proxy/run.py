@@ -56,7 +56,8 @@ async def record_session(
         console.note(f"RECORDING FAILED: {message}", NoteLevel.ERROR)
 
     writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
-    taps = build_taps(RecorderTap(writer), console, live_checker(console) if live_checker is not None else None)
+    checker_tap = live_checker(console) if live_checker is not None else None
+    taps = build_taps(RecorderTap(writer), console, checker_tap)
     observer = None
     if observe_hz:
         from analyzer.protocol.spec import load_spec
@@ -69,7 +70,15 @@ async def record_session(
     loop = asyncio.get_running_loop()
     stop = stop or asyncio.Event()
     _install_signals(loop, stop)
-    await proxy.start()
+    start_checker = getattr(checker_tap, "start", None)
+    if callable(start_checker):
+        start_checker()  # the live checker's process is up before the proxy accepts (never raises)
+    try:
+        await proxy.start()
+    except BaseException:
+        if checker_tap is not None:
+            checker_tap.done()  # e.g. cannot bind: stop the checker process too
+        raise
     print(
         f"rapidplan-analyzer: listening on {proxy.bound}, forwarding to {proxy.upstream_label}, "
         f"recording to {writer.paths[0]}",
