@@ -563,7 +563,12 @@ def default_rules_dir() -> Path:
     checkout = Path(__file__).resolve().parents[2] / "rules"
     if (checkout / API_FILE).is_file():
         return checkout
-    return Path(str(resources.files("analyzer._rules")))
+    # Installed: the wheel puts rules/ at analyzer/_rules. It is data, not a package (no __init__.py), so
+    # importlib.resources would hand back a MultiplexedPath; the package's own location is the plain path.
+    installed = Path(__file__).resolve().parents[1] / "_rules"
+    if (installed / API_FILE).is_file():
+        return installed
+    return Path(str(resources.files("analyzer") / "_rules"))
 
 
 def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name: str, catalog_name: str) -> ApiSpec:

@@ -1,0 +1,44 @@
+"""rules/ and the demo cell work from an installed wheel, not only from a checkout."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+from tests.conftest import ROOT
+
+PROBE = """
+import analyzer, sys
+from pathlib import Path
+from analyzer.protocol.spec import default_rules_dir, load_spec
+from analyzer.cell import demo_cell_path, load_cell
+assert Path(analyzer.__file__).is_relative_to(Path(sys.argv[1])), analyzer.__file__
+spec = load_spec()
+assert default_rules_dir().is_relative_to(Path(sys.argv[1])), default_rules_dir()
+assert spec.command("Move") is not None and spec.catalog.get("RP113") is not None
+cell = load_cell()
+assert demo_cell_path().is_relative_to(Path(sys.argv[1])) and "robot1" in cell.robots
+print("ok", len(spec.commands))
+"""
+
+
+def test_wheel_ships_rules_and_demo_cell(tmp_path: Path) -> None:
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path / "dist"),
+                            str(ROOT)], capture_output=True, text=True, timeout=300)
+    assert build.returncode == 0, build.stderr
+    (wheel,) = (tmp_path / "dist").glob("*.whl")
+    site = tmp_path / "site"
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+        z.extractall(site)
+    for name in ("analyzer/_rules/rapidplan-2.4.yaml", "analyzer/_rules/catalog.yaml",
+                 "analyzer/data/cells/demo/cell.yaml", "analyzer/report/templates/report.js"):
+        assert name in names, name
+    assert (site / "analyzer/_rules/rapidplan-2.4.yaml").read_bytes() == (ROOT / "rules/rapidplan-2.4.yaml").read_bytes()
+    # Run from outside the checkout with the unpacked wheel first on the path.
+    run = subprocess.run([sys.executable, "-c", PROBE, str(site)], capture_output=True, text=True, timeout=120,
+                         cwd=tmp_path, env={"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"})
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.startswith("ok")
