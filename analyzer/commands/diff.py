@@ -34,6 +34,8 @@ def diff(
     latency_factor: LatencyFactor = None,
     latency_floor_ms: LatencyFloor = None,
     feedback_tolerance: Annotated[int | None, typer.Option(help="Feedback count difference allowed")] = None,
+    html: Annotated[Path | None, typer.Option(
+        "--html", help="also write the HTML report of NEW with a 'Replay diff' section here")] = None,
 ) -> None:
     """Diff two captures request by request: exit 0 when they agree, 1 when a difference beyond tolerance exists,
     2 when an input cannot be read."""
@@ -59,4 +61,17 @@ def diff(
             fail(f"cannot write {output}: {e.strerror or e}")
     else:
         typer.echo(text)
+    if html is not None:
+        from analyzer.report import build_report_data, render_report
+        from analyzer.report.diffsection import diff_section
+
+        try:
+            data = build_report_data(new)
+            data.diff = diff_section(result, a.conversation, b.conversation)
+            render_report(data, html)
+        except CaptureError as e:
+            fail(f"--html: {e}")
+        except OSError as e:
+            fail(f"cannot write {html}: {e.strerror or e}")
+        typer.echo(f"report: {html}", err=True)
     raise typer.Exit(1 if result.differs else 0)

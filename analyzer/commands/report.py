@@ -21,6 +21,9 @@ def report(
     output: Annotated[Path | None, typer.Option("-o", "--output", help="HTML file (default reports/<capture>.html)")] = None,
     findings: Annotated[Path | None, typer.Option(
         "--findings", help="show these findings (`check --format json` output) instead of checking again")] = None,
+    baseline: Annotated[str | None, typer.Option(
+        "--baseline", help="an earlier capture of the same session (e.g. the original of a replay): add a "
+                           "'Replay diff' section, BASELINE -> CAPTURE")] = None,
 ) -> None:
     """Check a capture and write a self-contained HTML report (one file, opens offline)."""
     from analyzer.capture import CaptureError
@@ -47,6 +50,14 @@ def report(
         data = build_report_data(capture, given, cell=cell_model, cell_arg=cell)
     except CaptureError as e:
         fail(str(e))
+    if baseline is not None:
+        from analyzer.protocol.spec import SpecError
+        from analyzer.report.diffsection import compare_captures
+
+        try:
+            data.diff = compare_captures(baseline, capture)
+        except (CaptureError, SpecError) as e:
+            fail(f"--baseline {baseline}: {e}")
     out = output or _default_out(capture)
     try:
         render_report(data, out)
@@ -55,5 +66,9 @@ def report(
     counts = {s: sum(int(f.get("count") or 1) for f in data.findings if f.get("severity") == s)
               for s in ("error", "warning", "info")}
     verdict = "FAIL" if counts["error"] else "PASS"
+    diffed = ""
+    if data.diff is not None:
+        n = int(data.diff["summary"]["differences"])
+        diffed = f"; replay diff: {n} difference(s)" if n else "; replay diff: no differences"
     typer.echo(f"report: {out}  {verdict}  ({counts['error']} errors, {counts['warning']} warnings, "
-               f"{counts['info']} info; {len(data.lines):,} lines)")
+               f"{counts['info']} info; {len(data.lines):,} lines{diffed})")

@@ -158,6 +158,7 @@ class ReportData:
     gaps: list[dict[str, Any]] = field(default_factory=list)
     cell_note: str = "no cell model given (use --cell)"
     cell_arg: str | None = None  # the --cell the kinematic findings need in their reproduce command
+    diff: dict[str, Any] | None = None  # "Replay diff" section: `diffsection.diff_section()` of OLD -> this capture
 
 
 # ------------------------------------------------------------------------------------------------ building

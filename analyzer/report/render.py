@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import analyzer
-from analyzer.report.data import Kinematics, ReportData
+from analyzer.report.data import Kinematics, Lines, ReportData
 
 MAX_PER_RULE = 500  # findings listed one by one per rule; the rest are counted (and summarised by the checker)
 PLAIN_LINES_LIMIT = 512 * 1024  # bytes of lines JSON embedded as plain JSON; above this: gzip + base64
@@ -90,6 +90,25 @@ def _lines_payload(data: ReportData, t0: int) -> dict[str, Any]:
             "t": deltas, "x": L.text, "r": L.related, "k": L.kind, "s": L.seq}
 
 
+def _diff_payload(diff: Mapping[str, Any] | None, L: Lines) -> dict[str, Any] | None:
+    """The diff section's data, each difference given `row`: its request's row in this capture (-1: none)."""
+    if diff is None:
+        return None
+    rows: dict[tuple[int, int], int] = {}
+    for r, d in enumerate(L.direction):
+        if d == "client":
+            rows[(L.connection[r], L.index[r])] = r
+    out = dict(diff)
+    diffs = []
+    for d in diff.get("differences") or []:
+        x = dict(d)
+        c, i = x.get("new_connection"), x.get("new_line")
+        x["row"] = rows.get((c, i), -1) if isinstance(c, int) and isinstance(i, int) else -1
+        diffs.append(x)
+    out["differences"] = diffs
+    return out
+
+
 def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[dict[str, Any], str]:
     """The JSON the page reads, and the base64 gzip of the lines table ('' when embedded as plain JSON)."""
     L = data.lines
@@ -140,6 +159,7 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
         "cell_note": data.cell_note,
         "problems": list(data.problems),
         "gaps": [{**{k: v for k, v in g.items() if k != "time_ns"}, "t": g["time_ns"] - t0} for g in data.gaps],
+        "diff": _diff_payload(data.diff, L),
         "lines": None,
         "lines_note": "",
     }
