@@ -38,7 +38,7 @@ values = st.recursive(
 requests = st.dictionaries(keys, values, min_size=1, max_size=6)
 
 
-@settings(max_examples=600, deadline=None)
+@settings(max_examples=1000, deadline=None)
 @given(requests, st.sampled_from(["", " ", ","]))
 def test_fast_path_agrees_with_fallback_and_cbaseloader(mapping: dict, tail: str) -> None:
     text = render(mapping)

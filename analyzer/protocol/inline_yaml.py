@@ -48,12 +48,10 @@ class _Bail(Exception):
 # it with json.loads: drop the single spaces around flow indicators, put a quote on both sides of every
 # indicator (so every scalar is quoted and empty mapping values become ""), and take the quotes off again next
 # to '{', '}', '[' and ']'. Anything outside the subset (quotes, ':' without a space, '#', '&', '*', '!', tabs,
-# runs of spaces, trailing commas, empty entries, scalars starting with '+' or with '-' other than negative
-# numbers, more than MAX_DEPTH containers, non-ASCII) goes to the fallback, and so does any text json.loads
+# runs of spaces, trailing commas, empty entries, '- ', more than MAX_DEPTH containers, non-ASCII) goes to the fallback, and so does any text json.loads
 # refuses. Within the subset, YAML's flow rules and JSON's coincide once scalars are quoted; the agreement
 # test (tests/test_inline_yaml.py) checks it on generated inputs.
 _SAFE = re.compile(r"[A-Za-z0-9_.+\-~/ {}\[\],:]*")
-_BAD_DASH = re.compile(r"[{\[,:]-(?![0-9.])")
 _json_loads: Callable[[str], Any]
 try:  # orjson reads the JSON form about 4x faster than the standard library; either gives the same values
     from orjson import loads as _json_loads
@@ -64,6 +62,11 @@ except ImportError:  # pragma: no cover
 def _fast(text: str) -> Value:
     if not _SAFE.fullmatch(text) or text.count(":") != text.count(": ") or "  " in text:
         raise _Bail
+    # PyYAML (the reference) starts a plain scalar with '-' whenever a non-space follows, and '+' is no
+    # indicator at all; only "- " (a block-sequence entry) needs the fallback. Checked before compaction
+    # removes the space that tells.
+    if "- " in text:
+        raise _Bail
     if text.count("{") + text.count("[") > MAX_DEPTH:
         raise _Bail
     c = text.strip(" ")
@@ -73,9 +76,7 @@ def _fast(text: str) -> Value:
     if " " in c:  # spaces left: around brackets, or inside scalars (those stay)
         c = c.replace(" ,", ",").replace(" :", ":").replace("{ ", "{").replace(" }", "}").replace(
             "[ ", "[").replace(" ]", "]")
-    if (",}" in c or ",]" in c or "[," in c or "{," in c or ",," in c or "{:" in c or ",:" in c
-            or ("+" in c and ("{+" in c or "[+" in c or ",+" in c or ":+" in c))
-            or ("-" in c and _BAD_DASH.search(c))):
+    if ",}" in c or ",]" in c or "[," in c or "{," in c or ",," in c or "{:" in c or ",:" in c:
         raise _Bail
     js = (c.replace("{", '{"').replace("}", '"}').replace("[", '["').replace("]", '"]')
           .replace(",", '","').replace(":", '":"')
