@@ -4,7 +4,8 @@ One command: `.venv/bin/python bench/check.py [LINES]` (default 1,000,000). It w
 the real CaptureWriter (a realistic mix on 4 connections: moves with seq, Feedback and DelayedResponse, joint
 and mode queries, one connection in CSV, a few formation mistakes and failed requests), then times, each in a
 fresh process so peak memory is its own:
-- ours: `check_capture` (reader, check_line / parse_reply, reply lifecycle, every rule, Session tables)
+- ours: `check_capture` as `check --format json` runs it (reader, check_line / parse_reply, reply lifecycle,
+  every rule); and again with the Session tables that `--format text` and the report add
 - baseline: `mcap.reader` over every message + `json.loads` + `yaml.load(text, CBaseLoader)`, nothing else.
 The last line is one JSON object.
 """
@@ -101,11 +102,13 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
 
 def measure(which: str, path: Path) -> None:
     t0 = time.perf_counter()
-    if which == "ours":
+    if which in ("ours", "ours-text"):
         from analyzer.checks.run import check_capture
         from analyzer.protocol.spec import load_spec
 
-        r = check_capture([path], load_spec())
+        # "ours" is what `check --format json|junit|sarif` runs (CI); "ours-text" adds the Session tables
+        # that the text format and the HTML report need.
+        r = check_capture([path], load_spec(), session=which == "ours-text")
         lines = r.lines
         extra = {"findings": r.groups.total, "groups": len(r.groups),
                  "counts": {k.label: v for k, v in r.counts().items()}}
@@ -145,15 +148,20 @@ def main() -> None:
         print(f"generated {path} ({path.stat().st_size / 1e6:.1f} MB) in {time.perf_counter() - t0:.1f} s")
     ours = _child("ours", path)
     base = _child("baseline", path)
+    text = _child("ours-text", path)
     lps = ours["lines"] / ours["seconds"]
     blps = base["lines"] / base["seconds"]
+    tlps = text["lines"] / text["seconds"]
     print(f"ours:     {ours['lines']:>9,} lines in {ours['seconds']:.2f} s = {lps:>9,.0f} lines/s, "
           f"peak {ours['rss_mb']:.0f} MB; {ours['findings']} findings in {ours['groups']} groups {ours['counts']}")
+    print(f"  +tables {text['lines']:>9,} lines in {text['seconds']:.2f} s = {tlps:>9,.0f} lines/s, "
+          f"peak {text['rss_mb']:.0f} MB (check --format text, report)")
     print(f"baseline: {base['lines']:>9,} lines in {base['seconds']:.2f} s = {blps:>9,.0f} lines/s, "
           f"peak {base['rss_mb']:.0f} MB")
     print(json.dumps({"bench": "check", "lines": ours["lines"], "lines_per_s": round(lps),
                       "baseline_lines_per_s": round(blps), "ratio": round(lps / blps, 2),
-                      "peak_rss_mb": round(ours["rss_mb"])}))
+                      "peak_rss_mb": round(ours["rss_mb"]), "with_tables_lines_per_s": round(tlps),
+                      "with_tables_peak_rss_mb": round(text["rss_mb"])}))
 
 
 if __name__ == "__main__":
