@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing
+import os
 import signal
 import threading
 import time
@@ -164,6 +165,18 @@ class _Session:
         self.grouper.summary()
 
 
+def _lowest_priority() -> None:
+    """The checker is advisory: let the proxy (and the OS's other work) preempt it at once. On a busy machine a
+    child at normal priority competes for the cores at the OS level much as a thread competes for the GIL."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # type: ignore[attr-defined]
+        return
+    except (AttributeError, OSError):  # not Linux
+        pass
+    with contextlib.suppress(AttributeError, OSError):
+        os.nice(19)  # macOS; Windows has neither (the child runs at normal priority there)
+
+
 def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
                 clock: Callable[[], int], checker_class: type[Checker]) -> None:
     """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
@@ -171,6 +184,7 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
     for sig in (signal.SIGINT, signal.SIGTERM):  # Ctrl-C reaches the whole process group: the proxy stops us
         with contextlib.suppress(ValueError, OSError, AttributeError):
             signal.signal(sig, signal.SIG_IGN)
+    _lowest_priority()
     def note(text: str, level: NoteLevel) -> None:
         outbox.send_bytes(dumps({"note": text, "level": level.value}))
 
