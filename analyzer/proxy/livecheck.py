@@ -41,7 +41,26 @@ Findings go to the `Console` (`note(text, level)`) grouped by `Finding.group_key
 printed in full, repeats only at 10, 100, 1000, ... occurrences, and `done` prints one summary line per group that
 repeated.
 
-MEASURED_PLACEHOLDER
+Measured (2000 sequential GetMode round trips client -> proxy -> `rapidplan-analyzer sim` on loopback, three
+separate processes plus the checker's, 2 cores of which another job kept one 70-95 % busy throughout; switch
+interval 0.5 ms as in `run_record`; added latency = round trip through `record --no-live` minus the direct round
+trip, paired per request, interleaved direct/proxy; one configuration at a time, rotated; 5 runs of 2000 each):
+
+    proxy, no live checker:              added p50 135 us (runs 53-140)   added p99  586 us (runs 535-639)
+    checker on a worker thread (before): added p50 133 us (runs 63-143)   added p99 1338 us (runs 1207-1416)
+    checker in this child process:       added p50 134 us (runs 114-136)  added p99  589 us (runs 549-692)
+
+(medians over runs; p50 is bimodal with the other job's load, so compare within a row set.) The checker no
+longer shows in the tail. A first cut of the child at normal priority was no better than the thread (5 runs:
+p50 115-173 us, p99 1217-1404 us): with a core taken by other work the child competed with the proxy for the
+remaining core at the OS level as the thread had for the GIL. At SCHED_IDLE it runs only when a core is free.
+Earlier figures on a quieter machine: no checker p50 69 / p99 802 us; inline on the loop p50 166 / p99 696 us;
+worker thread p50 97 / p99 1030 us.
+
+Limits: on a machine whose cores are all busy for long the idle-class child starves; it then falls behind
+(lines skipped, said once) and at stop may be killed after the timeout with its summary incomplete -- the
+capture is unaffected. Windows has no idle class here (normal priority), and `spawn` there re-imports the
+main module (the console-script entry point guards it) -- not tested on Windows or macOS.
 """
 
 from __future__ import annotations
