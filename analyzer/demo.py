@@ -53,13 +53,14 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-async def _start_recording_proxy(capture: Path, upstream: tuple[str, int], cell: Path) -> tuple[Proxy, CaptureWriter]:
+async def _start_recording_proxy(capture: Path, upstream: tuple[str, int], cell: Path, speedup: float
+                                 ) -> tuple[Proxy, CaptureWriter]:
     """The proxy on a free loopback port, recording into `capture`. The port is chosen before the writer opens
     the file, so the capture's metadata names the address the clients really used."""
     for attempt in range(5):
         port = _free_port()
         writer = CaptureWriter(capture, metadata_for(f"127.0.0.1:{port}", f"{upstream[0]}:{upstream[1]}",
-                                                      demo="true", cell=str(cell)))
+                                                      demo="true", cell=str(cell), sim_speedup=str(speedup)))
         proxy = Proxy(("127.0.0.1", port), upstream, [RecorderTap(writer)])
         try:
             await proxy.start()
@@ -79,7 +80,7 @@ async def record_demo(capture: Path, spec: ApiSpec | None = None, speedup: float
     check_writable(capture)
     sim = await start_sim("127.0.0.1", 0, cells=(cell,), speedup=speedup)
     try:
-        proxy, writer = await _start_recording_proxy(capture, (sim.host, sim.port), cell)
+        proxy, writer = await _start_recording_proxy(capture, (sim.host, sim.port), cell, speedup)
     except BaseException:
         await sim.close()
         raise

@@ -232,3 +232,36 @@ def test_cli_unreadable_input_is_exit_2_with_one_line(tmp_path: Path, content: b
     assert "Traceback" not in r.output
     lines = [x for x in r.output.splitlines() if x.strip()]
     assert len(lines) == 1 and lines[0].startswith("rapidplan-analyzer: ") and "bad.mcap" in lines[0]
+
+
+POSE = "{topic: GetTCPPose, type: Response, id: 9, data: {pose: [400, 0, 900, 180, 0, %s]}}"
+WITH_POSE: Script = [*BASE[:7],
+                     (1, "c", 62, "{topic: GetTCPPose, id: 9, data: {robot_name: robot1}}"),
+                     (1, "s", 63, POSE % "-180")]
+
+
+def test_pose_angles_wrap_at_180(spec: ApiSpec) -> None:
+    """-180 and 180 degrees are the same orientation: no difference; 170 vs -170 is 20 degrees apart."""
+    assert diff(WITH_POSE, replaced(WITH_POSE, POSE % "-180", POSE % "180"), spec) == []
+    assert diff(WITH_POSE, replaced(WITH_POSE, POSE % "-180", POSE % "170"), spec) == [("data-value", "pose[5]")]
+
+
+MOVING: Script = [
+    (1, "c", 0, "{topic: Move, id: 1, data: {robot_name: robot1, target: home}}"),
+    (1, "s", 1, "{topic: Move, type: Response, id: 1, data: {seq: 7}}"),
+    (2, "c", 10, "{topic: GetJointConfiguration, data: {robot_name: robot1}}"),  # while robot1 moves
+    (2, "s", 11, "{topic: GetJointConfiguration, type: Response, data: {joints: [1, 2, 3, 4, 5, 6]}}"),
+    (1, "s", 50, "{topic: Move, type: DelayedResponse, id: 1, data: {seq: 7}}"),
+    (2, "c", 60, "{topic: GetJointConfiguration, data: {robot_name: robot1}}"),  # at rest
+    (2, "s", 61, "{topic: GetJointConfiguration, type: Response, data: {joints: [9, 9, 9, 9, 9, 9]}}"),
+]
+
+
+def test_positions_read_while_moving_depend_on_timing(spec: ApiSpec) -> None:
+    """A poll during a move reads wherever the robot happens to be: its values are not compared (and a note
+    says so); the same change at rest is a difference."""
+    moved = replaced(MOVING, MOVING[3][3], MOVING[3][3].replace("[1, 2, 3", "[1.5, 2.5, 3"))
+    r = diff_conversations(conv(MOVING, spec), conv(moved, spec), spec)
+    assert r.differences == () and any("depend on timing" in n for n in r.notes)
+    at_rest = replaced(MOVING, MOVING[6][3], MOVING[6][3].replace("[9, 9", "[9.5, 9"))
+    assert diff(MOVING, at_rest, spec) == [("data-value", "joints[0]")]

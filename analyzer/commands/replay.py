@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import shlex
 from datetime import UTC, datetime
 from enum import StrEnum
 from pathlib import Path
@@ -31,7 +32,9 @@ def replay(
     i_understand_this_moves_robots: Annotated[bool, typer.Option(
         "--i-understand-this-moves-robots", help="allow a target that is neither the simulator nor loopback")] = False,
     fault: Annotated[str | None, typer.Option(help="with --upstream sim: fault profile(s), comma-separated")] = None,
-    speedup: Annotated[float, typer.Option(help="with --upstream sim: simulated time speedup")] = 1.0,
+    speedup: Annotated[float | None, typer.Option(
+        help="with --upstream sim: simulated time speedup (default: the one the capture was made with, else 1)"
+    )] = None,
     timeout_factor: Annotated[float, typer.Option(help="lockstep: wait up to this x the original latency ...")] = 4.0,
     timeout_min: Annotated[float, typer.Option(help="... plus this many seconds for each reply")] = 1.0,
     tolerance: Tolerances = None,
@@ -92,6 +95,11 @@ def replay(
 
     console = LiveView() if live else PlainLog()
     try:
+        if speedup is None:  # a capture recorded from the simulator says how fast it ran; match it
+            try:
+                speedup = float(original.metadata.get("sim_speedup", "1"))
+            except ValueError:
+                speedup = 1.0
         result = run_replay(plan, target, open_writer, spec, console, faults, speedup)
     except CaptureError as e:
         fail(str(e))
@@ -117,6 +125,8 @@ def replay(
     diffed = diff_conversations(original.conversation, new.conversation, spec, config, list(order), capture,
                                 str(result.files[0]), original.notes + new.notes)
     typer.echo(format_text(diffed))
+    new_arg = str(result.files[0]) if len(result.files) == 1 else str(out)
+    typer.echo(f"HTML: rapidplan-analyzer report {shlex.quote(new_arg)} --baseline {shlex.quote(capture)}", err=True)
     if diff_output is not None:
         try:
             diff_output.write_text(json.dumps(diffed.to_json(), indent=2) + "\n")

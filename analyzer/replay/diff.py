@@ -19,6 +19,7 @@ from typing import Any
 
 from analyzer.protocol.inline_yaml import Value
 from analyzer.protocol.messages import ParseError, Reply
+from analyzer.protocol.parse import decode, parse_request
 from analyzer.protocol.spec import ApiSpec
 from analyzer.replay.pairing import Conversation, RequestLine
 
@@ -206,6 +207,9 @@ class _Differ:
         self._new: RequestLine | None = None
         self._oc = 0
         self._nc: int | None = None
+        self.moving: set[tuple[int, int]] = set()  # timing-dependent position queries of the old run
+        self.skipped = 0
+        self.skipped_requests: set[tuple[int, int]] = set()
 
     def add(self, kind: DiffKind, message: str, reply: str | None = None, key: str | None = None,
             old: object = None, new: object = None) -> None:
@@ -297,9 +301,17 @@ class _Differ:
         if isinstance(a, str) and isinstance(b, str):
             fa, fb = _number(a), _number(b)
             if fa is not None and fb is not None:
+                top = key.split("[", 1)[0].split(".", 1)[0]
+                if top in _POSITION_KEYS and self._old is not None and (self._oc, self._old.index) in self.moving:
+                    self.skipped += 1
+                    self.skipped_requests.add((self._oc, self._old.index))
+                    return
                 tol = self.config.tolerance(key) + self.config.rel_tol * max(abs(fa), abs(fb))
-                if not abs(fa - fb) <= tol:
-                    self.add(DiffKind.DATA_VALUE, f"{label} {key}: {a} -> {b} (|Δ| {abs(fa - fb):.6g} > {tol:.3g})",
+                delta = abs(fa - fb)
+                if key in _POSE_ANGLES:  # r, p, y: -180 and 180 are the same orientation
+                    delta = abs((fa - fb + 180.0) % 360.0 - 180.0)
+                if not delta <= tol:
+                    self.add(DiffKind.DATA_VALUE, f"{label} {key}: {a} -> {b} (|Δ| {delta:.6g} > {tol:.3g})",
                              which, key, a, b)
                 return
             if a != b:
@@ -330,6 +342,54 @@ def _number(s: str) -> float | None:
     return f if math.isfinite(f) else None
 
 
+# Position queries whose answer depends on timing: while a move of that robot runs (Response -> DelayedResponse),
+# or after a CancelMove until its next successful move ends (where a cancel stops the robot depends on when it
+# arrived). Their joint and pose values are not compared: a real controller would differ the same way.
+_MOVES = frozenset({"Move", "CombinedMove"})
+_POSE_ANGLES = frozenset({"pose[3]", "pose[4]", "pose[5]"})
+_POSITION_QUERIES = frozenset({"GetJointConfiguration", "GetJointAngles", "GetTCPPose"})
+_POSITION_KEYS = frozenset({"joints", "pose"})
+
+
+def _robot(req: RequestLine) -> str | None:
+    parsed = parse_request(decode(req.wire.rstrip(b"\r\n")))
+    if isinstance(parsed, ParseError):
+        return None
+    name = parsed.args.get("robot_name")
+    return name if isinstance(name, str) else None
+
+
+def timing_dependent(conv: Conversation) -> set[tuple[int, int]]:
+    """(connection, line) of the position queries of `conv` that were answered while their robot moved."""
+    spans: dict[str, list[tuple[int, int]]] = {}
+    cancels: dict[str, list[int]] = {}
+    queries: list[tuple[str, int, int, int]] = []  # robot, time, connection, line
+    for number, log in conv.connections.items():
+        for req in log.requests:
+            if req.topic in _MOVES or req.topic == "CancelMove" or req.topic in _POSITION_QUERIES:
+                robot = _robot(req)
+                if robot is None:
+                    continue
+                if req.topic in _POSITION_QUERIES:
+                    queries.append((robot, req.time_ns, number, req.index))
+                elif req.topic == "CancelMove":
+                    cancels.setdefault(robot, []).append(req.time_ns)
+                elif isinstance(req.response, Reply) and req.response.code == 0 and req.response_ns is not None:
+                    ok = isinstance(req.delayed, Reply) and req.delayed.code == 0
+                    end = req.delayed_ns if req.delayed_ns is not None else 2**63
+                    spans.setdefault(robot, []).append((req.response_ns, end if ok else -end))
+    out: set[tuple[int, int]] = set()
+    for robot, t, number, line in queries:
+        moving = any(start <= t < abs(end) for start, end in spans.get(robot, ()))
+        stopped_by_cancel = any(
+            c <= t and not any(c <= start and 0 < end <= t for start, end in spans.get(robot, ()))
+            for c in cancels.get(robot, ())
+        )
+        if moving or stopped_by_cancel:
+            out.add((number, line))
+    return out
+
+
 def diff_conversations(
     old: Conversation,
     new: Conversation,
@@ -343,6 +403,7 @@ def diff_conversations(
     """Every difference between two runs of a conversation; see the module docstring."""
     config = config or DiffConfig()
     d = _Differ(spec, config)
+    d.moving = timing_dependent(old)
     pairs = match_connections(old, new, replay_map)
     topics: dict[str, list[int]] = {}  # topic -> [requests, differing]
     kinds: dict[str, dict[str, int]] = {}
@@ -380,6 +441,10 @@ def diff_conversations(
                 for diff in d.out[before:]:
                     k[diff.kind.value] = k.get(diff.kind.value, 0) + 1
     by_topic = {name: TopicSummary(v[0], v[1], kinds.get(name, {})) for name, v in sorted(topics.items())}
+    if d.skipped:
+        notes = (*notes, f"{d.skipped} joint/pose value(s) of {len(d.skipped_requests)} position quer"
+                 f"{'y' if len(d.skipped_requests) == 1 else 'ies'} not compared: read while the robot moved or "
+                 "stopped from a CancelMove, so they depend on timing")
     return DiffResult(old_name, new_name, tuple(pairs), compared, tuple(d.out), by_topic, config, tuple(notes))
 
 
