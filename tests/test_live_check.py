@@ -227,3 +227,28 @@ def test_a_checker_that_cannot_start_is_said_once_and_the_run_goes_on() -> None:
     texts = [t for t, _ in notes.notes]
     assert sum("LIVE CHECK FAILED to start" in t for t in texts) == 1, texts
     assert live._proc is not None and not live._proc.is_alive()
+
+
+class _StuckChecker(Checker):
+    def feed(self, record: Any) -> list[Any]:
+        time.sleep(3600)
+        return []
+
+
+def test_a_stuck_checker_process_is_killed_at_stop() -> None:
+    notes = Notes()
+    live = LiveChecker(notes, SPEC, checker_class=_StuckChecker)
+    live.start()
+    from analyzer.checks.script import Script
+
+    s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1)
+    for rec in s.records:
+        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    time.sleep(0.5)
+    t0 = time.monotonic()
+    live.done(timeout=2.0)
+    assert time.monotonic() - t0 < 6
+    assert live._proc is not None and not live._proc.is_alive()
+    texts = [t for t, _ in notes.notes]
+    assert sum("still behind after 2 s at stop" in t for t in texts) == 1, texts
+    assert not any("LIVE CHECK STOPPED" in t for t in texts), texts  # we killed it: no "died" alarm
