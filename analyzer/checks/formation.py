@@ -9,44 +9,15 @@ from __future__ import annotations
 from analyzer.checks.checker import Context
 from analyzer.checks.events import ViolationEvent
 from analyzer.checks.registry import rule
-from analyzer.protocol.spec import Confidence
-
-SYMBOLS = (
-    "missing-crlf",
-    "request-too-long",
-    "not-inline-yaml",
-    "missing-topic",
-    "unknown-topic",
-    "invalid-request-type",
-    "invalid-id",
-    "missing-required-argument",
-    "invalid-argument-value",
-    "argument-out-of-range",
-    "invalid-string-characters",
-    "invalid-boolean",
-    "null-like-string",
-    "unknown-argument",
-    "deprecated-topic",
-    "non-ascii",
-    "unsupported-move-combination",
-)
+from analyzer.protocol.validate import FORMATION_RULES
 
 
 def report_violation(ctx: Context, ev: ViolationEvent) -> None:
     r, v = ev.request, ev.violation
-    confidence = v.confidence
-    if v.rule == "request-too-long" and r.line.offset + len(r.line.data) > ctx.spec.formation.max_request_bytes.value:
-        # Only the exact boundary (2048 vs 2000 bytes) is assumed; a longer line breaks "less than 2KB" either way.
-        confidence = max(confidence, Confidence.DOCUMENTED)
-    detail = []
-    if v.expected:
-        detail.append(f"expected {v.expected}")
-    if v.got is not None and v.rule not in ("not-inline-yaml",):
-        detail.append(f"got {v.got!r}")
     ctx.emit(
         v.rule,
         v.message,
-        confidence=confidence,
+        confidence=v.confidence,
         connection=r.connection,
         line=r.line.index,
         direction="client",
@@ -58,5 +29,5 @@ def report_violation(ctx: Context, ev: ViolationEvent) -> None:
     )
 
 
-for _symbol in SYMBOLS:
+for _symbol in FORMATION_RULES:
     rule(_symbol, "violation")(report_violation)

@@ -19,24 +19,29 @@ from analyzer.protocol.messages import ParseError, Request
 from analyzer.protocol.parse import decode, parse_request
 from analyzer.protocol.spec import ApiSpec, ArgSpec, ArgType, CommandSpec, Confidence
 
-# Symbols whose violation makes the controller refuse the request (RP102: it drops it and closes).
-REJECTING = frozenset(
-    {
-        "request-too-long",
-        "not-inline-yaml",
-        "missing-topic",
-        "unknown-topic",
-        "invalid-request-type",
-        "invalid-id",
-        "missing-required-argument",
-        "invalid-argument-value",
-        "argument-out-of-range",
-        "invalid-string-characters",
-        "invalid-boolean",
-        "non-ascii",
-        "unsupported-move-combination",
-    }
+# Every catalog rule a Violation of check_line can carry (the RP1xx family), and of those, the ones whose
+# violation makes the controller refuse the request (RP102: it drops it and closes the connection).
+FORMATION_RULES = (
+    "missing-crlf",
+    "request-too-long",
+    "not-inline-yaml",
+    "missing-topic",
+    "unknown-topic",
+    "invalid-request-type",
+    "invalid-id",
+    "missing-required-argument",
+    "invalid-argument-value",
+    "argument-out-of-range",
+    "invalid-string-characters",
+    "invalid-boolean",
+    "null-like-string",
+    "unknown-argument",
+    "deprecated-topic",
+    "non-ascii",
+    "unsupported-move-combination",
 )
+_ACCEPTED_ANYWAY = frozenset({"missing-crlf", "null-like-string", "unknown-argument", "deprecated-topic"})
+REJECTING = frozenset(FORMATION_RULES) - _ACCEPTED_ANYWAY
 
 
 @dataclass(frozen=True, slots=True)
@@ -316,7 +321,10 @@ def check_line(line: Line, spec: ApiSpec) -> CheckedRequest:
         limit = f.max_request_bytes
         early.append(Violation("request-too-long", f"request of {line.offset + len(line.data)}+ bytes: the "
                                f"controller drops requests of {limit.value} bytes or more and closes the connection",
-                               None, f"< {limit.value} bytes", str(line.offset + len(line.data)), limit.confidence))
+                               None, f"< {limit.value} bytes", str(line.offset + len(line.data)),
+                               # "less than 2KB" is documented; only where between 2000 and 2048 bytes the
+                               # limit falls is assumed, and a line flagged here is past both readings.
+                               Confidence.DOCUMENTED))
         return CheckedRequest(None, None, {}, tuple(early))
     if line.terminator is not Terminator.CRLF:
         how = {Terminator.LF: "LF only", Terminator.CR: "CR only", Terminator.NONE: "no terminator before close"}
