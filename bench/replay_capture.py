@@ -1,6 +1,6 @@
 """Replay speed: a 1-hour capture with 3,000 moves, checked with and without the demo cell.
 
-    .venv/bin/python -m analyzer.kinematics.bench [--moves 3000]
+    .venv/bin/python bench/replay_capture.py [--moves 3000]
 
 Writes a synthetic capture (the demo pick-and-place cycle as direct joint moves, a GetJointConfiguration after
 each, every 10th cycle a roadmap move; 1.2 s per move = 1 hour for 3,000) through the real CaptureWriter, then
@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analyzer.cell import load_cell
 from analyzer.checks.run import check_capture
@@ -54,16 +57,16 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as d:
         path = make_capture(Path(d) / "bench.mcap", a.moves)
         t0 = time.perf_counter()
-        plain = check_capture([path], spec)
+        plain = check_capture([path], spec, session=False)
         t1 = time.perf_counter()
         cell = load_cell()
         t2 = time.perf_counter()
-        kin = check_capture([path], spec, cell=cell)
+        kin = check_capture([path], spec, session=False, cell=cell)
         t3 = time.perf_counter()
     rp4 = sum(g.count for g in kin.groups if g.first.code.startswith("RP4"))
     print(f"{a.moves} moves, {plain.lines} lines: check {t1 - t0:.2f} s without a cell, {t3 - t2:.2f} s with the"
           f" demo cell (+{t2 - t1:.2f} s cell load); {rp4} RP4xx findings")
-    print(json.dumps({"moves": a.moves, "lines": plain.lines, "check_s": round(t1 - t0, 3),
+    print(json.dumps({"bench": "replay_capture", "moves": a.moves, "lines": plain.lines, "check_s": round(t1 - t0, 3),
                       "check_cell_s": round(t3 - t2, 3), "cell_load_s": round(t2 - t1, 3), "rp4_findings": rp4}))
 
 
