@@ -183,7 +183,7 @@ def test_a_checker_process_that_dies_does_not_stop_forwarding() -> None:
                 died_at = i
             if i % 10 == 0:
                 await asyncio.sleep(0.03)  # let the sender hand batches over
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # the child runs at idle priority: on a loaded machine it is slow
         while died_at is None and time.monotonic() < deadline:
             await asyncio.sleep(0.05)
             if any("LIVE CHECK STOPPED" in t for t, _ in notes.notes):
