@@ -172,11 +172,19 @@ class _File:
                 if self.problem:
                     return
             elif op == _OP_CHANNEL:
-                (cid,) = _U16.unpack_from(buf, body)
-                topic, _ = _string(buf, body + 4)
+                try:
+                    (cid,) = _U16.unpack_from(buf, body)
+                    topic, _ = _string(buf, body + 4)
+                except (struct.error, UnicodeDecodeError):
+                    self.problem = f"damaged channel record at byte {pos}"
+                    return
                 topics[cid] = topic
             elif op == _OP_METADATA:
-                name, meta = _parse_metadata(buf, body, end)
+                try:
+                    name, meta = _parse_metadata(buf, body, end)
+                except (struct.error, UnicodeDecodeError):
+                    self.problem = f"damaged metadata record at byte {pos}"
+                    return
                 if name == METADATA_NAME:
                     self.metadata = meta
             elif op in (_OP_DATA_END, _OP_FOOTER) and top:
@@ -194,12 +202,20 @@ def read_records(paths: Iterable[Path | str], report: ReadReport | None = None) 
         if report is not None:
             report.files.append(f.path)
         try:
+            damaged = 0
             for topic, log_time, data in f.messages(wanted=wanted):
                 decode = decoders.get(topic)
                 if decode is not None:
-                    yield decode(data, log_time)
+                    try:
+                        record = decode(data, log_time)
+                    except (ValueError, KeyError, TypeError, UnicodeError):
+                        damaged += 1  # one bad message: skip it, keep what follows
+                        continue
+                    yield record
                     if report is not None:
                         report.records += 1
+            if damaged and not f.problem:
+                f.problem = f"{damaged} damaged message(s) skipped"
         except OSError as e:
             f.problem = f"cannot read: {e.strerror or e}"
         if f.problem and report is not None:
