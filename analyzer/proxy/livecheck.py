@@ -57,9 +57,13 @@ remaining core at the OS level as the thread had for the GIL. At SCHED_IDLE it r
 Earlier figures on a quieter machine: no checker p50 69 / p99 802 us; inline on the loop p50 166 / p99 696 us;
 worker thread p50 97 / p99 1030 us.
 
-Limits: on a machine whose cores are all busy for long the idle-class child starves; it then falls behind
-(lines skipped, said once) and at stop may be killed after the timeout with its summary incomplete -- the
-capture is unaffected. Windows has no idle class here (normal priority), and `spawn` there re-imports the
+Priority: nice 10 instead of SCHED_IDLE was measured too and is worse in the tail (4 runs: p99 794-1762 us vs
+411-1572 us without a checker in the same rotation; median 895 vs 490).
+
+Limits: on a machine whose cores are all busy for long the idle-class child starves (seen with two CPU hogs on
+the 2 cores: a tiny session's findings took > 30 s). It then falls behind (lines skipped, said once) and at
+stop `done` waits up to its 30 s timeout before killing it with the summary incomplete -- the capture is
+unaffected, but the stop is that much slower. Windows has no idle class here (normal priority), and `spawn` there re-imports the
 main module (the console-script entry point guards it) -- not tested on Windows or macOS.
 """
 
