@@ -252,3 +252,21 @@ def test_a_stuck_checker_process_is_killed_at_stop() -> None:
     texts = [t for t, _ in notes.notes]
     assert sum("still behind after 2 s at stop" in t for t in texts) == 1, texts
     assert not any("LIVE CHECK STOPPED" in t for t in texts), texts  # we killed it: no "died" alarm
+
+
+def test_queue_is_bounded_in_bytes_too() -> None:
+    """Long lines fill the byte budget long before the record count: the proxy process stays small."""
+    notes = Notes()
+    live = LiveChecker(notes, SPEC, queue_size=100_000, queue_bytes=200_000, checker_class=_SlowChecker)
+    live.running(None)  # type: ignore[arg-type]
+    from analyzer.checks.script import Script
+
+    s = Script().open(1)
+    for i in range(40):
+        s.client(1, "{topic: UserLog, data: {message: " + "x" * 60_000 + f"}}}} # {i}")
+    s.close(1)
+    for rec in s.records:
+        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    assert live._submitted_bytes - live._consumed_bytes <= 200_000
+    assert live.skipped > 0
+    live.done()

@@ -66,6 +66,11 @@ from analyzer.protocol.validate import CheckedRequest, check_line
 EVIDENCE_CHARS = 300
 _LOOKAHEAD = 8  # how far a Response may skip ahead over dropped requests to resynchronise
 _CACHE_MAX = 65536
+_CACHEABLE_BYTES = 4096  # lines longer than any valid request are not cached (a 64 KiB piece per entry adds up)
+# Bounds for days-long live runs: requests a silent controller never answers (reported, then dropped past this
+# many per connection), and how many recent seqs duplicate detection remembers.
+_PENDING_MAX = 10_000
+_SEQ_WINDOW = 1_000_000
 _NS = 1_000_000_000
 
 
@@ -85,6 +90,13 @@ class Observer(Protocol):
     def on_connection(self, event: ConnectionEvent) -> None: ...
 
     def on_setting(self, connection: int, time_ns: int, line: int, name: str, value: str) -> None: ...
+
+
+class AnnounceObserver(Observer, Protocol):
+    """An observer that also hears when a Response announced a seq (its `on_link` waits for the DelayedResponse):
+    a live client waiting for that Response (analyzer.replay.pairing.LivePairing). Optional: looked up once."""
+
+    def on_announce(self, request: PendingRequest, seq: SeqState) -> None: ...
 
 
 class Context:
@@ -189,11 +201,14 @@ class Checker:
             self.ctx.cell = cell
             install(self.ctx, self._hooks)
         self.observer = observer
+        self._on_announce: Callable[[PendingRequest, SeqState], None] | None = getattr(
+            observer, "on_announce", None)  # optional (AnnounceObserver)
         self._conns: dict[int, _Conn] = {}
         self._ip_open: dict[str, int] = {}
         self._ip_default: dict[str, tuple[ReplyFormat, Confidence]] = {}
         self._outstanding: dict[int, SeqState] = {}  # seq -> state, until its DelayedResponse
         self._seen_seqs: set[int] = set()
+        self._seen_order: deque[int] = deque()  # the same seqs, oldest first (for the window)
         self._req_cache: dict[tuple[bytes, object, bool], CheckedRequest] = {}
         self._rep_cache: dict[str, Reply | ParseError] = {}
         self._t = th = self.config.thresholds
@@ -281,6 +296,8 @@ class Checker:
         return c
 
     def _check(self, line: Line) -> CheckedRequest:
+        if len(line.data) > _CACHEABLE_BYTES:
+            return check_line(line, self.spec)
         key = (line.data, line.terminator, line.oversize)
         cache = self._req_cache
         c = cache.get(key)
@@ -330,6 +347,11 @@ class Checker:
                            checked.rejecting if checked.violations else (), args,
                            answer_conf=Confidence.DOCUMENTED if req is not None else Confidence.ASSUMED)
         conn.pending.append(p)
+        if len(conn.pending) > _PENDING_MAX:  # the controller stopped answering long ago: keep memory bounded
+            old = conn.pending.popleft()
+            if not old.reported:
+                old.reported = True
+                self._dispatch("unanswered", UnansweredEvent(old, "timeout", rec.time_ns))
 
     def _parse(self, text: str) -> Reply | ParseError:
         cache = self._rep_cache
@@ -408,7 +430,11 @@ class Checker:
             seq = r.seq
             existing = self._outstanding.get(seq)
             status = SeqStatus.DUPLICATE if seq in self._seen_seqs else SeqStatus.NEW
-            self._seen_seqs.add(seq)
+            if status is SeqStatus.NEW:
+                self._seen_seqs.add(seq)
+                self._seen_order.append(seq)
+                if len(self._seen_order) > _SEQ_WINDOW:
+                    self._seen_seqs.discard(self._seen_order.popleft())
             if existing is None:  # track it, so its DelayedResponse pairs (even after a duplicate)
                 state = self._outstanding[seq] = SeqState(seq, conn.id, p, rec.line.index, rec.time_ns)
             else:
@@ -425,6 +451,8 @@ class Checker:
             self._setting(conn, rec, p)
         if self.observer is not None and (state is None or state.request is not p):
             self.observer.on_link(p, rec.line.index, rec.time_ns, r.code, None)
+        elif self._on_announce is not None and state is not None:
+            self._on_announce(p, state)
 
     def _setting(self, conn: _Conn, rec: LineRecord, p: PendingRequest) -> None:
         a = p.args

@@ -247,6 +247,7 @@ class LiveChecker(Tap):
 
     def __init__(self, console: Console, spec: ApiSpec, config: CheckConfig | None = None, tick_s: float = 1.0,
                  clock: Callable[[], int] = time.time_ns, queue_size: int = 100_000,
+                 queue_bytes: int = 32 * 1024 * 1024,
                  checker_class: type[Checker] = Checker) -> None:
         self.console = console
         self.spec = spec
@@ -254,6 +255,11 @@ class LiveChecker(Tap):
         self.tick_s = tick_s
         self.clock = clock
         self.queue_size = queue_size
+        # Bytes as well as records bound the queue (as in CaptureWriter): 100k lines of 64 KiB would be GBs in
+        # the forwarding process. Each counter is written by one thread only: the hooks, and the sender.
+        self.queue_bytes = queue_bytes
+        self._submitted_bytes = 0
+        self._consumed_bytes = 0
         self.checker_class = checker_class
         self.findings = 0  # findings the checker reported (known at `done`)
         self.skipped = 0  # lines not checked because the child was behind (loop thread writes)
@@ -327,8 +333,11 @@ class LiveChecker(Tap):
             return
         if self._off or self._stopped:
             return
+        if record.line.offset:
+            return  # a later piece of a line over 64 KiB: the checker reads only the first piece
         q = self._q
-        if len(q) >= self.queue_size:
+        size = len(record.line.data) + 64
+        if len(q) >= self.queue_size or self._submitted_bytes - self._consumed_bytes + size > self.queue_bytes:
             self.skipped += 1
             entry = self._lost.get((record.connection, record.direction))
             if entry is None:
@@ -339,6 +348,7 @@ class LiveChecker(Tap):
             return
         if self._lost:
             self._flush_lost()
+        self._submitted_bytes += size
         q.append(record)
 
     def connection(self, event: ConnectionEvent) -> None:
@@ -413,6 +423,8 @@ class LiveChecker(Tap):
                     if item is _DONE:
                         end = True
                         break
+                    if type(item) is LineRecord:
+                        self._consumed_bytes += len(item.line.data) + 64
                     parts.append(_encode(item))
                     if len(parts) % _SLICE == 0:
                         time.sleep(0)  # let the event loop have the GIL
