@@ -1,38 +1,53 @@
 """A small asyncio RapidPlan client that sends lines and waits for their replies, as a careful PLC does.
 
-Used by the demo's scripted session (and by tests). It frames replies with the shared LineFramer and reads them
-with the shared reply parser; it pairs replies to its own requests the way the protocol does: the next
-Response on the socket answers the oldest unanswered request, Feedback and DelayedResponse follow by `seq`.
+Used by the demo's scripted session, by replay's driver (`analyzer.replay.driver.ReplayClient`) and by tests. It
+frames replies with the shared LineFramer and pairs them with the checker's reply lifecycle, fed as lines go out
+and come in (`analyzer.replay.pairing.LivePairing`): the same pairing `check` and `diff` apply to a capture, so
+a request the controller skipped is settled without a Response instead of taking the next request's.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
-from dataclasses import dataclass, field
+import time
+from dataclasses import dataclass
 
-from analyzer.protocol.framer import LineFramer
-from analyzer.protocol.messages import ParseError, Reply, ReplyKind
-from analyzer.protocol.parse import decode, parse_reply
+from analyzer.protocol.framer import Line, LineFramer
+from analyzer.protocol.messages import ParseError, Reply
 from analyzer.protocol.spec import ApiSpec
+from analyzer.replay.pairing import LivePairing, RequestLine
 
 
 class ClientError(Exception):
     """The controller did not answer as the protocol requires (timeout or closed connection)."""
 
 
-@dataclass
+@dataclass(frozen=True, slots=True)
 class Exchange:
-    """One request and every reply it got."""
+    """One request and every reply it got (a view of the pairing's RequestLine)."""
 
-    line: bytes
-    response: Reply | ParseError | None = None
-    feedback: list[Reply] = field(default_factory=list)
-    delayed: Reply | None = None
+    request: RequestLine
+
+    @property
+    def line(self) -> bytes:
+        return self.request.wire
+
+    @property
+    def response(self) -> Reply | ParseError | None:
+        return self.request.response
+
+    @property
+    def delayed(self) -> Reply | None:
+        return self.request.delayed
+
+    @property
+    def feedback_ns(self) -> list[int]:
+        return self.request.feedback_ns
 
     @property
     def seq(self) -> int | None:
-        return self.response.seq if isinstance(self.response, Reply) else None
+        return self.request.seq
 
     @property
     def ok(self) -> bool:
@@ -40,15 +55,19 @@ class Exchange:
 
 
 class LineClient:
-    """One TCP connection to a controller (or to the proxy in front of it)."""
+    """One TCP connection to a controller (or to the proxy in front of it).
 
-    def __init__(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter, spec: ApiSpec) -> None:
+    `pairing` may be shared by several clients (each with its own `number`), so seqs pair session-wide."""
+
+    def __init__(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter, spec: ApiSpec,
+                 pairing: LivePairing | None = None, number: int = 1) -> None:
         self._reader = reader
         self._writer = writer
         self._spec = spec
+        self.pairing = pairing or LivePairing(spec)
+        self.number = number  # this connection's number in the pairing
+        self._sent = 0
         self._framer = LineFramer()
-        self._waiting: list[Exchange] = []  # requests without their Response yet, oldest first
-        self._by_seq: dict[int, Exchange] = {}
         self._changed = asyncio.Event()
         self._closed = False
         self._pump = asyncio.ensure_future(self._read_loop())
@@ -65,28 +84,24 @@ class LineClient:
                 if not chunk:
                     break
                 for line in self._framer.feed(chunk):
-                    self._on_line(decode(line.data))
+                    self._on_line(line)
         except (ConnectionError, OSError):
             pass
         finally:
             self._closed = True
             self._changed.set()
 
-    def _on_line(self, text: str) -> None:
-        reply = parse_reply(text, self._spec)
-        if isinstance(reply, ParseError) or reply.kind is ReplyKind.RESPONSE:
-            if self._waiting:
-                ex = self._waiting.pop(0)
-                ex.response = reply
-                if isinstance(reply, Reply) and reply.seq is not None and reply.code == 0:
-                    self._by_seq[reply.seq] = ex
-        elif reply.seq is not None and reply.seq in self._by_seq:
-            ex = self._by_seq[reply.seq]
-            if reply.kind is ReplyKind.FEEDBACK:
-                ex.feedback.append(reply)
-            else:
-                ex.delayed = reply
+    def _on_line(self, line: Line) -> None:
+        self.pairing.received(self.number, line, time.time_ns())
         self._changed.set()
+
+    def _write(self, wire: bytes, index: int | None = None, topic: str | None = None,
+               answerable: bool | None = None) -> RequestLine:
+        """Register `wire` with the pairing (as line `index`, default the next one) and write it."""
+        self._sent = index if index is not None else self._sent + 1
+        rl = self.pairing.sent(self.number, self._sent, wire, time.time_ns(), topic, answerable)
+        self._writer.write(wire)
+        return rl
 
     async def _until(self, done: object, timeout: float) -> None:
         loop = asyncio.get_running_loop()
@@ -105,21 +120,21 @@ class LineClient:
 
     async def send(self, line: str | bytes, *, wait: str = "response", timeout: float = 10.0) -> Exchange:
         """Send one request (CRLF added to str lines) and wait for: `response`, `delayed` (its DelayedResponse
-        when the Response announced a seq), or `none`."""
+        when the Response announced a seq), or `none`. A request the controller skipped (a later one was
+        answered first) ends the wait without a Response."""
         raw = line if isinstance(line, bytes) else line.encode() + b"\r\n"
-        ex = Exchange(raw)
-        self._waiting.append(ex)
-        self._writer.write(raw)
+        rl = self._write(raw)
+        ex = Exchange(rl)
         await self._writer.drain()
-        if wait == "none":
+        if wait == "none" or not rl.answerable:  # blank or 2 KB+: the controller sends nothing back
             return ex
-        await self._until(lambda: ex.response is not None, timeout)
+        await self._until(lambda: rl.response is not None or rl.settled, timeout)
         if wait == "delayed" and ex.seq is not None:
             await self.wait_delayed(ex, timeout)
         return ex
 
     async def wait_delayed(self, ex: Exchange, timeout: float = 10.0) -> Exchange:
-        await self._until(lambda: ex.delayed is not None, timeout)
+        await self._until(lambda: ex.request.settled, timeout)
         return ex
 
     async def close(self) -> None:

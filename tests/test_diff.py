@@ -265,3 +265,31 @@ def test_positions_read_while_moving_depend_on_timing(spec: ApiSpec) -> None:
     assert r.differences == () and any("depend on timing" in n for n in r.notes)
     at_rest = replaced(MOVING, MOVING[6][3], MOVING[6][3].replace("[9, 9", "[9.5, 9"))
     assert diff(MOVING, at_rest, spec) == [("data-value", "joints[0]")]
+
+
+SKIPPED: Script = [
+    (1, "c", 0, "{topic: GetMode, id: 1}"),
+    (1, "c", 1, "{topic: GetLoadedProject, id: 2}"),
+    (1, "s", 2, "{topic: GetLoadedProject, type: Response, id: 2, data: {project_name: demo}}"),
+]
+
+
+def test_diff_pairs_a_skipped_request_as_check_does(spec: ApiSpec) -> None:
+    """Only GetLoadedProject is answered: the Response is GetLoadedProject's (not GetMode's) in diff and check."""
+    from analyzer.checks.checker import Checker
+
+    c = conv(SKIPPED, spec).connections[1].requests
+    assert [r.topic for r in c] == ["GetMode", "GetLoadedProject"]
+    assert c[0].response is None and c[0].answerable and c[0].settled
+    assert c[1].response is not None and c[1].response_text is not None
+    assert "GetLoadedProject" in c[1].response_text and c[1].response_ns == 2 * MS
+
+    checker = Checker(spec)
+    findings = checker.feed_all(records(SKIPPED)) + checker.finish()
+    missing = [(f.code, f.line, f.topic) for f in findings if f.code == "RP201"]
+    assert missing == [("RP201", 1, "GetMode")]
+
+    answered = [*SKIPPED[:2], (1, "s", 1.5, "{topic: GetMode, type: Response, id: 1, data: {mode: OPERATION}}"),
+                SKIPPED[2]]
+    r = diff_conversations(conv(answered, spec), conv(SKIPPED, spec), spec)
+    assert [(x.kind.value, x.line, x.topic) for x in r.differences] == [("response", 1, "GetMode")]

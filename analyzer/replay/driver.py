@@ -1,10 +1,10 @@
 """The asyncio edge of replay: run a `ReplayPlan` through the `record` proxy toward a controller.
 
 How this works: a `Proxy` with the recorder tap listens on an ephemeral loopback port in front of the upstream, so
-the new capture is written by exactly the code `record` uses. One `ReplayClient` (an `analyzer.client.LineClient`
-whose replies go through the shared `Pairer`) per planned connection connects to that proxy; connections are
-opened one at a time in plan order, so the proxy numbers them 1, 2, ... in the order the metadata records
-(`replay_connections`). One task walks the timeline (opens, steps, closes, in original order):
+the new capture is written by exactly the code `record` uses. One `ReplayClient` (an `analyzer.client.LineClient`;
+all of them feed one `LivePairing`, the checker's reply lifecycle) per planned connection connects to that proxy;
+connections are opened one at a time in plan order, so the proxy numbers them 1, 2, ... in the order the metadata
+records (`replay_connections`). One task walks the timeline (opens, steps, closes, in original order):
 
 - lockstep: before each step, await its waits (replies the original had by then), each bounded by its timeout;
 - recorded: sleep until `t0 + offset / rate` — every deadline is computed from the start, never by adding up
@@ -24,7 +24,6 @@ import contextlib
 import gc
 import selectors
 import sys
-import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
@@ -34,7 +33,7 @@ from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Proxy
 from analyzer.proxy.taps import Tap, build_taps
-from analyzer.replay.pairing import Pairer, RequestLine
+from analyzer.replay.pairing import LivePairing, RequestLine
 from analyzer.replay.plan import PlannedConnection, ReplayPlan, Step, Timing, Wait, WaitKind
 from analyzer.sim.faults import Fault
 
@@ -69,36 +68,30 @@ def connection_order(plan: ReplayPlan) -> tuple[int, ...]:
 
 
 class ReplayClient(LineClient):
-    """LineClient that sends recorded bytes as they are and pairs replies with the shared `Pairer`."""
+    """LineClient that sends recorded bytes as they are, numbered as in the original (the pairing's key and the
+    plan's waits' connection), into the run's shared `LivePairing`."""
 
     def __init__(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter, spec: ApiSpec,
-                 number: int, pairer: Pairer) -> None:
-        self.number = number  # original connection number: the pairer's key, as in the plan's waits
-        self.pairer = pairer
+                 number: int, pairing: LivePairing) -> None:
         self.lines: dict[int, RequestLine] = {}
-        super().__init__(reader, writer, spec)
-
-    def _on_line(self, text: str) -> None:
-        self.pairer.reply(self.number, text, time.time_ns())
-        self._changed.set()
+        super().__init__(reader, writer, spec, pairing, number)
 
     @property
     def closed(self) -> bool:
         return self._closed or self._writer.is_closing()
 
     def write_step(self, step: Step) -> None:
-        rl = RequestLine(step.connection, step.index, time.time_ns(), step.wire, step.topic, None, step.answerable)
-        self.lines[step.index] = rl
-        self.pairer.add(rl)
-        self._writer.write(step.wire)
+        self.lines[step.index] = self._write(step.wire, step.index, step.topic, step.answerable)
 
     def satisfied(self, wait: Wait) -> bool:
         rl = self.lines.get(wait.index)
         if rl is None:
             return True  # never sent (the connection closed first): nothing will come
+        # settled: the checker linked it for good (its DelayedResponse came, it was not announced, or it was
+        # skipped by a later request's Response): nothing more will come
         if wait.kind is WaitKind.RESPONSE:
-            return rl.response is not None
-        return rl.delayed is not None or (rl.response is not None and not rl.announced)
+            return rl.response is not None or rl.settled
+        return rl.settled
 
     async def await_reply(self, wait: Wait) -> bool:
         """True when the reply came (or cannot come any more because it was not announced), False on timeout."""
@@ -126,7 +119,7 @@ class _Run:
     plan: ReplayPlan
     spec: ApiSpec
     proxy_port: int
-    pairer: Pairer
+    pairing: LivePairing
     clients: dict[int, ReplayClient] = field(default_factory=dict)
     sent: list[SentLine] = field(default_factory=list)
     timeouts: list[Wait] = field(default_factory=list)
@@ -136,7 +129,7 @@ class _Run:
 
 async def _open(run: _Run, c: PlannedConnection) -> None:
     reader, writer = await asyncio.open_connection("127.0.0.1", run.proxy_port)
-    run.clients[c.number] = ReplayClient(reader, writer, run.spec, c.number, run.pairer)
+    run.clients[c.number] = ReplayClient(reader, writer, run.spec, c.number, run.pairing)
 
 
 async def _close(run: _Run, c: PlannedConnection) -> None:
@@ -221,7 +214,7 @@ async def replay_session(
     order = connection_order(plan)
     ordered = ReplayPlan(plan.source, plan.timing, plan.rate,
                          tuple(next(c for c in plan.connections if c.number == n) for n in order), plan.steps)
-    run = _Run(ordered, spec, proxy.port, Pairer(spec))
+    run = _Run(ordered, spec, proxy.port, LivePairing(spec))
     loop = asyncio.get_running_loop()
     recorded = plan.timing is Timing.RECORDED
     gc_was_enabled = gc.isenabled()

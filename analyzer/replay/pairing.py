@@ -1,19 +1,25 @@
-"""Requests and the replies they got, per connection: the pairing rule of `analyzer.client`, sans-IO.
+"""Requests and the replies they got, per connection, as paired by the checker's reply lifecycle (sans-IO).
 
-How this works: `Pairer` is the rule `analyzer.client.LineClient` applies on its socket, without the socket, so
-replay's driver (while it waits) and the offline diff (over two captures) pair the same way: the next Response
-(or unparsable controller line) on a connection answers the oldest request of that connection still without one;
-a Response carrying `seq` announces it; Feedback and DelayedResponse follow by `seq`. Two additions the client does
-not need: lines the controller drops unanswered (blank lines; a line of 2 KB or more, after which it closes the
-connection) never join the queue, and an error DelayedResponse without `seq` is matched by topic and id on its
-connection. `pair_records()` runs a Pairer over a capture's records.
+How this works: there is one pairing, `analyzer.checks.checker.Checker`'s (the oldest pending request of a
+connection gets the next Response, resynchronising by topic over requests the controller dropped; Feedback and
+DelayedResponse follow by the session-wide `seq`). This module only *listens* to it: `ConversationBuilder` is
+the checker's observer (`on_line` / `on_link`, like `analyzer.capture.session.SessionBuilder`, plus
+`on_announce` for a Response that announced a seq, so a live wait learns of it before the DelayedResponse) and
+turns what it hears into the `Conversation` the diff and the replay plan read: per connection the requests in
+order with their Response / Feedback times / DelayedResponse, texts and times.
+
+- `pair_records()`: a capture's records through a Checker (no rule enabled) with a builder; so `diff`, `replay`
+  and `check` pair one capture the same way (a request the controller skipped is unanswered in all three).
+- `LivePairing`: the same Checker fed incrementally by a live client (replay's driver, `analyzer.client`):
+  `sent()` for each line written, `received()` for each line framed from the socket; the `RequestLine`s fill
+  in as the checker links replies.
 """
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from analyzer.capture.records import (
     ClosedBy,
@@ -23,20 +29,17 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.protocol.framer import Line
-from analyzer.protocol.messages import ParseError, Reply, ReplyKind, Request
-from analyzer.protocol.parse import decode, parse_reply, parse_request
+from analyzer.protocol.framer import MAX_REQUEST_BYTES, Line, Terminator
+from analyzer.protocol.messages import ParseError, Reply
+from analyzer.protocol.parse import parse_reply
 from analyzer.protocol.spec import ApiSpec
 
+if TYPE_CHECKING:
+    from analyzer.checks.checker import Checker
+    from analyzer.checks.events import PendingRequest, SeqState
+
 MOVE_TOPICS = frozenset({"Move", "CombinedMove"})
-
-
-def _text(data: bytes) -> str:
-    return decode(data) if data.isascii() else data.decode("latin-1")
-
-
-def _id_text(value: object) -> str | None:
-    return value if isinstance(value, str) else None
+_OVERLONG = ParseError("malformed-response", "reply longer than 64 KiB")  # the checker's verdict on such a line
 
 
 @dataclass(slots=True)
@@ -58,6 +61,7 @@ class RequestLine:
     delayed: Reply | None = None
     delayed_text: str | None = None
     delayed_ns: int | None = None
+    settled: bool = False  # the checker linked it for good: no further reply will be paired with it
 
     @property
     def seq(self) -> int | None:
@@ -98,124 +102,154 @@ class Conversation:
         return log
 
 
-class Pairer:
-    """Pairs one session's lines; feed client lines with `request()` and controller lines with `reply()`."""
+class ConversationBuilder:
+    """The checker's observer: a `Conversation` from the lines it sees and the links it makes."""
 
     def __init__(self, spec: ApiSpec, conversation: Conversation | None = None) -> None:
         self.spec = spec
         self.conversation = conversation or Conversation()
-        self._waiting: dict[int, deque[RequestLine]] = {}
-        self._by_seq: dict[tuple[int, int], RequestLine] = {}  # (connection, seq): seqs are per session
-        self._pieces: dict[int, list[Line]] = {}  # a long line's earlier pieces, per connection
-        self._piece_ns: dict[int, int] = {}
+        self.requests: dict[tuple[int, int], RequestLine] = {}  # (connection, line index)
+        self._replies: dict[tuple[int, int], tuple[str, int, bool]] = {}  # controller lines not yet used
 
-    def request(self, connection: int, line: Line, time_ns: int) -> RequestLine | None:
-        """A client line (or piece); returns the RequestLine once the line is complete."""
-        conv = self.conversation
-        if conv.start_ns is None:
-            conv.start_ns = time_ns
-        log = conv.connection(connection)
-        log.last_ns = time_ns
-        if not line.complete:
-            self._pieces.setdefault(connection, []).append(line)
-            self._piece_ns.setdefault(connection, time_ns)
-            return None
-        pieces = self._pieces.pop(connection, [])
-        wire = b"".join(p.wire for p in pieces) + line.wire
-        data = wire[: len(wire) - len(line.terminator.value)]
-        topic: str | None = None
-        rid: str | None = None
-        if not line.oversize:
-            req = parse_request(_text(data))
-            if isinstance(req, Request):
-                topic = req.topic_str
-                cmd = self.spec.command(topic) if topic else None
-                if cmd is not None:
-                    topic = cmd.name
-                rid = _id_text(req.id)
-        answerable = not line.oversize and bool(data.strip())
-        start_ns = self._piece_ns.pop(connection, time_ns)  # a long line was being sent from its first piece
-        rl = RequestLine(connection, line.index, start_ns, wire, topic, rid, answerable, line.oversize)
-        self.add(rl)
-        return rl
+    # -- Observer ---------------------------------------------------------------------------------------
 
-    def add(self, rl: RequestLine) -> None:
-        """A request line sent (the replay driver builds its RequestLines from the plan)."""
-        conv = self.conversation
-        if conv.start_ns is None:
-            conv.start_ns = rl.time_ns
-        log = conv.connection(rl.connection)
-        log.last_ns = rl.time_ns
-        log.requests.append(rl)
-        if rl.answerable:
-            self._waiting.setdefault(rl.connection, deque()).append(rl)
+    def on_line(self, connection: int, direction: str, line: Line, time_ns: int, text: str, kind: str | None,
+                topic: str | None, fmt: str | None, code: int | None, id: str | None, seq: int | None) -> None:
+        log = self.conversation.connection(connection)
+        if direction == "client":
+            rl = self.requests.get((connection, line.index))
+            if rl is None:  # a live client registers its line before feeding it (exact bytes, `answerable`)
+                rl = RequestLine(connection, line.index, time_ns, line.wire, topic, id, False, line.oversize)
+                self.requests[(connection, line.index)] = rl
+                log.requests.append(rl)
+            else:
+                rl.topic, rl.id = rl.topic or topic, rl.id or id
+            return
+        if text.strip():
+            self._replies[(connection, line.index)] = (text, time_ns, line.complete)
 
-    def reply(self, connection: int, text: str, time_ns: int) -> RequestLine | None:
-        """A controller line; returns the request it belongs to (None: an orphan)."""
-        conv = self.conversation
-        if conv.start_ns is None:
-            conv.start_ns = time_ns
-        log = conv.connection(connection)
-        log.last_ns = time_ns
-        reply = parse_reply(text, self.spec)
-        if isinstance(reply, ParseError) or reply.kind is ReplyKind.RESPONSE:
-            waiting = self._waiting.get(connection)
-            if not waiting:
-                log.orphans += 1
-                return None
-            rl = waiting.popleft()
-            rl.response, rl.response_text, rl.response_ns = reply, text, time_ns
-            if isinstance(reply, Reply) and reply.seq is not None:
-                self._by_seq[(connection, reply.seq)] = rl
-            return rl
-        target = self._by_seq.get((connection, reply.seq)) if reply.seq is not None else None
-        if target is None and reply.kind is ReplyKind.DELAYED:
-            target = self._by_topic_id(log, reply)
-        if target is None:
-            log.orphans += 1
-            return None
-        if reply.kind is ReplyKind.FEEDBACK:
-            target.feedback_ns.append(time_ns)
-        elif target.delayed is None:
-            target.delayed, target.delayed_text, target.delayed_ns = reply, text, time_ns
-        else:
-            log.orphans += 1  # a second DelayedResponse for one seq
-        return target
+    def on_announce(self, request: PendingRequest, seq: SeqState) -> None:
+        rl = self.requests.get((request.connection, request.line))
+        if rl is not None:
+            self._response(rl, seq.response_line)
 
-    @staticmethod
-    def _by_topic_id(log: ConnectionLog, reply: Reply) -> RequestLine | None:
-        rid = _id_text(reply.id)
-        for rl in reversed(log.requests):
-            if rl.response is not None and rl.delayed is None and rl.topic == reply.topic and rl.id == rid:
-                return rl
-        return None
+    def on_link(self, request: PendingRequest, response_line: int | None, response_ns: int | None,
+                response_code: int | None, seq: SeqState | None) -> None:
+        rl = self.requests.get((request.connection, request.line))
+        if rl is None:
+            return
+        rl.answerable = True  # it was waiting for a Response: the checker links every such request once
+        if response_line is not None and rl.response is None:
+            self._response(rl, response_line)
+        if seq is not None:
+            c = request.connection
+            rl.feedback_ns = [t for t in (self._take(c, n) for n in seq.feedback) if t is not None]
+            if seq.delayed_line is not None:
+                got = self._replies.pop((c, seq.delayed_line), None)
+                if got is not None:
+                    parsed = parse_reply(got[0], self.spec)
+                    rl.delayed = parsed if isinstance(parsed, Reply) else None
+                    rl.delayed_text, rl.delayed_ns = got[0], got[1]
+        rl.settled = True
 
-    def event(self, event: ConnectionEvent) -> None:
-        conv = self.conversation
-        if conv.start_ns is None:
-            conv.start_ns = event.time_ns
-        log = conv.connection(event.connection)
+    def on_connection(self, event: ConnectionEvent) -> None:
+        log = self.conversation.connection(event.connection)
         if event.kind is ConnectionEventKind.OPEN:
             log.open_ns = event.time_ns
         elif event.kind is ConnectionEventKind.CLOSE:
             log.close_ns = event.time_ns
             log.closed_by, log.reason = event.closed_by, event.reason
 
+    def on_setting(self, connection: int, time_ns: int, line: int, name: str, value: str) -> None:
+        pass
+
+    # -- helpers ----------------------------------------------------------------------------------------
+
+    def _response(self, rl: RequestLine, line: int) -> None:
+        got = self._replies.pop((rl.connection, line), None)
+        if got is None:
+            return
+        text, t, complete = got
+        rl.response = parse_reply(text, self.spec) if complete else _OVERLONG
+        rl.response_text, rl.response_ns = text, t
+
+    def _take(self, connection: int, line: int) -> int | None:
+        got = self._replies.pop((connection, line), None)
+        return None if got is None else got[1]
+
+    def count_orphans(self) -> None:
+        """After the run: controller lines the checker paired with nothing."""
+        for c, _ in self._replies:
+            self.conversation.connection(c).orphans += 1
+        self._replies.clear()
+
+
+def _checker(spec: ApiSpec, builder: ConversationBuilder) -> Checker:
+    from analyzer.checks.checker import Checker
+    from analyzer.checks.config import CheckConfig
+
+    return Checker(spec, CheckConfig(select=()), builder)
+
 
 def pair_records(records: Iterable[Record], spec: ApiSpec) -> Conversation:
     """Every connection's requests with the replies they got, from records in capture order."""
-    pairer = Pairer(spec)
-    pending_text: dict[int, list[bytes]] = {}
+    builder = ConversationBuilder(spec)
+    checker = _checker(spec, builder)
+    conv = builder.conversation
     for rec in records:
         if isinstance(rec, LineRecord):
-            if rec.direction is Direction.CLIENT:
-                pairer.request(rec.connection, rec.line, rec.time_ns)
-            else:
-                if not rec.line.complete:
-                    pending_text.setdefault(rec.connection, []).append(rec.line.data)
-                    continue
-                data = b"".join(pending_text.pop(rec.connection, [])) + rec.line.data
-                pairer.reply(rec.connection, _text(data), rec.time_ns)
-        elif isinstance(rec, ConnectionEvent):
-            pairer.event(rec)
-    return pairer.conversation
+            if conv.start_ns is None:
+                conv.start_ns = rec.time_ns
+            conv.connection(rec.connection).last_ns = rec.time_ns
+            checker.feed(rec)
+            if rec.direction is Direction.CLIENT and rec.line.offset:
+                rl = builder.requests.get((rec.connection, rec.line.index))
+                if rl is not None:  # a later piece of a line longer than 64 KiB: the replay sends it too
+                    rl.wire += rec.line.wire
+        else:
+            if isinstance(rec, ConnectionEvent) and conv.start_ns is None:
+                conv.start_ns = rec.time_ns
+            checker.feed(rec)
+    checker.finish()
+    builder.count_orphans()
+    return conv
+
+
+def _line(index: int, wire: bytes) -> Line:
+    for t in (Terminator.CRLF, Terminator.LF, Terminator.CR):
+        if wire.endswith(t.value):
+            data = wire[: len(wire) - len(t.value)]
+            return Line(index, data, t, len(data) >= MAX_REQUEST_BYTES)
+    return Line(index, wire, Terminator.NONE, len(wire) >= MAX_REQUEST_BYTES)
+
+
+class LivePairing:
+    """The checker's lifecycle fed as a live client sends and receives, for waits while sending."""
+
+    def __init__(self, spec: ApiSpec) -> None:
+        self.builder = ConversationBuilder(spec)
+        self.checker = _checker(spec, self.builder)
+
+    @property
+    def conversation(self) -> Conversation:
+        return self.builder.conversation
+
+    def sent(self, connection: int, index: int, wire: bytes, time_ns: int, topic: str | None = None,
+             answerable: bool | None = None) -> RequestLine:
+        """One whole line written (`wire`, terminator included) as line `index` of `connection`."""
+        line = _line(index, wire)
+        rl = RequestLine(connection, index, time_ns, wire, topic, None,
+                         bool(line.data.strip()) and not line.oversize if answerable is None else answerable,
+                         line.oversize)
+        key = (connection, index)
+        self.builder.requests[key] = rl
+        log = self.conversation.connection(connection)
+        log.requests.append(rl)
+        log.last_ns = time_ns
+        self.checker.feed(LineRecord(connection, Direction.CLIENT, time_ns, line))
+        return rl
+
+    def received(self, connection: int, line: Line, time_ns: int) -> None:
+        """One controller line (or piece) framed from the socket."""
+        self.conversation.connection(connection).last_ns = time_ns
+        self.checker.feed(LineRecord(connection, Direction.CONTROLLER, time_ns, line))
