@@ -892,13 +892,9 @@ commands:
     replaced_by: null
     args:
       - {key: robot_name, type: name, required: true, confidence: inferred, source: "robot.yaml:move_early (Move's key)"}
-      - {key: moves, type: any, required: true, confidence: assumed,
-         note: "the segment list: a list of mappings, each a Move data mapping without robot_name (exactly one of target/pose/config, plus move_type, speed, interp, smoothing, collision_check, relative, ref_frame, preset_name, trigger, external_axes); typed any because the schema has no list-of-mappings type"}
+      - {key: moves, type: segments, segment_of: Move, segment_without: [robot_name], required: true, confidence: assumed,
+         note: "the segment list: a list of mappings, each a Move data mapping without robot_name (exactly one of target/pose/config, plus move_type, speed, interp, smoothing, collision_check, relative, ref_frame, preset_name, trigger, external_axes); each segment is checked with Move's arguments, one_of and unsupported combinations (section 5 applies per segment)"}
       - {key: preset_name, type: name, required: false, confidence: inferred, source: "seed:1 revision 2022/03/21", note: "preset for the whole CombinedMove; a segment's own preset_name overrides it"}
-    unsupported_combinations:
-      - {keys: [config], values: {move_type: planning}, confidence: documented, source: "seed:5", note: "applies to each segment of moves"}
-      - {keys: [target, external_axes], values: {}, confidence: documented, source: "seed:5", note: "applies to each segment of moves"}
-      - {keys: [config, external_axes], values: {}, confidence: documented, source: "seed:5", note: "applies to each segment of moves"}
     seq: {value: true, confidence: inferred, source: "seed:3.3"}
     feedback: {value: true, confidence: documented, source: "seed:3.3", note: "one Feedback per completed segment, before the DelayedResponse"}
     replies:

@@ -87,6 +87,7 @@ class ArgType(Enum):
     FLOATS = "floats"
     NAMES = "names"
     MAPPING = "mapping"
+    SEGMENTS = "segments"  # a list of mappings, each validated as the data of another command (CombinedMove)
     ANY = "any"
 
 
@@ -105,6 +106,8 @@ class ArgSpec:
     args: tuple[ArgSpec, ...] = ()
     field_confidence: Mapping[str, Confidence] = field(default_factory=dict)
     note: str | None = None
+    segment_of: str | None = None  # SEGMENTS: the command whose arguments describe one segment
+    segment_without: tuple[str, ...] = ()  # ... minus these keys (given once for the whole list)
 
     def conf(self, what: str) -> Confidence:
         """Confidence of one field of this row (`range`, `default`, `allowed`, `type`), else the row's."""
@@ -381,6 +384,9 @@ def _arg(r: _Reader, raw: object, path: str, parent_conf: Confidence | None) -> 
             _arg(r, a, f"{path}.args[{i}]", conf) for i, a in enumerate(r.seq(m["args"], f"{path}.args"))
         )
     required = m.get("required")
+    segment_of = _opt_str(m.get("segment_of"))
+    if arg_type is ArgType.SEGMENTS and segment_of is None:
+        raise r.fail(f"{path}.segment_of", "a segments argument names the command a segment is validated as")
     return ArgSpec(
         key=key,
         type=arg_type,
@@ -395,6 +401,8 @@ def _arg(r: _Reader, raw: object, path: str, parent_conf: Confidence | None) -> 
         args=sub,
         field_confidence=field_conf,
         note=_opt_str(m.get("note") or m.get("notes")),
+        segment_of=segment_of,
+        segment_without=tuple(str(k) for k in (m.get("segment_without") or ())),
     )
 
 
@@ -577,6 +585,10 @@ def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name:
     meta = r.mapping(m.get("meta") or {}, "meta")
     commands_raw = r.mapping(r.req(m, "commands", ""), "commands")
     commands = {str(name): _command(r, str(name), c) for name, c in commands_raw.items()}
+    for name, c in commands.items():
+        for i, a in enumerate(c.args):
+            if a.segment_of is not None and a.segment_of not in commands:
+                raise r.fail(f"commands.{name}.args[{i}].segment_of", f"{a.segment_of!r} is not a command")
     conventions = {
         str(k): r.fact(v, f"conventions.{k}") for k, v in r.mapping(m.get("conventions") or {}, "conventions").items()
     }

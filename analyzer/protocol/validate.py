@@ -10,6 +10,7 @@ ignored, a missing CR, a deprecated topic) are accepted but worth a warning.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -146,6 +147,8 @@ class _Validator:
                 self.add("invalid-argument-value", f"'{key}' must be a mapping", key, "mapping", _show(v), conf_type)
                 return _INVALID
             return self.args(v, a.args, None, f"{key}.") if a.args else v
+        if t is ArgType.SEGMENTS:
+            return self.segments(v, a, key)
         if t in (ArgType.POSE, ArgType.FLOATS, ArgType.NAMES):
             return self.listing(v, a, key)
         if not isinstance(v, str):
@@ -208,6 +211,50 @@ class _Validator:
                      "|".join(a.allowed), v, a.conf("allowed"))
             return _INVALID
         return v
+
+    def segments(self, v: Value, a: ArgSpec, key: str) -> Any:
+        """Each element is the data of another command (CombinedMove's moves are Move segments)."""
+        cmd = self.spec.command(a.segment_of or "")
+        if not isinstance(v, list) or not v:
+            self.add("invalid-argument-value", f"'{key}' must be a non-empty list of segments", key,
+                     "[{...}, ...]", _show(v), a.conf("type"))
+            return _INVALID
+        if cmd is None:  # the loader rejects a segment_of that names no command
+            return v
+        specs = tuple(x for x in cmd.args if x.key not in a.segment_without)
+        out = []
+        for i, seg in enumerate(v):
+            where = f"{key}[{i}]"
+            if not isinstance(seg, dict):
+                self.add("invalid-argument-value", f"'{where}' must be a mapping of {cmd.name} arguments", where,
+                         "mapping", _show(seg), a.conf("type"))
+                return _INVALID
+            coerced = self.args(seg, specs, None, f"{where}.")
+            self.command_rules(cmd, seg, coerced, f"{where}.")
+            out.append(coerced)
+        return out
+
+    def command_rules(self, cmd: CommandSpec, provided: Mapping[str, Value], args: Mapping[str, Any],
+                      prefix: str) -> None:
+        """The command-level rules: exactly one key of each `one_of` group; no unsupported combination."""
+        if cmd.one_of is not None:
+            for group in cmd.one_of.value:
+                present = [k for k in group if k in provided]
+                if not present:
+                    self.add("missing-required-argument", f"one of {', '.join(group)} is required",
+                             prefix + group[0], " | ".join(group), None, cmd.one_of.confidence)
+                elif len(present) > 1:
+                    self.add("invalid-argument-value", f"exactly one of {', '.join(group)} may be given, got "
+                             f"{', '.join(present)}", prefix + present[1], " | ".join(group), ", ".join(present),
+                             cmd.one_of.confidence)
+        for combo in cmd.unsupported:
+            if all(k in provided for k in combo.keys) and all(
+                str(args.get(k, "")).lower() == val.lower() for k, val in combo.values.items()
+            ):
+                what = ", ".join([*combo.keys, *(f"{k}: {val}" for k, val in combo.values.items())])
+                note = f" ({combo.note})" if combo.note else ""
+                self.add("unsupported-move-combination", f"{cmd.name} does not support {what} in 2.4{note}",
+                         prefix + combo.keys[0] if combo.keys else None, None, what, combo.confidence)
 
     def listing(self, v: Value, a: ArgSpec, key: str) -> Any:
         t = a.type
@@ -292,24 +339,7 @@ def validate_request(req: Request, spec: ApiSpec) -> CheckedRequest:
         v.add("invalid-argument-value", "'data' must be a mapping of arguments", "data", "mapping", _show(data))
         return CheckedRequest(req, cmd, {}, tuple(v.out))
     args = v.args(provided, cmd.args, dict(cmd._by_key), "data.")
-    if cmd.one_of is not None:
-        for group in cmd.one_of.value:
-            present = [k for k in group if k in provided]
-            if not present:
-                v.add("missing-required-argument", f"one of {', '.join(group)} is required", "data." + group[0],
-                      " | ".join(group), None, cmd.one_of.confidence)
-            elif len(present) > 1:
-                v.add("invalid-argument-value", f"exactly one of {', '.join(group)} may be given, got "
-                      f"{', '.join(present)}", "data." + present[1], " | ".join(group), ", ".join(present),
-                      cmd.one_of.confidence)
-    for combo in cmd.unsupported:
-        if all(k in provided for k in combo.keys) and all(
-            str(args.get(k, "")).lower() == val.lower() for k, val in combo.values.items()
-        ):
-            what = ", ".join([*combo.keys, *(f"{k}: {val}" for k, val in combo.values.items())])
-            note = f" ({combo.note})" if combo.note else ""
-            v.add("unsupported-move-combination", f"{cmd.name} does not support {what} in 2.4{note}",
-                  "data." + combo.keys[0] if combo.keys else None, None, what, combo.confidence)
+    v.command_rules(cmd, provided, args, "data.")
     return CheckedRequest(req, cmd, args, tuple(v.out))
 
 

@@ -42,7 +42,7 @@ from analyzer.protocol import modes
 from analyzer.protocol.framer import Line, LineFramer
 from analyzer.protocol.messages import ReplyFormat, ReplyKind, Request
 from analyzer.protocol.spec import ApiSpec, CommandSpec, load_spec
-from analyzer.protocol.validate import CheckedRequest, check_line, validate_request
+from analyzer.protocol.validate import CheckedRequest, check_line
 from analyzer.sim.encode import encode_reply
 from analyzer.sim.faults import SLOW_RESPONSE_S, TCP_OFFSET_MM, Fault
 from analyzer.sim.kinematics import (
@@ -733,24 +733,11 @@ class ControllerState:
         return self._accept_move(x, [goal])
 
     def _h_CombinedMove(self, x: Ctx) -> Accepted:
-        moves = x.args["moves"]
-        if not isinstance(moves, list) or not moves:
-            raise Refused("invalid_argument")
-        goals = []
-        move_spec = self.spec.command("Move")
-        assert move_spec is not None
-        for seg in moves:
-            if not isinstance(seg, dict):
-                raise Refused("invalid_argument")
-            data = {"robot_name": x.args["robot_name"], **seg}
-            if x.args.get("preset_name") is not None and "preset_name" not in seg:
-                data["preset_name"] = x.args["preset_name"]
-            checked = validate_request(Request("Move", None, None, data), self.spec)
-            if checked.rejected:
-                v = checked.rejecting[0]
-                log.info("conn %d: rejected CombinedMove segment: %s (%s)", x.conn.id, v.message, v.rule)
-                raise Refused(VIOLATION_SITUATION.get(v.rule, "invalid_argument"))
-            goals.append({k: v for k, v in checked.args.items() if k != "robot_name"})
+        # check_line validated every segment as Move data (rules: `moves` are Move segments) and filled in
+        # Move's defaults, so a segment is a goal as it stands; the CombinedMove's preset is each one's default.
+        preset = x.args.get("preset_name")
+        goals = [dict(seg) if preset is None or "preset_name" in seg else {**seg, "preset_name": preset}
+                 for seg in x.args["moves"]]
         return self._accept_move(x, goals)
 
     def _accept_move(self, x: Ctx, goals: list[dict[str, Any]]) -> Accepted:

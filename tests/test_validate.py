@@ -1,0 +1,47 @@
+"""Formation validation tables: request line -> (rule, key) violations, and whether the controller refuses it."""
+
+from __future__ import annotations
+
+import pytest
+
+from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.spec import ApiSpec
+from analyzer.protocol.validate import check_line
+
+CM = "{topic: CombinedMove, data: {robot_name: robot1, moves: %s}}"
+
+
+@pytest.mark.parametrize(
+    ("line", "violations", "rejected"),
+    [
+        # CombinedMove segments are Move data: Move's arguments, one_of and section-5 matrix apply to each.
+        (CM % "[{target: pick}, {pose: [600, 0, 400, 180, 0, 90], move_type: direct}]", [], False),
+        (CM % "[{target: pick}, {config: [0, 0, 0, 0, 0, 0], move_type: planning}]",
+         [("unsupported-move-combination", "data.moves[1].config")], True),
+        (CM % "[{target: pick, external_axes: {rail: 100}}]",
+         [("unsupported-move-combination", "data.moves[0].target")], True),
+        (CM % "[{target: pick, sped: 0.5}]", [("unknown-argument", "data.moves[0].sped")], False),
+        (CM % "[{target: pick, pose: [1, 2, 3, 4, 5, 6]}]", [("invalid-argument-value", "data.moves[0].pose")], True),
+        (CM % "[{speed: 0.5}]", [("missing-required-argument", "data.moves[0].target")], True),
+        (CM % "[{target: pick, speed: 7}]", [("argument-out-of-range", "data.moves[0].speed")], True),
+        (CM % "[{target: pick, collision_check: maybe}]", [("invalid-boolean", "data.moves[0].collision_check")],
+         True),
+        (CM % "pick", [("invalid-argument-value", "data.moves")], True),
+        (CM % "[pick]", [("invalid-argument-value", "data.moves[0]")], True),
+        # the same rules on a plain Move, for comparison
+        ("{topic: Move, data: {robot_name: robot1, config: [0, 0, 0, 0, 0, 0], move_type: planning}}",
+         [("unsupported-move-combination", "data.config")], True),
+        ("{topic: Move, data: {robot_name: robot1, target: home, speed: 0.01}}", [], False),
+    ],
+)
+def test_formation(spec: ApiSpec, line: str, violations: list[tuple[str, str]], rejected: bool) -> None:
+    (framed,) = LineFramer().feed(line.encode() + b"\r\n")
+    checked = check_line(framed, spec)
+    assert [(v.rule, v.key) for v in checked.violations] == violations
+    assert checked.rejected is rejected
+
+
+def test_segments_are_coerced_with_moves_defaults(spec: ApiSpec) -> None:
+    (framed,) = LineFramer().feed((CM % "[{target: pick, speed: 0.5}]").encode() + b"\r\n")
+    (seg,) = check_line(framed, spec).args["moves"]
+    assert seg["target"] == "pick" and seg["speed"] == 0.5 and seg["move_type"] == "roadmap"
