@@ -99,9 +99,9 @@ class LineClient:
                answerable: bool | None = None) -> RequestLine:
         """Register `wire` with the pairing (as line `index`, default the next one) and write it."""
         self._sent = index if index is not None else self._sent + 1
-        rl = self.pairing.sent(self.number, self._sent, wire, time.time_ns(), topic, answerable)
-        self._writer.write(wire)
-        return rl
+        t = time.time_ns()
+        self._writer.write(wire)  # first: the checker's work must not delay a timed send (its reply is read later)
+        return self.pairing.sent(self.number, self._sent, wire, t, topic, answerable)
 
     async def _until(self, done: object, timeout: float) -> None:
         loop = asyncio.get_running_loop()

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import subprocess
 import sys
 from pathlib import Path
 
 from analyzer.capture.reader import ReadReport, read_records
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.cell import demo_cell_path, load_cell
 from analyzer.checks.run import check_capture
 from analyzer.client import LineClient
+from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.spec import load_spec
 from analyzer.proxy.observer import JointObserver
 from analyzer.proxy.recorder import RecorderTap
@@ -79,3 +81,57 @@ def test_record_has_the_observe_joints_option():
     p = subprocess.run([sys.executable, "-m", "analyzer", "record", "--help"], capture_output=True, text=True,
                        cwd=ROOT, timeout=60)
     assert "--observe-joints" in p.stdout
+
+
+def _rec(conn: int, d: Direction, index: int, text: str, t: int = 0) -> LineRecord:
+    return LineRecord(conn, d, t, Line(index, text.encode(), Terminator.CRLF))
+
+
+def test_observer_sees_a_move_whatever_the_topic_case_and_pairs_it_like_the_checker():
+    spec = load_spec()
+    obs = JointObserver(("127.0.0.1", 9), 10.0, lambda r: None, lambda: 99, spec)
+    obs.connection(ConnectionEvent(1, 0, ConnectionEventKind.OPEN, "127.0.0.1:5000", "u"))
+    obs.line(_rec(1, Direction.CLIENT, 1, "{topic: GetMode, id: 1}"))
+    obs.line(_rec(1, Direction.CLIENT, 2, "{topic: move, id: 2, data: {robot_name: robot1, target: home}}"))
+    # GetMode went unanswered: the Move's Response is still the Move's (the checker resynchronises by topic)
+    obs.line(_rec(1, Direction.CONTROLLER, 1, "{topic: Move, type: Response, id: 2, data: {seq: 7}}"))
+    assert obs._robots() == ["robot1"]
+    obs.line(_rec(1, Direction.CONTROLLER, 2, "{topic: Move, type: DelayedResponse, id: 2, data: {seq: 7}}"))
+    assert obs._robots() == []
+    obs.line(_rec(1, Direction.CLIENT, 3, "{topic: COMBINEDMOVE, id: 3, data: {robot_name: robot2, target: x}}"))
+    obs.line(_rec(1, Direction.CONTROLLER, 3, "{topic: CombinedMove, type: Response, id: 3, data: {seq: 8}}"))
+    assert obs._robots() == ["robot2"]
+    obs.connection(ConnectionEvent(1, 1, ConnectionEventKind.CLOSE, "127.0.0.1:5000", "u", ClosedBy.CLIENT, "eof"))
+    assert obs._robots() == []  # the close settles the seq: no poll for a move nobody will finish
+
+
+async def _overlong(capsys) -> tuple[int, list]:
+    async def handle(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        with contextlib.suppress(Exception):
+            while await reader.readline():
+                writer.write(b"{topic: GetJointConfiguration, type: Response, data: {joints: [" + b"0, " * 40000
+                             + b"0]}}\r\n")
+                await writer.drain()
+
+    server = await asyncio.start_server(handle, "127.0.0.1", 0)
+    port = server.sockets[0].getsockname()[1]
+    recs: list = []
+    numbers = iter(range(100, 200))
+    obs = JointObserver(("127.0.0.1", port), 50.0, recs.append, lambda: next(numbers), load_spec())
+    obs.running(None)  # type: ignore[arg-type]
+    obs.move_started(7, "robot1")
+    await asyncio.sleep(0.5)
+    assert obs._task is not None and not obs._task.done()  # the poll task survives
+    await obs.stop()
+    server.close()
+    await server.wait_closed()
+    return obs.polls, recs
+
+
+def test_observer_says_once_when_a_reply_is_over_64_kib_and_keeps_going(capsys):
+    polls, recs = asyncio.run(_overlong(capsys))
+    err = capsys.readouterr().err
+    assert err.count("longer than the reader's limit") == 1, err
+    assert polls == 0
+    closes = [r for r in recs if isinstance(r, ConnectionEvent) and r.kind is ConnectionEventKind.CLOSE]
+    assert len(closes) >= 2 and closes[0].closed_by is ClosedBy.PROXY  # it reconnected after the first

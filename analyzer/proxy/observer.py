@@ -1,8 +1,10 @@
 """`record --observe-joints HZ`: a joint observer on its own connection to the controller.
 
-How this works: the observer is a tap. From the traffic it forwards it learns which robots are moving (a
-Move/CombinedMove request's robot_name, paired with the Response that announces its seq, until that seq's
-DelayedResponse). While any move runs (and 0.2 s after), it polls GetJointConfiguration for those robots at HZ
+How this works: the observer is a tap. From the traffic it forwards it learns which robots are moving: the
+traffic goes through the checker's reply lifecycle (a `Checker` with no rule enabled, the one pairing `check`,
+`diff` and `replay` use) with `_Moves` as its observer; a Move/CombinedMove (read with the shared
+`parse_request` + `spec.command()`, so topics match case-insensitively) whose Response announced a seq runs
+until that seq's DelayedResponse (or the connection's close). While any move runs (and 0.2 s after), it polls GetJointConfiguration for those robots at HZ
 on a second TCP connection it opened itself (never on a client's socket), and records that connection like any
 other: its own connection number, an `open` event naming its real local address, its lines, a `close` at the
 end. The kinematic replay (RP4xx) then sees the robot's configuration during roadmap and planning moves.
@@ -17,11 +19,10 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import re
 import sys
 import time
-from collections import deque
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from analyzer.capture.records import (
     ClosedBy,
@@ -31,14 +32,18 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.protocol.framer import LineFramer
-from analyzer.protocol.messages import Reply, ReplyKind
-from analyzer.protocol.parse import parse_reply
+from analyzer.checks.checker import Checker
+from analyzer.checks.config import CheckConfig
+from analyzer.protocol.framer import Line, LineFramer
+from analyzer.protocol.messages import Request
+from analyzer.protocol.parse import parse_request
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.taps import ProxyInfo, Tap
 
-_MOVE = re.compile(rb"topic\s*:\s*'?(?:Combined)?Move'?\s*[,}]")
-_ROBOT = re.compile(rb"robot_name\s*:\s*'?([A-Za-z0-9_.\-]+)")
+if TYPE_CHECKING:
+    from analyzer.checks.events import PendingRequest, SeqState
+
+MOVE_TOPICS = frozenset({"Move", "CombinedMove"})
 TAIL_S = 0.2  # keep polling this long after the last move ended (the stop position)
 REPLY_TIMEOUT_S = 1.0
 
@@ -54,8 +59,9 @@ class JointObserver(Tap):
         self.number = number
         self.spec = spec
         self.polls = 0
-        self._pending: dict[int, deque[str]] = {}  # client connection -> robots of Move requests not yet answered
         self._active: dict[int, str] = {}  # seq -> robot
+        self._checker = Checker(spec, CheckConfig(select=()), _Moves(self))
+        self._overlong_said = False
         self._last_active = 0.0
         self._task: asyncio.Task[None] | None = None
         self._wake = asyncio.Event()
@@ -71,30 +77,18 @@ class JointObserver(Tap):
         self._task = asyncio.get_running_loop().create_task(self._run())
 
     def line(self, record: LineRecord) -> None:
-        data = record.line.data
-        if record.direction is Direction.CLIENT:
-            if _MOVE.search(data):
-                m = _ROBOT.search(data)
-                if m is not None:
-                    self._pending.setdefault(record.connection, deque()).append(m.group(1).decode("ascii"))
-            return
-        if b"Move" not in data:
-            return
-        r = parse_reply(data.decode("latin-1"), self.spec)
-        if not isinstance(r, Reply) or r.topic not in ("Move", "CombinedMove"):
-            return
-        if r.kind is ReplyKind.RESPONSE:
-            q = self._pending.get(record.connection)
-            robot = q.popleft() if q else None
-            if robot is not None and r.code == 0 and r.seq is not None:
-                self._active[r.seq] = robot
-                self._wake.set()
-        elif r.kind is ReplyKind.DELAYED and r.seq is not None and self._active.pop(r.seq, None) is not None:
-            self._last_active = time.monotonic()
+        self._checker.feed(record)
 
     def connection(self, event: ConnectionEvent) -> None:
-        if event.kind is ConnectionEventKind.CLOSE:
-            self._pending.pop(event.connection, None)
+        self._checker.feed(event)
+
+    def move_started(self, seq: int, robot: str) -> None:
+        self._active[seq] = robot
+        self._wake.set()
+
+    def move_ended(self, seq: int) -> None:
+        if self._active.pop(seq, None) is not None:
+            self._last_active = time.monotonic()
 
     async def stop(self) -> None:
         """Before the proxy stops (and the recorder closes): end the poll loop and close the connection."""
@@ -133,8 +127,9 @@ class JointObserver(Tap):
                     return
             t0 = time.monotonic()
             for robot in recent:
-                if not await self._poll(reader, robot):
-                    self._close(ClosedBy.CONTROLLER, "eof")
+                failed = await self._poll(reader, robot)
+                if failed is not None:
+                    self._close(*failed)
                     reader = None
                     break
             await asyncio.sleep(max(0.0, self.period - (time.monotonic() - t0)))
@@ -156,7 +151,8 @@ class JointObserver(Tap):
         for ln in self._framers[d].feed(data):
             self.submit(LineRecord(self._conn, d, t, ln))
 
-    async def _poll(self, reader: asyncio.StreamReader, robot: str) -> bool:
+    async def _poll(self, reader: asyncio.StreamReader, robot: str) -> tuple[ClosedBy, str] | None:
+        """One GetJointConfiguration and its reply; None when it went well, else how to close the connection."""
         assert self._writer is not None
         self._id += 1
         line = f"{{topic: GetJointConfiguration, id: {self._id}, data: {{robot_name: {robot}}}}}\r\n".encode()
@@ -165,13 +161,19 @@ class JointObserver(Tap):
             self._record(Direction.CLIENT, line)
             await self._writer.drain()
             reply = await asyncio.wait_for(reader.readline(), REPLY_TIMEOUT_S)
+        except (ValueError, asyncio.LimitOverrunError) as e:  # a reply of 64 KiB+ (the reader's limit)
+            if not self._overlong_said:
+                self._overlong_said = True
+                print(f"rapidplan-analyzer: joint observer: the controller's reply to GetJointConfiguration is "
+                      f"longer than the reader's limit ({e}); reconnecting (said once)", file=sys.stderr)
+            return ClosedBy.PROXY, "reply over the observer's 64 KiB line limit"
         except (TimeoutError, OSError):
-            return False
+            return ClosedBy.CONTROLLER, "eof"
         if not reply:
-            return False
+            return ClosedBy.CONTROLLER, "eof"
         self._record(Direction.CONTROLLER, reply)
         self.polls += 1
-        return True
+        return None
 
     def _close(self, by: ClosedBy, reason: str) -> None:
         if self._conn is None:
@@ -186,3 +188,35 @@ class JointObserver(Tap):
                 self._writer.close()
         self._writer = None
         self._conn = None
+
+
+class _Moves:
+    """The checker's observer for the joint observer: a move starts when its Response announces a seq and ends
+    when the checker links that seq for good (its DelayedResponse, or the connection's close)."""
+
+    def __init__(self, owner: JointObserver) -> None:
+        self.owner = owner
+
+    def on_line(self, connection: int, direction: str, line: Line, time_ns: int, text: str, kind: str | None,
+                topic: str | None, fmt: str | None, code: int | None, id: str | None, seq: int | None) -> None:
+        pass
+
+    def on_announce(self, request: PendingRequest, seq: SeqState) -> None:
+        req = parse_request(request.text)
+        if not isinstance(req, Request):
+            return
+        cmd = self.owner.spec.command(req.topic_str) if req.topic_str else None
+        robot = req.args.get("robot_name")
+        if cmd is not None and cmd.name in MOVE_TOPICS and isinstance(robot, str) and robot:
+            self.owner.move_started(seq.seq, robot)
+
+    def on_link(self, request: PendingRequest, response_line: int | None, response_ns: int | None,
+                response_code: int | None, seq: SeqState | None) -> None:
+        if seq is not None:
+            self.owner.move_ended(seq.seq)
+
+    def on_connection(self, event: ConnectionEvent) -> None:
+        pass
+
+    def on_setting(self, connection: int, time_ns: int, line: int, name: str, value: str) -> None:
+        pass
