@@ -45,3 +45,22 @@ def test_segments_are_coerced_with_moves_defaults(spec: ApiSpec) -> None:
     (framed,) = LineFramer().feed((CM % "[{target: pick, speed: 0.5}]").encode() + b"\r\n")
     (seg,) = check_line(framed, spec).args["moves"]
     assert seg["target"] == "pick" and seg["speed"] == 0.5 and seg["move_type"] == "roadmap"
+
+
+def test_the_request_limit_comes_from_rules_not_the_framer(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Edit max_request_bytes in rules/ and the check follows, whatever limit recorded the capture's lines."""
+    import yaml
+
+    from analyzer.protocol.spec import API_FILE, CATALOG_FILE, load_spec
+    from tests.conftest import ROOT
+
+    api = yaml.safe_load((ROOT / "rules" / API_FILE).read_text())
+    api["formation"]["max_request_bytes"]["value"] = 100
+    (tmp_path / API_FILE).write_text(yaml.safe_dump(api))
+    (tmp_path / CATALOG_FILE).write_text((ROOT / "rules" / CATALOG_FILE).read_text())
+    small = load_spec(tmp_path)
+    line = ("{topic: UserLog, data: {message: " + "x" * 120 + "}}").encode()
+    (framed,) = LineFramer().feed(line + b"\r\n")  # framed with the default 2048: not flagged there
+    assert not framed.oversize
+    checked = check_line(framed, small)
+    assert checked.dropped and [v.rule for v in checked.violations] == ["request-too-long"]

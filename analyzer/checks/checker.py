@@ -334,7 +334,7 @@ class Checker:
             ev = None
         if "request" in self._hooks:
             self._dispatch("request", ev or RequestEvent(rec.connection, line, rec.time_ns, text, checked, topic, rid))
-        if line.oversize:
+        if checked.dropped:
             conn.oversize = PendingRequest(rec.connection, line.index, rec.time_ns, topic, rid, text, cmd, ())
             return  # dropped by the controller, which closes the connection
         if req is None and not checked.violations:

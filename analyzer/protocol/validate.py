@@ -71,6 +71,11 @@ class CheckedRequest:
         return any(v.rejects for v in self.violations)
 
     @property
+    def dropped(self) -> bool:
+        """Too long: the controller discards it unanswered and closes the connection (section 3.1)."""
+        return any(v.rule == "request-too-long" for v in self.violations)
+
+    @property
     def rejecting(self) -> tuple[Violation, ...]:
         return tuple(v for v in self.violations if v.rejects)
 
@@ -347,7 +352,8 @@ def check_line(line: Line, spec: ApiSpec) -> CheckedRequest:
     """All formation rules for one framed client line: transport-level ones, then parse, then arguments."""
     early: list[Violation] = []
     f = spec.formation
-    if line.oversize:
+    if not line.complete or line.offset + len(line.data) >= f.max_request_bytes.value:
+        # Decided from the size against rules/, not from the recording framer's flag (its default limit).
         limit = f.max_request_bytes
         early.append(Violation("request-too-long", f"request of {line.offset + len(line.data)}+ bytes: the "
                                f"controller drops requests of {limit.value} bytes or more and closes the connection",
