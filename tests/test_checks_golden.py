@@ -35,3 +35,25 @@ def test_clean_session_has_no_warnings(spec: ApiSpec) -> None:
 def test_fault_profiles_found(spec: ApiSpec, name: str, code: str) -> None:
     got = to_json(check_capture([GOLDEN / f"{name}.mcap"], spec))
     assert code in {f["code"] for f in got["findings"]}
+
+
+# Written by hand from what each scenario is made to provoke, not regenerated: a golden .findings.json rewritten
+# by make_golden.py can pin a bug the simulator and the checker share; this table cannot.
+EXPECTED_CODES = {
+    "clean": set(),
+    "client-mistakes": {"RP101", "RP102", "RP105", "RP111", "RP113", "RP114", "RP115", "RP116", "RP212", "RP301"},
+    "drop-delayed": {"RP205", "RP501"},
+    "wrong-id": {"RP204"},
+    "duplicate-seq": {"RP207"},
+    "yaml-in-csv-mode": {"RP209"},
+    "accept-in-wrong-mode": {"RP302"},
+    "slow": {"RP214"},
+    "reset-mid-move": {"RP205", "RP501"},
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_CODES))
+def test_each_scenario_provokes_what_it_is_made_for(name: str, spec: ApiSpec) -> None:
+    path = GOLDEN / f"{name}.mcap"
+    got = {f["code"] for f in to_json(check_capture([path], spec, capture=path.name))["findings"]}
+    assert got == EXPECTED_CODES[name]

@@ -436,7 +436,8 @@ class Checker:
                 if len(self._seen_order) > _SEQ_WINDOW:
                     self._seen_seqs.discard(self._seen_order.popleft())
             if existing is None:  # track it, so its DelayedResponse pairs (even after a duplicate)
-                state = self._outstanding[seq] = SeqState(seq, conn.id, p, rec.line.index, rec.time_ns)
+                state = self._outstanding[seq] = SeqState(seq, conn.id, p, rec.line.index, rec.time_ns,
+                                                          response_text=text)
             else:
                 state = existing
         expected: ReplyFormat | None = conn.fmt

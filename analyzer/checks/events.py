@@ -43,6 +43,7 @@ class SeqState:
     request: PendingRequest | None
     response_line: int
     response_ns: int
+    response_text: str = ""  # the Response that announced the seq (evidence of RP205)
     feedback: list[int] = field(default_factory=list)
     delayed_line: int | None = None
     delayed_code: int | None = None

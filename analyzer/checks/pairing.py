@@ -102,7 +102,7 @@ def missing_delayed_response(ctx: Context, ev: UndelayedEvent) -> None:
     ctx.emit("missing-delayed-response", f"{topic or 'request'} announced seq {s.seq} but no DelayedResponse "
              f"followed {_WHY.get(ev.why, ev.why)}", connection=s.connection, line=s.response_line,
              direction="controller", time_ns=s.response_ns, topic=topic, id=p.id if p else None,
-             evidence=p.text if p else None, key=ev.why, related_line=p.line if p else None,
+             evidence=s.response_text or None, key=ev.why, related_line=p.line if p else None,
              related_direction="client" if p else None)
 
 
