@@ -161,3 +161,16 @@ def test_rotation_by_size_one_session(tmp_path: Path, echo_port: int) -> None:
     assert client == payload
     res = _cli("info", str(tmp_path / "r-*.mcap"), cwd=tmp_path)
     assert res.returncode == 0 and b"client\xe2\x86\x92controller 4000" in res.stdout
+
+
+def test_export_raw_of_a_connection_that_is_not_there(tmp_path: Path) -> None:
+    """Not an empty file and exit 0 (which reads as 'that side sent nothing'): one line and exit 2."""
+    import subprocess
+    import sys
+
+    golden = Path(__file__).resolve().parents[1] / "captures" / "golden" / "clean.mcap"
+    out = tmp_path / "raw.bin"
+    r = subprocess.run([sys.executable, "-m", "analyzer", "export", str(golden), "--raw", "--connection", "99",
+                        "-o", str(out)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "no connection 99" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()

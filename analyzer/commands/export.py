@@ -43,10 +43,12 @@ def export(
             fail("--direction must be client or controller")
         sink = open(output, "wb") if output else sys.stdout.buffer  # noqa: SIM115
         gaps = 0
+        seen = False
         try:
             for r in read_records(paths, report):
                 if r.connection != connection:
                     continue
+                seen = True
                 if type(r) is LineRecord and r.direction is want:
                     sink.write(r.line.data)
                     sink.write(r.line.terminator.value)
@@ -57,6 +59,11 @@ def export(
                 sink.close()
             else:
                 sink.flush()
+        if not seen:
+            if output:
+                Path(output).unlink(missing_ok=True)  # an empty file would read as "that side sent nothing"
+            fail(f"{', '.join(capture)}: there is no connection {connection} in this capture "
+                 "(see `rapidplan-analyzer info`)")
         if gaps:
             typer.echo(f"rapidplan-analyzer: WARNING: connection {connection} has {gaps} recording gaps; "
                        "the exported stream lacks those bytes", err=True)
