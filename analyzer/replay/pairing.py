@@ -29,7 +29,7 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.protocol.framer import MAX_REQUEST_BYTES, Line, Terminator
+from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.messages import ParseError, Reply
 from analyzer.protocol.parse import parse_reply
 from analyzer.protocol.spec import ApiSpec
@@ -110,6 +110,7 @@ class ConversationBuilder:
         self.conversation = conversation or Conversation()
         self.requests: dict[tuple[int, int], RequestLine] = {}  # (connection, line index)
         self._replies: dict[tuple[int, int], tuple[str, int, bool]] = {}  # controller lines not yet used
+        self.limit = spec.formation.max_request_bytes.value  # the controller drops a line this long and closes
 
     # -- Observer ---------------------------------------------------------------------------------------
 
@@ -119,7 +120,9 @@ class ConversationBuilder:
         if direction == "client":
             rl = self.requests.get((connection, line.index))
             if rl is None:  # a live client registers its line before feeding it (exact bytes, `answerable`)
-                rl = RequestLine(connection, line.index, time_ns, line.wire, topic, id, False, line.oversize)
+                # answerable: set when the checker links it (it links every request it waits a Response for)
+                oversize = not line.complete or len(line.data) >= self.limit
+                rl = RequestLine(connection, line.index, time_ns, line.wire, topic, id, False, oversize)
                 self.requests[(connection, line.index)] = rl
                 log.requests.append(rl)
             else:
@@ -215,12 +218,12 @@ def pair_records(records: Iterable[Record], spec: ApiSpec) -> Conversation:
     return conv
 
 
-def _line(index: int, wire: bytes) -> Line:
+def _line(index: int, wire: bytes, limit: int) -> Line:
     for t in (Terminator.CRLF, Terminator.LF, Terminator.CR):
         if wire.endswith(t.value):
             data = wire[: len(wire) - len(t.value)]
-            return Line(index, data, t, len(data) >= MAX_REQUEST_BYTES)
-    return Line(index, wire, Terminator.NONE, len(wire) >= MAX_REQUEST_BYTES)
+            return Line(index, data, t, len(data) >= limit)
+    return Line(index, wire, Terminator.NONE, len(wire) >= limit)
 
 
 class LivePairing:
@@ -237,7 +240,7 @@ class LivePairing:
     def sent(self, connection: int, index: int, wire: bytes, time_ns: int, topic: str | None = None,
              answerable: bool | None = None) -> RequestLine:
         """One whole line written (`wire`, terminator included) as line `index` of `connection`."""
-        line = _line(index, wire)
+        line = _line(index, wire, self.builder.limit)
         rl = RequestLine(connection, index, time_ns, wire, topic, None,
                          bool(line.data.strip()) and not line.oversize if answerable is None else answerable,
                          line.oversize)
