@@ -6,6 +6,7 @@ import asyncio
 import os
 import random
 from collections.abc import Awaitable, Callable
+from pathlib import Path
 
 import pytest
 
@@ -460,3 +461,16 @@ def test_shutdown_stops_the_server() -> None:
 
     run(scenario)
 
+
+
+def test_sim_refuses_a_bad_cell_in_one_line(tmp_path: Path) -> None:
+    """A misread cell must not be simulated: the error names the file and key, and the sim never listens."""
+    import subprocess
+    import sys
+
+    bad = tmp_path / "cell.yaml"
+    bad.write_text("robots:\n  r1: {urdf: nope.urdf}\n")
+    r = subprocess.run([sys.executable, "-m", "analyzer", "sim", "--listen", "127.0.0.1:0", "--cell", str(bad)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "cell.yaml" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

@@ -33,9 +33,15 @@ def sim(
         fail(str(e))
     if speedup <= 0:
         fail("--speedup must be positive")
+    from analyzer.cell import CellError, load_cell
+
     for c in cell or []:
         if not c.is_file():
             fail(f"{c}: no such cell file")
+        try:  # before listening: a client must never meet a simulator running a misread cell
+            load_cell(c)
+        except CellError as e:
+            fail(str(e))
     logging.basicConfig(level=logging.INFO if verbose else logging.WARNING, format="sim: %(message)s")
     try:
         run_sim(host, port, cells=cell or [], faults=faults, speedup=speedup)

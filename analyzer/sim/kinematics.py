@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 log = logging.getLogger("analyzer.sim")
 
@@ -124,23 +123,7 @@ def _from_cell_model(path: Path) -> tuple[dict[str, SimRobot], list[str]]:
     return robots, models
 
 
-def _from_yaml(path: Path) -> tuple[dict[str, SimRobot], list[str]]:
-    raw = yaml.safe_load(path.read_text()) or {}
-    robots: dict[str, SimRobot] = {}
-    for name, r in (raw.get("robots") or {}).items():
-        joints = tuple(str(j) for j in r.get("joints") or [])
-        targets = {str(t): [float(v) for v in q] for t, q in (r.get("targets") or {}).items()}
-        n = len(joints) or (len(next(iter(targets.values()))) if targets else 6)
-        joints = joints or tuple(f"joint_{i + 1}" for i in range(n))
-        base = xyzrpy_to_matrix(r.get("base") or [0, 0, 0, 0, 0, 0])
-        robots[str(name)] = SimRobot(str(name), joints, targets, [FALLBACK_VELOCITY] * n, (False,) * n, base)
-    return robots, [str(k) for k in (raw.get("obstacles") or {})]
-
-
 def load_robots(path: Path) -> tuple[dict[str, SimRobot], list[str]]:
-    """Robots and model names of a cell; the cell model when it works, else joint-space only."""
-    try:
-        return _from_cell_model(path)
-    except Exception as exc:
-        log.warning("cell model unavailable for %s (%s); joint-space simulation only", path, exc)
-        return _from_yaml(path)
+    """Robots and model names of a cell, through the one cell loader (analyzer.cell). A bad cell raises
+    CellError, whose message names the file and key: the simulator must not run a cell it misread."""
+    return _from_cell_model(path)
