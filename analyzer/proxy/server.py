@@ -435,6 +435,8 @@ class Proxy:
                     hook(rec)  # type: ignore[operator]
                 except Exception as e:
                     self._tap_failed(tap, e)
+                    hooks = self._line_hooks  # switched off: not called again for the rest of this batch
+                    break
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
         ev = ConnectionEvent(pair.number, time.time_ns(), kind, pair.client_addr, pair.upstream_addr, closed_by, reason)
