@@ -1,10 +1,14 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind, Request
 from analyzer.protocol.parse import parse_reply, parse_request
-from analyzer.protocol.spec import ApiSpec
+from analyzer.protocol.spec import ApiSpec, load_spec
+
+SPEC = load_spec()
 
 
 def test_request_fields_stay_strings() -> None:
@@ -59,3 +63,21 @@ def test_csv_replies_resolve_suffixes(spec: ApiSpec) -> None:
 def test_malformed_replies(line: str, spec: ApiSpec) -> None:
     r = parse_reply(line, spec)
     assert isinstance(r, ParseError) and r.rule == "malformed-response"
+
+
+@pytest.mark.parametrize("line", ["Move,²,12", "MoveResult,0,²", "{topic: Move, type: Response, data: {seq: ²}}",
+                                  "{topic: Move, type: Response, error: {code: ٣, msg: X}}", "Move,-²"])
+def test_unicode_digits_are_not_numbers(line: str, spec: ApiSpec) -> None:
+    """'²'.isdigit() is True but int('²') raises: a hostile controller must not crash the parser."""
+    r = parse_reply(line, spec)
+    assert isinstance(r, (Reply, ParseError))
+    if isinstance(r, Reply):
+        assert r.seq is None
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.text(max_size=80))
+def test_no_reply_text_raises(text: str) -> None:
+    """Any text at all, Unicode included: a Reply or a ParseError, never an exception."""
+    assert isinstance(parse_reply(text, SPEC), (Reply, ParseError))
+    assert isinstance(parse_request(text), (Request, ParseError))

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from analyzer.protocol.framer import LineFramer
 from analyzer.protocol.spec import ApiSpec
@@ -64,3 +66,28 @@ def test_the_request_limit_comes_from_rules_not_the_framer(tmp_path) -> None:  #
     assert not framed.oversize
     checked = check_line(framed, small)
     assert checked.dropped and [v.rule for v in checked.violations] == ["request-too-long"]
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.binary(max_size=300) | st.text(max_size=120).map(lambda t: t.encode("utf-8", "replace")))
+def test_no_client_line_raises(data: bytes) -> None:
+    """Any bytes a client can send: violations or a clean request, never an exception."""
+    from analyzer.protocol.spec import load_spec
+
+    framer = LineFramer()
+    for line in framer.feed(data.replace(b"\n", b"") + b"\r\n") + framer.close():
+        check_line(line, load_spec())
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from(["robot_name", "target", "speed", "moves", "pose", "config", "move_type"]),
+                       st.one_of(st.text(max_size=8), st.lists(st.text(max_size=4), max_size=7)), max_size=5))
+def test_no_move_data_raises(data: dict) -> None:  # type: ignore[type-arg]
+    """Arbitrary (unicode) values in Move and CombinedMove data must give violations, not exceptions."""
+    from analyzer.protocol.messages import Request
+    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.validate import validate_request
+
+    spec = load_spec()
+    validate_request(Request("Move", None, None, data), spec)
+    validate_request(Request("CombinedMove", None, None, {"robot_name": "r", "moves": [data]}), spec)

@@ -11,14 +11,15 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING
 
-from analyzer.protocol.inline_yaml import Value, YamlFailure, load_flow
+from analyzer.protocol.inline_yaml import Value, YamlFailure, load_flow, load_flow_fast
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind, Request
 
 if TYPE_CHECKING:
     from analyzer.protocol.spec import ApiSpec
 
 _REQUEST_KEYS = ("topic", "type", "id", "data")
-_KIND_BY_WIRE = {k.value.lower(): k for k in ReplyKind}
+_REQUEST_KEY_SET = frozenset(_REQUEST_KEYS)
+_KIND_BY_WIRE = {**{k.value.lower(): k for k in ReplyKind}, **{k.value: k for k in ReplyKind}}
 _CSV_SUFFIXES = (("Feedback", ReplyKind.FEEDBACK), ("Result", ReplyKind.DELAYED))
 
 
@@ -37,8 +38,9 @@ def parse_request(text: str) -> Request | ParseError:
         return ParseError("not-inline-yaml", value.reason, value.column)
     if not isinstance(value, dict):
         return ParseError("not-inline-yaml", "not a mapping")
-    extra = tuple(k for k in value if k not in _REQUEST_KEYS)
-    return Request(value.get("topic"), value.get("type"), value.get("id"), value.get("data"), extra)
+    get = value.get
+    extra = () if value.keys() <= _REQUEST_KEY_SET else tuple(k for k in value if k not in _REQUEST_KEY_SET)
+    return Request(get("topic"), get("type"), get("id"), get("data"), extra)
 
 
 def _fix_colon_pairs(mapping: dict[str, Value]) -> dict[str, Value]:
@@ -55,13 +57,18 @@ def _fix_colon_pairs(mapping: dict[str, Value]) -> dict[str, Value]:
     return out
 
 
+def _digits(s: str) -> bool:
+    """Only ASCII digits: str.isdigit() is also true for '²' and other digits int() refuses."""
+    return s.isascii() and s.isdigit()
+
+
 def _int(value: Value | None) -> int | None:
     if not isinstance(value, str):
         return None
     s = value.strip()
     if s[:1] in "+-":
-        return int(s) if s[1:].isdigit() else None
-    return int(s) if s.isdigit() else None
+        return int(s) if _digits(s[1:]) else None
+    return int(s) if _digits(s) else None
 
 
 def parse_reply(text: str, spec: ApiSpec | None = None) -> Reply | ParseError:
@@ -77,23 +84,28 @@ _TIGHT_KEY = re.compile(r"([{,] ?[A-Za-z_][A-Za-z0-9_]*):(?! )")
 
 
 def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
-    quirk = text.count(":") != text.count(": ")
-    if quirk:
-        # Give such keys their space back, so the line reads as the controller meant it (and takes the fast
-        # path); whatever the rewrite does not cover is split by _fix_colon_pairs below.
-        text = _TIGHT_KEY.sub(r"\1: ", text)
-    value = load_flow(text)
+    value: Value | YamlFailure | None = load_flow_fast(text)
+    quirk = False
+    if value is None:  # not the fast path's subset: perhaps the vendor quirk, else the full reader
+        quirk = text.count(":") != text.count(": ")
+        if quirk:
+            # Give such keys their space back, so the line reads as the controller meant it (and takes the
+            # fast path); whatever the rewrite does not cover is split by _fix_colon_pairs below.
+            text = _TIGHT_KEY.sub(r"\1: ", text)
+        value = load_flow(text)
     if isinstance(value, YamlFailure):
         return ParseError("malformed-response", value.reason, value.column)
     if not isinstance(value, dict):
         return ParseError("malformed-response", "not a mapping")
     if quirk:
         value = _fix_colon_pairs(value)
-    topic = value.get("topic")
+    get = value.get
+    topic = get("topic")
     if not isinstance(topic, str) or not topic:
         return ParseError("malformed-response", "no topic")
-    wire_kind = value.get("type")
-    kind = _KIND_BY_WIRE.get(wire_kind.lower()) if isinstance(wire_kind, str) else None
+    wire_kind = get("type")
+    kind = (_KIND_BY_WIRE.get(wire_kind) or _KIND_BY_WIRE.get(wire_kind.lower())) if isinstance(wire_kind, str) \
+        else None
     if kind is None:
         return ParseError("malformed-response", f"type is {wire_kind!r}, not Response/Feedback/DelayedResponse")
     code = 0
@@ -115,8 +127,8 @@ def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
         data = {}
     if not isinstance(data, dict):
         return ParseError("malformed-response", "data is not a mapping")
-    seq_value = data.get("seq", value.get("seq"))
-    seq = _int(seq_value)
+    seq_value = data.get("seq") if "seq" in data else get("seq")
+    seq = int(seq_value) if type(seq_value) is str and _digits(seq_value) else _int(seq_value)
     if seq_value is not None and seq is None:
         return ParseError("malformed-response", "seq is not an integer")
     name = topic
@@ -135,7 +147,7 @@ def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
         return ParseError("malformed-response", "neither a YAML mapping nor Topic,code CSV")
     wire_topic = parts[0]
     raw_code = parts[1]
-    code = int(raw_code) if raw_code.isdigit() else _int(raw_code)
+    code = int(raw_code) if _digits(raw_code) else _int(raw_code)
     if code is None or not wire_topic.isidentifier() or not wire_topic.isascii():
         return ParseError("malformed-response", "neither a YAML mapping nor Topic,code CSV")
     fields = tuple(parts[2:])

@@ -387,7 +387,8 @@ class ControllerState:
         if kind is ReplyKind.RESPONSE and Fault.SLOW in self.faults:
             due += SLOW_RESPONSE_S / self.speedup
         if Fault.WRONG_ID in self.faults and req_id is not None:
-            req_id = str(int(req_id) + 1000) if str(req_id).lstrip("-").isdigit() else f"{req_id}_x"
+            digits = str(req_id).lstrip("-")
+            req_id = str(int(req_id) + 1000) if digits.isascii() and digits.isdigit() else f"{req_id}_x"
         self._send(c, encode_reply(self.spec, topic, kind, fmt, id=req_id, code=code, data=data), due)
 
     def _error(self, c: Conn, topic: str, kind: ReplyKind, req_id: Any, situation: str, due: float) -> None:
