@@ -42,7 +42,7 @@ from analyzer.checks.checker import Context
 from analyzer.checks.events import PendingRequest, ReplyEvent, SeqStatus
 from analyzer.checks.registry import rule
 from analyzer.protocol.framer import Line, Terminator
-from analyzer.protocol.messages import Mode, ReplyKind
+from analyzer.protocol.messages import MOVE_TOPICS, Mode, ReplyKind
 from analyzer.protocol.modes import (
     MODE_TRANSITIONS,
     RESETS_SETTINGS,
@@ -60,7 +60,6 @@ _UNKNOWN_PROJECT = "\x00unknown"  # an optimistic placeholder: some project may 
 _OPTIMISTIC = RobotState(active=True, connected=True, control=True)
 _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in_fault"})
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
-_MOVES = frozenset({"Move", "CombinedMove"})
 _NS = 1_000_000_000
 _ARGS_CACHE_MAX = 4096
 _RECENT_MAX = 64  # completed commands kept per robot for RP307
@@ -195,7 +194,7 @@ class _Tracker:
             self._state_rules(ev, p, cmd, args, robot, accepted)
         if name == "SetRobotPreset" and robot is not None:
             self._preset_rule(ev, p, cmd, args, robot)
-        if accepted and name in _MOVES and robot is not None:
+        if accepted and name in MOVE_TOPICS and robot is not None:
             self._settings_rule(ev, p, robot)
         self._multi_source(ev, p, cmd, robot)
         # --- evidence and effects
@@ -246,10 +245,10 @@ class _Tracker:
                 self.api = replace(self.api, robots=robots)
             return
         conf = cmd.requires.confidence
-        if why == "no_project_loaded" and (name == "EnterOperationMode" or name in _MOVES):
+        if why == "no_project_loaded" and (name == "EnterOperationMode" or name in MOVE_TOPICS):
             self._emit("no-project-loaded", f"{name} sent with no project loaded; LoadProject first", p, ev, conf,
                        name)
-        elif why in _ROBOT_SITUATIONS and name in _MOVES and robot is not None:
+        elif why in _ROBOT_SITUATIONS and name in MOVE_TOPICS and robot is not None:
             what = {"robot_not_connected": "is not connected", "no_control": "is not under RTR control "
                     "(ReleaseControl, or a fault / EnterConfigurationMode released it)",
                     "robot_not_active": "is not active (DeactivateRobot)"}[why]

@@ -39,7 +39,7 @@ from analyzer.cell import Cell, CollisionChecker, RobotModel, interpolate_joint,
 from analyzer.cell.geometry import Shape
 from analyzer.cell.robot import JointKind
 from analyzer.cell.spatial import matrix_to_xyzrpy, xyzrpy_to_matrix
-from analyzer.protocol.messages import Reply, ReplyKind
+from analyzer.protocol.messages import MOVE_TOPICS, Reply, ReplyKind
 from analyzer.protocol.spec import ApiSpec, Confidence
 
 LENGTH_MM = {"m": 1000.0, "cm": 10.0, "mm": 1.0, "ft": 304.8, "in": 25.4}
@@ -48,7 +48,6 @@ _LENGTH_ALIASES = {"0": "m", "1": "cm", "2": "mm", "3": "ft", "4": "in", "meter"
                    "centimeter": "cm", "millimeter": "mm", "foot": "ft", "inch": "in"}
 _ANGLE_ALIASES = {"0": "rad", "1": "deg", "degree": "deg", "degrees": "deg", "degs": "deg", "radian": "rad",
                   "radians": "rad", "rads": "rad", "\xb0": "deg"}
-MOVE_TOPICS = ("Move", "CombinedMove")
 SPEED_TOLERANCE = 1.05  # measured average TCP speed may exceed the cap by 5 % (capture timing) before RP406
 TIMING_SLACK_NS = 20_000_000  # and the move's duration is taken 20 ms longer than captured
 METRE_LOOKING_MM = 5.0  # |x|, |y|, |z| all below this while units say mm (and the robot reaches much further)

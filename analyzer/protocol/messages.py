@@ -8,6 +8,10 @@ from typing import NamedTuple
 
 from analyzer.protocol.inline_yaml import Value
 
+# The commands that move a robot (sections 7.14 and 7.15): what the replay, the observer, the RP3xx rules and
+# the diff mean by "a move".
+MOVE_TOPICS: frozenset[str] = frozenset({"Move", "CombinedMove"})
+
 
 class ReplyKind(Enum):
     """The three reply types of section 3.3."""

@@ -35,7 +35,7 @@ from analyzer.capture.records import (
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.protocol.framer import Line, LineFramer
-from analyzer.protocol.messages import Request
+from analyzer.protocol.messages import MOVE_TOPICS, Request
 from analyzer.protocol.parse import parse_request
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.taps import ProxyInfo, Tap
@@ -43,7 +43,6 @@ from analyzer.proxy.taps import ProxyInfo, Tap
 if TYPE_CHECKING:
     from analyzer.checks.events import PendingRequest, SeqState
 
-MOVE_TOPICS = frozenset({"Move", "CombinedMove"})
 TAIL_S = 0.2  # keep polling this long after the last move ended (the stop position)
 REPLY_TIMEOUT_S = 1.0
 

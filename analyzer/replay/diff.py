@@ -18,7 +18,7 @@ from enum import Enum
 from typing import Any
 
 from analyzer.protocol.inline_yaml import Value
-from analyzer.protocol.messages import ParseError, Reply
+from analyzer.protocol.messages import MOVE_TOPICS, ParseError, Reply
 from analyzer.protocol.parse import decode, parse_request
 from analyzer.protocol.spec import ApiSpec
 from analyzer.replay.pairing import Conversation, RequestLine
@@ -345,7 +345,6 @@ def _number(s: str) -> float | None:
 # Position queries whose answer depends on timing: while a move of that robot runs (Response -> DelayedResponse),
 # or after a CancelMove until its next successful move ends (where a cancel stops the robot depends on when it
 # arrived). Their joint and pose values are not compared: a real controller would differ the same way.
-_MOVES = frozenset({"Move", "CombinedMove"})
 _POSE_ANGLES = frozenset({"pose[3]", "pose[4]", "pose[5]"})
 _POSITION_QUERIES = frozenset({"GetJointConfiguration", "GetJointAngles", "GetTCPPose"})
 _POSITION_KEYS = frozenset({"joints", "pose"})
@@ -366,7 +365,7 @@ def timing_dependent(conv: Conversation) -> set[tuple[int, int]]:
     queries: list[tuple[str, int, int, int]] = []  # robot, time, connection, line
     for number, log in conv.connections.items():
         for req in log.requests:
-            if req.topic in _MOVES or req.topic == "CancelMove" or req.topic in _POSITION_QUERIES:
+            if req.topic in MOVE_TOPICS or req.topic == "CancelMove" or req.topic in _POSITION_QUERIES:
                 robot = _robot(req)
                 if robot is None:
                     continue

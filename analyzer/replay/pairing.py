@@ -30,7 +30,7 @@ from analyzer.capture.records import (
     Record,
 )
 from analyzer.protocol.framer import Line, Terminator
-from analyzer.protocol.messages import ParseError, Reply
+from analyzer.protocol.messages import MOVE_TOPICS, ParseError, Reply
 from analyzer.protocol.parse import parse_reply
 from analyzer.protocol.spec import ApiSpec
 
@@ -38,7 +38,6 @@ if TYPE_CHECKING:
     from analyzer.checks.checker import Checker
     from analyzer.checks.events import PendingRequest, SeqState
 
-MOVE_TOPICS = frozenset({"Move", "CombinedMove"})
 _OVERLONG = ParseError("malformed-response", "reply longer than 64 KiB")  # the checker's verdict on such a line
 
 
