@@ -103,8 +103,10 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
 def measure(which: str, path: Path) -> None:
     t0 = time.perf_counter()
     if which in ("ours", "ours-text"):
-        from analyzer.checks.run import check_capture
+        from analyzer.checks.run import check_capture, tune_gc_for_batch
         from analyzer.protocol.spec import load_spec
+
+        tune_gc_for_batch()  # as the check command runs it
 
         # "ours" is what `check --format json|junit|sarif` runs (CI); "ours-text" adds the Session tables
         # that the text format and the HTML report need.

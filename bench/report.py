@@ -16,6 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from analyzer.checks.run import tune_gc_for_batch
 from analyzer.report import build_report_data, render_report
 from analyzer.report.sample import big_script, write_script
 
@@ -50,6 +51,7 @@ def main() -> None:
         write_script(cap, list(big_script(a.lines)), step_ns=1_000_000)
         t_write = time.perf_counter() - t
         t = time.perf_counter()
+        tune_gc_for_batch()  # as the report command runs it
         data = build_report_data(str(cap))
         t_data = time.perf_counter() - t
         t = time.perf_counter()

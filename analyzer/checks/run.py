@@ -15,6 +15,18 @@ from analyzer.checks.finding import FindingGroups
 from analyzer.protocol.spec import ApiSpec, Severity
 
 
+def tune_gc_for_batch() -> None:
+    """For the batch commands (check, report, spec-diff, diff): collect the young generation far less often.
+
+    A check keeps long-lived caches and tables while it allocates small objects for every line, so the default
+    thresholds make the collector walk them over and over: 12% of `check` on the 1M-line benchmark. mypy does
+    the same for its batch runs. Process-wide, so only the CLI calls it, never the library.
+    """
+    import gc
+
+    gc.set_threshold(100_000, 50, 50)
+
+
 @dataclass
 class CheckResult:
     capture: str

@@ -19,6 +19,9 @@ def check(
     strict: Annotated[bool, typer.Option("--strict", help="do not cap findings on assumed facts at warning")] = False,
 ) -> None:
     """Check a capture against the rule catalog. Exit 0: no error; 1: an error finding; 2: unreadable input."""
+    from analyzer.checks.run import tune_gc_for_batch
+
+    tune_gc_for_batch()
     import sys
 
     from analyzer.capture import CaptureError, resolve_capture_paths
@@ -76,6 +79,9 @@ def spec_diff(
 ) -> None:
     """Report what the controller did where rules/ says assumed or inferred. Exit 0: everything observed agrees;
     1: something disagrees; 2: unreadable input. See docs/spec-diff.md."""
+    from analyzer.checks.run import tune_gc_for_batch
+
+    tune_gc_for_batch()
     import sys
 
     from analyzer.capture import CaptureError, resolve_capture_paths

@@ -19,6 +19,9 @@ def demo(
     (a misspelled optional key, a bad boolean, a direct move that clips the fixture, a setting not reissued
     after a reload); the check finds them and the report explains them. Exits 0 when the job ran.
     """
+    from analyzer.checks.run import tune_gc_for_batch
+
+    tune_gc_for_batch()
     import asyncio
 
     from analyzer.capture import CaptureError

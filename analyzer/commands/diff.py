@@ -39,6 +39,9 @@ def diff(
 ) -> None:
     """Diff two captures request by request: exit 0 when they agree, 1 when a difference beyond tolerance exists,
     2 when an input cannot be read."""
+    from analyzer.checks.run import tune_gc_for_batch
+
+    tune_gc_for_batch()
     from analyzer.capture.writer import CaptureError
     from analyzer.protocol.spec import SpecError, load_spec
     from analyzer.replay.diff import config_from_options, diff_conversations, format_text, parse_replay_map

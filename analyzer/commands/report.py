@@ -26,6 +26,9 @@ def report(
                            "'Replay diff' section, BASELINE -> CAPTURE")] = None,
 ) -> None:
     """Check a capture and write a self-contained HTML report (one file, opens offline)."""
+    from analyzer.checks.run import tune_gc_for_batch
+
+    tune_gc_for_batch()
     from analyzer.capture import CaptureError
     from analyzer.report import build_report_data, render_report
 
