@@ -66,6 +66,7 @@ from analyzer.protocol.validate import CheckedRequest, check_line
 EVIDENCE_CHARS = 300
 _LOOKAHEAD = 8  # how far a Response may skip ahead over dropped requests to resynchronise
 _CACHE_MAX = 65536
+_SETTINGS = frozenset({"SetResponseType", "SetUnits"})  # connection settings the lifecycle itself follows
 _CACHEABLE_BYTES = 4096  # lines longer than any valid request are not cached (a 64 KiB piece per entry adds up)
 # Bounds for days-long live runs: requests a silent controller never answers (reported, then dropped past this
 # many per connection), and how many recent seqs duplicate detection remembers.
@@ -342,7 +343,7 @@ class Checker:
         if req is None and not line.data.strip():
             return
         self.requests += 1
-        args = checked.args if cmd is not None and cmd.name in ("SetResponseType", "SetUnits") else {}
+        args = checked.args  # the coerced arguments (a reference): the rules read them instead of validating again
         p = PendingRequest(rec.connection, line.index, rec.time_ns, topic, rid, text, cmd,
                            checked.rejecting if checked.violations else (), args,
                            answer_conf=Confidence.DOCUMENTED if req is not None else Confidence.ASSUMED)
@@ -448,7 +449,7 @@ class Checker:
         conn.oversize = None
         if p is None:
             return
-        if r.code == 0 and p.args and not p.rejecting:
+        if r.code == 0 and p.args and not p.rejecting and p.command is not None and p.command.name in _SETTINGS:
             self._setting(conn, rec, p)
         if self.observer is not None and (state is None or state.request is not p):
             self.observer.on_link(p, rec.line.index, rec.time_ns, r.code, None)

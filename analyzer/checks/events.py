@@ -29,7 +29,7 @@ class PendingRequest:
     text: str
     command: CommandSpec | None
     rejecting: tuple[Violation, ...]  # formation violations that make the controller refuse it
-    args: dict[str, Any] = field(default_factory=dict)  # kept only for settings (SetResponseType, SetUnits)
+    args: dict[str, Any] = field(default_factory=dict)  # the coerced arguments check_line gave (shared, read-only)
     reported: bool = False  # a live timeout already reported it as missing its Response
     answer_conf: Confidence = Confidence.DOCUMENTED  # how sure we are that it gets a Response at all
 

@@ -41,7 +41,6 @@ from typing import Any
 from analyzer.checks.checker import Context
 from analyzer.checks.events import PendingRequest, ReplyEvent, SeqStatus
 from analyzer.checks.registry import rule
-from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.messages import MOVE_TOPICS, Mode, ReplyKind
 from analyzer.protocol.modes import (
     MODE_TRANSITIONS,
@@ -54,14 +53,12 @@ from analyzer.protocol.modes import (
     refusal,
 )
 from analyzer.protocol.spec import ApiSpec, CommandSpec, Confidence
-from analyzer.protocol.validate import check_line
 
 _UNKNOWN_PROJECT = "\x00unknown"  # an optimistic placeholder: some project may be loaded
 _OPTIMISTIC = RobotState(active=True, connected=True, control=True)
 _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in_fault"})
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _NS = 1_000_000_000
-_ARGS_CACHE_MAX = 4096
 _RECENT_MAX = 64  # completed commands kept per robot for RP307
 
 
@@ -103,7 +100,6 @@ class _Tracker:
     axes: dict[tuple[str, str], int] = field(default_factory=dict)
     settings: dict[tuple[str, str | int], _Setting] = field(default_factory=dict)  # (scope, key) -> setting
     robot_cmds: dict[str, list[_Cmd]] = field(default_factory=dict)
-    args_cache: dict[str, dict[str, Any]] = field(default_factory=dict)
     last: object = None
     out: list[tuple[str, str, dict[str, Any]]] = field(default_factory=list)
 
@@ -126,14 +122,7 @@ class _Tracker:
     # ------------------------------------------------------------------------------------------ helpers
 
     def _args(self, p: PendingRequest) -> dict[str, Any]:
-        a = self.args_cache.get(p.text)
-        if a is None:
-            checked = check_line(Line(p.line, p.text.encode("latin-1", "replace"), Terminator.CRLF), self.spec)
-            a = checked.args
-            if len(self.args_cache) >= _ARGS_CACHE_MAX:
-                self.args_cache.clear()
-            self.args_cache[p.text] = a
-        return a
+        return p.args  # coerced by check_line when the request was read; never validated twice
 
     def _emit(self, symbol: str, message: str, p: PendingRequest, ev: ReplyEvent, confidence: Confidence,
               key: str) -> None:
