@@ -434,6 +434,11 @@ class _Tracker:
                                      "direction": "client", "time_ns": later.sent_ns, "topic": later.topic,
                                      "key": f"{robot}|{me.connection}->{later.connection}"}))
         cmds.append(me)
+        if len(cmds) > 8:
+            # A finished command overlaps only commands sent before it finished, and their Responses come within
+            # the response timeout: finished ones older than that can never be reported again.
+            settled = now - self.resp_timeout_ns
+            cmds[:] = [c for c in cmds if c.done_ns is None or c.done_ns > settled]
         horizon = now - self.delayed_timeout_ns
         if len(cmds) > _RECENT_MAX:
             cmds[:] = [c for c in cmds if c.done_ns is None and c.sent_ns > horizon][-_RECENT_MAX:] + [
