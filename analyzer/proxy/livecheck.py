@@ -62,7 +62,7 @@ Priority: nice 10 instead of SCHED_IDLE was measured too and is worse in the tai
 
 Limits: on a machine whose cores are all busy for long the idle-class child starves (seen with two CPU hogs on
 the 2 cores: a tiny session's findings took > 30 s). It then falls behind (lines skipped, said once) and at
-stop `done` waits up to its 30 s timeout before killing it with the summary incomplete -- the capture is
+stop `done` waits up to its 5 s timeout before killing it with the summary incomplete -- the capture is
 unaffected, but the stop is that much slower. Windows has no idle class here (normal priority), and `spawn` there re-imports the
 main module (the console-script entry point guards it) -- not tested on Windows or macOS.
 """
@@ -358,9 +358,10 @@ class LiveChecker(Tap):
         if not (self._off or self._stopped):
             self._q.append(event)  # rare; always kept so connection state stays right (bounded by connections)
 
-    def done(self, timeout: float = 30.0) -> None:
+    def done(self, timeout: float = 5.0) -> None:
         """Stop: the child checks what is queued, runs finish(), and its notes are delivered; it is joined within
-        `timeout` seconds in all, and killed if it is stuck."""
+        `timeout` seconds in all, and killed if it is stuck or behind. The stop must stay brief (a commissioning
+        engineer pressed Ctrl-C); the live view is advisory and the capture holds everything for `check`."""
         if not self._started:
             if not self._stopped:
                 self._stopped = True
@@ -388,8 +389,8 @@ class LiveChecker(Tap):
                     proc.join(2.0)
         if behind:
             self._note(f"live check: still behind after {timeout:.0f} s at stop ({len(self._q):,} records queued); "
-                       "the checker process was stopped and its summary is incomplete (the capture is not "
-                       "affected)", NoteLevel.WARNING)
+                       "its summary is incomplete. The capture has every line: run `rapidplan-analyzer check` on "
+                       "it for the full result", NoteLevel.WARNING)
         for c in (self._inbox, self._outbox):
             if c is not None:
                 with contextlib.suppress(Exception):
