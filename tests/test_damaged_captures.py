@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from analyzer.capture.reader import ReadReport, read_records
 from tests.conftest import ROOT
 
@@ -61,3 +63,30 @@ def test_damage_reaches_the_user_as_a_finding(tmp_path: Path) -> None:
     assert "Traceback" not in r.stderr
     assert "RP503" in r.stdout and "damaged message" in r.stdout
     assert "RP115" in r.stdout  # the line after the damage was still checked
+
+
+@pytest.mark.parametrize("bad", [b'"text":5', b'"connection":"1"', b'"index":null'])
+def test_valid_json_of_the_wrong_shape_is_damage(tmp_path: Path, bad: bytes) -> None:
+    from mcap.writer import CompressionType, Writer
+
+    from analyzer.capture.codec import encode_line
+    from analyzer.capture.format import PROFILE, SCHEMA_ENCODING, SCHEMA_LINE, TOPIC_LINES
+    from analyzer.capture.records import Direction, LineRecord
+    from analyzer.protocol.framer import Line, Terminator
+
+    good = encode_line(LineRecord(1, Direction.CLIENT, 1, Line(1, b"{topic: GetMode}", Terminator.CRLF)))
+    key = bad.split(b":")[0]
+    start = good.index(key)
+    end = good.index(b",", start)
+    damaged = good[:start] + bad + good[end:]
+    path = tmp_path / "shape.mcap"
+    with path.open("wb") as fh:
+        w = Writer(fh, compression=CompressionType.NONE)
+        w.start(profile=PROFILE, library="test")
+        chan = w.register_channel(TOPIC_LINES, "json", w.register_schema(SCHEMA_LINE, SCHEMA_ENCODING, b"{}"))
+        w.add_message(chan, log_time=1, data=damaged, publish_time=1)
+        w.add_message(chan, log_time=2, data=good, publish_time=2)
+        w.finish()
+    r = subprocess.run([sys.executable, "-m", "analyzer", "check", str(path)], capture_output=True, text=True,
+                       timeout=120, cwd=ROOT)
+    assert "Traceback" not in r.stderr and "damaged message" in r.stdout

@@ -293,3 +293,15 @@ def test_diff_pairs_a_skipped_request_as_check_does(spec: ApiSpec) -> None:
                 SKIPPED[2]]
     r = diff_conversations(conv(answered, spec), conv(SKIPPED, spec), spec)
     assert [(x.kind.value, x.line, x.topic) for x in r.differences] == [("response", 1, "GetMode")]
+
+
+def test_a_defensive_cancel_with_nothing_moving_hides_nothing(spec: ApiSpec) -> None:
+    """A PLC that sends CancelMove at start-up, robot at rest: later joint values still count."""
+    script: Script = [
+        (1, "c", 0, "{topic: CancelMove, data: {robot_name: robot1}}"),
+        (1, "s", 1, "{topic: CancelMove, type: Response}"),
+        (1, "c", 10, "{topic: GetJointConfiguration, data: {robot_name: robot1}}"),
+        (1, "s", 11, "{topic: GetJointConfiguration, type: Response, data: {joints: [1, 2, 3, 4, 5, 6]}}"),
+    ]
+    changed = replaced(script, script[3][3], script[3][3].replace("[1, 2", "[1.5, 2"))
+    assert diff(script, changed, spec) == [("data-value", "joints[0]")]

@@ -108,17 +108,22 @@ _CLOSERS = {c.value: c for c in ClosedBy}
 
 def decode_line(data: bytes, time_ns: int) -> LineRecord:
     d: dict[str, Any] = _loads(data)
+    conn, index, text, offset = d["connection"], d["index"], d["text"], d["offset"]
+    # A damaged file can hold valid JSON of the wrong shape: refuse it here (ValueError: a damaged message)
+    # rather than let a wrong type travel into the checker or the tables.
+    if type(conn) is not int or type(index) is not int or type(text) is not str or type(offset) is not int:
+        raise ValueError("line message with fields of the wrong type")
     return LineRecord(
-        d["connection"],
+        conn,
         _DIRECTIONS[d["direction"]],
         time_ns,
         Line(
-            d["index"],
-            d["text"].encode("latin-1"),
+            index,
+            text.encode("latin-1"),
             _TERMINATORS[d["terminator"]],
-            d["oversize"],
-            d["complete"],
-            d["offset"],
+            d["oversize"] is True,
+            d["complete"] is True,
+            offset,
         ),
     )
 
@@ -126,6 +131,8 @@ def decode_line(data: bytes, time_ns: int) -> LineRecord:
 def decode_event(data: bytes, time_ns: int) -> ConnectionEvent:
     d = _loads(data)
     closed_by = d.get("closed_by")
+    if type(d["connection"]) is not int or type(d["client"]) is not str or type(d["upstream"]) is not str:
+        raise ValueError("connection message with fields of the wrong type")
     return ConnectionEvent(
         d["connection"],
         time_ns,

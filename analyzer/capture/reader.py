@@ -208,7 +208,7 @@ def read_records(paths: Iterable[Path | str], report: ReadReport | None = None) 
                 if decode is not None:
                     try:
                         record = decode(data, log_time)
-                    except (ValueError, KeyError, TypeError, UnicodeError):
+                    except (ValueError, KeyError, TypeError, UnicodeError, AttributeError):
                         damaged += 1  # one bad message: skip it, keep what follows
                         continue
                     yield record

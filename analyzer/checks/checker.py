@@ -67,7 +67,7 @@ EVIDENCE_CHARS = 300
 _LOOKAHEAD = 8  # how far a Response may skip ahead over dropped requests to resynchronise
 _CACHE_MAX = 65536
 _SETTINGS = frozenset({"SetResponseType", "SetUnits"})  # connection settings the lifecycle itself follows
-_CACHEABLE_BYTES = 4096  # lines longer than any valid request are not cached (a 64 KiB piece per entry adds up)
+_CACHEABLE_BYTES = 4096  # longer lines are not cached (a 64 KiB piece or reply per entry adds up to GBs)
 # Bounds for days-long live runs: requests a silent controller never answers (reported, then dropped past this
 # many per connection), and how many recent seqs duplicate detection remembers.
 _PENDING_MAX = 10_000
@@ -353,8 +353,12 @@ class Checker:
             if not old.reported:
                 old.reported = True
                 self._dispatch("unanswered", UnansweredEvent(old, "timeout", rec.time_ns))
+            if self.observer is not None:
+                self.observer.on_link(old, None, None, None, None)  # settled: it will never be paired
 
     def _parse(self, text: str) -> Reply | ParseError:
+        if len(text) > _CACHEABLE_BYTES:  # long replies (GetTargets of a big project) are not kept
+            return parse_reply(text, self.spec)
         cache = self._rep_cache
         r = cache.get(text)
         if r is None:

@@ -48,7 +48,11 @@ def _on_request(ctx: Context, ev: RequestEvent) -> None:
     if st is None or c.command is None or c.request is None:
         return
     data = c.request.data
-    given = frozenset(data) if isinstance(data, dict) else frozenset()
+    keys: set[str] = set(data) if isinstance(data, dict) else set()
+    moves = data.get("moves") if isinstance(data, dict) else None
+    if isinstance(moves, list):  # what each CombinedMove segment wrote (its args have Move's defaults filled in)
+        keys.update(f"moves[{i}].{k}" for i, seg in enumerate(moves) if isinstance(seg, dict) for k in seg)
+    given = frozenset(keys)
     st.replay.on_request(ev.connection, ev.line.index, ev.time_ns, c.command.name, ev.id, ev.text, c.args,
                          c.rejected, given)
 

@@ -445,9 +445,11 @@ class KinematicReplay:
         else:
             segs = [{k: v for k, v in a.items() if k != "robot_name"}]
         out = []
-        for s in segs:
+        combined = req.topic == "CombinedMove"
+        for i, s in enumerate(segs):
             interp = str(s.get("interp", "joint")).lower()
-            given = "interp" in s and (req.topic == "CombinedMove" or "interp" in req.given)
+            # Whether the client chose interp, or the spec's assumed default applies (that caps a finding).
+            given = f"moves[{i}].interp" in req.given if combined else "interp" in req.given
             out.append(Goal(s, str(s.get("move_type", "roadmap")).lower(), interp, given,
                             _num(s.get("speed", 1.0), 1.0)))
         return out

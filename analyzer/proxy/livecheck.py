@@ -94,6 +94,7 @@ _LEVEL = {Severity.ERROR: NoteLevel.ERROR, Severity.WARNING: NoteLevel.WARNING, 
 _LEVELS = {lv.value: lv for lv in NoteLevel}
 _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20 ms, whatever the line rate
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
+_MAX_BATCH_BYTES = 1 << 20  # encoded bytes per pipe message
 _SLICE = 64  # records encoded between voluntary GIL releases of the sender, so the event loop is never held up
 _DONE = object()  # end marker on the queue
 _END = b""  # end of input for the child: finish() and report
@@ -419,18 +420,24 @@ class LiveChecker(Tap):
                     time.sleep(_SEND_SECONDS)
                 parts: list[bytes] = []
                 end = False
-                while q and len(parts) < _MAX_BATCH:
+                taken = encoded = 0
+                # A batch is bounded in encoded bytes too (encoding can be 6x a binary line), and its records
+                # count as consumed only once sent: until then they still occupy the forwarding process.
+                while q and len(parts) < _MAX_BATCH and encoded < _MAX_BATCH_BYTES:
                     item = popleft()
                     if item is _DONE:
                         end = True
                         break
                     if type(item) is LineRecord:
-                        self._consumed_bytes += len(item.line.data) + 64
-                    parts.append(_encode(item))
+                        taken += len(item.line.data) + 64
+                    part = _encode(item)
+                    encoded += len(part)
+                    parts.append(part)
                     if len(parts) % _SLICE == 0:
                         time.sleep(0)  # let the event loop have the GIL
                 if parts:
                     conn.send_bytes(b"\n".join(parts))
+                self._consumed_bytes += taken
                 if self.skipped and not self._said_behind:
                     self._said_behind = True
                     self._note("live check is behind the traffic: some lines were not checked live (the capture "

@@ -435,8 +435,8 @@ class Proxy:
                     hook(rec)  # type: ignore[operator]
                 except Exception as e:
                     self._tap_failed(tap, e)
-                    hooks = self._line_hooks  # switched off: not called again for the rest of this batch
-                    break
+                    # Switched off from the next line on; the taps after it still get this one.
+                    hooks = self._line_hooks
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
         ev = ConnectionEvent(pair.number, time.time_ns(), kind, pair.client_addr, pair.upstream_addr, closed_by, reason)

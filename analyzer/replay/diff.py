@@ -380,8 +380,11 @@ def timing_dependent(conv: Conversation) -> set[tuple[int, int]]:
     out: set[tuple[int, int]] = set()
     for robot, t, number, line in queries:
         moving = any(start <= t < abs(end) for start, end in spans.get(robot, ()))
+        robot_spans = spans.get(robot, ())
         stopped_by_cancel = any(
-            c <= t and not any(c <= start and 0 < end <= t for start, end in spans.get(robot, ()))
+            c <= t
+            and any(start <= c < abs(end) for start, end in robot_spans)  # it stopped a move that was running
+            and not any(c <= start and 0 < end <= t for start, end in robot_spans)
             for c in cancels.get(robot, ())
         )
         if moving or stopped_by_cancel:
