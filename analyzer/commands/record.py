@@ -22,7 +22,7 @@ def record(
     observe_joints: Annotated[float | None, typer.Option("--observe-joints", metavar="HZ",
                                                          help="poll moving robots' joints at HZ on a connection of"
                                                          " our own (recorded as its own connection; RP4xx). Costs"
-                                                         " ~10 us of the proxy's loop per forwarded line")] = None,
+                                                         " 10-25 us of the proxy's loop per forwarded line")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.writer import CaptureError
