@@ -270,3 +270,40 @@ def test_queue_is_bounded_in_bytes_too() -> None:
     assert live._submitted_bytes - live._consumed_bytes <= 200_000
     assert live.skipped > 0
     live.done()
+
+
+def test_the_console_follows_the_controller_mode() -> None:
+    """The live view's header shows the mode as the checker follows it from the replies (issue #4: 'mode')."""
+    import io
+
+    from analyzer.proxy.live import LiveView, PlainLog
+
+    async def run() -> str:
+        sim = await start_sim(speedup=50.0)
+        out = io.StringIO()
+        console = PlainLog(out)
+        live = LiveChecker(console, SPEC, None, tick_s=0.05)
+        proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(None, console, live))
+        await proxy.start()
+        _reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        for line in (b"{topic: GetMode, id: 1}", b"{topic: LoadProject, id: 2, data: {project_name: demo}}",
+                     b"{topic: EnterOperationMode, id: 3}"):
+            writer.write(line + b"\r\n")
+            await writer.drain()
+            await asyncio.sleep(0.3)  # the Response, and a DelayedResponse where a seq is announced
+        await asyncio.sleep(0.5)
+        writer.close()
+        await proxy.stop(drain_seconds=0.2)
+        await sim.close()
+        return out.getvalue()
+
+    printed = asyncio.run(run())
+    modes = [line.split(": ", 1)[1] for line in printed.splitlines() if line.startswith("controller mode: ")]
+    assert modes == ["CONFIG", "OPERATION"], printed
+    view = LiveView()
+    view.set_mode("OPERATION")
+    from rich.console import Console
+
+    con = Console(file=io.StringIO(), width=140, force_terminal=False)
+    con.print(view._render())
+    assert "mode OPERATION" in con.file.getvalue()  # type: ignore[attr-defined]

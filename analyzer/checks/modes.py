@@ -459,6 +459,12 @@ def _tracker(ctx: Context) -> _Tracker:
     return t
 
 
+def current_mode(ctx: Context) -> str | None:
+    """The controller mode this run follows, once a GetMode reply or a transition has settled it."""
+    t = ctx.state.get(__name__)
+    return t.api.mode.value if isinstance(t, _Tracker) and t.mode_known else None
+
+
 # The nine RP3xx rules share one state machine, so one unit implements them all and runs once per reply;
 # emit() drops the findings of rules the configuration turned off.
 @rule("command-not-allowed-in-mode", "reply")

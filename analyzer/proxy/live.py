@@ -15,22 +15,11 @@ import sys
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
 from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.proxy.taps import NoteLevel, ProxyInfo, Tap
-
-
-def looks_well_formed(record: LineRecord) -> bool:
-    line = record.line
-    if not line.complete or line.offset:
-        return False
-    text = line.data.strip()
-    if text.startswith(b"{"):
-        return text.endswith(b"}") and text.count(b"{") == text.count(b"}")
-    return record.direction is Direction.CONTROLLER and b"," in text
 
 
 @dataclass(slots=True)
@@ -40,17 +29,16 @@ class ConnectionView:
     opened: float
     state: str = "open"
     lines: dict[Direction, int] = field(default_factory=lambda: {d: 0 for d in Direction})
-    failures: int = 0
 
 
 class _Counting(Tap):
-    """Line/parse-failure counters shared by both consoles."""
+    """Line counters and the controller mode, shared by both consoles. Findings arrive as notes from the live
+    checker (analyzer/proxy/livecheck.py): the consoles parse nothing themselves."""
 
-    def __init__(self, parse_check: Callable[[LineRecord], bool] | None = looks_well_formed) -> None:
-        self.parse_check = parse_check
+    def __init__(self) -> None:
         self.conns: dict[int, ConnectionView] = {}
         self.totals = {d: 0 for d in Direction}
-        self.failures = 0
+        self.mode: str | None = None  # as the live checker follows it (GetMode replies, mode transitions)
         self._rate: deque[tuple[float, int]] = deque(maxlen=64)
         self._rate_n = 0
         self._rate_t = time.monotonic()
@@ -67,11 +55,10 @@ class _Counting(Tap):
         view = self.conns.get(record.connection)
         if view is not None:
             view.lines[record.direction] += 1
-        check = self.parse_check
-        if check is not None and not check(record):
-            self.failures += 1
-            if view is not None:
-                view.failures += 1
+
+    def set_mode(self, mode: str) -> None:
+        """The controller's mode changed (called from the live checker's reader thread)."""
+        self.mode = mode
 
     def rate(self) -> float:
         now = time.monotonic()
@@ -111,8 +98,8 @@ def describe(event: ConnectionEvent) -> str:
 class PlainLog(_Counting):
     """--no-live: one line per connection event and per note."""
 
-    def __init__(self, out: TextIO | None = None, **kw: Any) -> None:
-        super().__init__(**kw)
+    def __init__(self, out: TextIO | None = None) -> None:
+        super().__init__()
         self.out = out or sys.stdout
         self._lock = threading.Lock()
 
@@ -123,6 +110,10 @@ class PlainLog(_Counting):
     def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None:
         self._print(text if level is NoteLevel.INFO else f"{level.value.upper()}: {text}")
 
+    def set_mode(self, mode: str) -> None:
+        super().set_mode(mode)
+        self._print(f"controller mode: {mode}")
+
     def _print(self, text: str) -> None:
         with self._lock:
             print(text, file=self.out, flush=True)
@@ -131,8 +122,8 @@ class PlainLog(_Counting):
 class LiveView(_Counting):
     """A rich Live terminal view: connections, line rate, line and parse-failure counts, recent notes."""
 
-    def __init__(self, **kw: Any) -> None:
-        super().__init__(**kw)
+    def __init__(self) -> None:
+        super().__init__()
         self.notes: deque[tuple[NoteLevel, str]] = deque(maxlen=12)
         self._live: Any = None
 
@@ -167,16 +158,17 @@ class LiveView(_Counting):
             f"{info.listen if info else '?'} -> {info.upstream if info else '?'}   ",
             (f"{self.rate():,.0f} lines/s", "cyan"),
             f"   client→ {self.totals[Direction.CLIENT]:,}  ←controller {self.totals[Direction.CONTROLLER]:,}   ",
-            (f"parse failures {self.failures:,}", "red" if self.failures else "green"),
+            ("mode ", "bold"), (self.mode or "unknown", "green" if self.mode == "OPERATION" else
+                                ("bold red" if self.mode == "FAULT" else "cyan")),
         )
         table = Table(expand=False, box=None, header_style="bold")
-        for col in ("#", "client", "state", "age", "→ lines", "← lines", "parse fail"):
+        for col in ("#", "client", "state", "age", "→ lines", "← lines"):
             table.add_column(col, justify="right" if col not in ("client", "state") else "left")
         now = time.monotonic()
         for view in list(self.conns.values())[-15:]:
             table.add_row(
                 str(view.number), view.client, view.state, f"{now - view.opened:,.0f}s",
-                f"{view.lines[Direction.CLIENT]:,}", f"{view.lines[Direction.CONTROLLER]:,}", str(view.failures),
+                f"{view.lines[Direction.CLIENT]:,}", f"{view.lines[Direction.CONTROLLER]:,}",
             )
         styles = {NoteLevel.INFO: "", NoteLevel.WARNING: "yellow", NoteLevel.ERROR: "bold red"}
         notes = [Text(text, style=styles[level]) for level, text in list(self.notes)]

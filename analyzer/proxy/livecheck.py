@@ -87,6 +87,7 @@ from analyzer.capture.records import ConnectionEvent, Direction, GapRecord, Line
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
+from analyzer.checks.modes import current_mode
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
 
@@ -221,6 +222,7 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
     outbox.send_bytes(b'{"ready":true}')
     monotonic = time.monotonic
     next_tick = monotonic() + tick_s
+    mode: str | None = None
     while True:
         wait = next_tick - monotonic()
         if wait <= 0 or not inbox.poll(wait):
@@ -241,6 +243,11 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
             if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
                 next_tick = monotonic() + tick_s
                 live.guarded(lambda c: c.tick(clock()))
+        if checker is not None and not live.failed:  # the mode the RP3xx rules follow, for the console's header
+            now_mode = current_mode(checker.ctx)
+            if now_mode is not None and now_mode != mode:
+                mode = now_mode
+                outbox.send_bytes(dumps({"mode": mode}))
 
 
 class LiveChecker(Tap):
@@ -461,6 +468,10 @@ class LiveChecker(Tap):
                     self._note(msg["note"], _LEVELS.get(msg.get("level"), NoteLevel.INFO))
                 elif "ready" in msg:
                     self._ready.set()
+                elif "mode" in msg:
+                    set_mode = getattr(self.console, "set_mode", None)
+                    if set_mode is not None:
+                        set_mode(str(msg["mode"]))
                 elif "end" in msg:
                     self.findings = int(msg["end"].get("findings", 0))
                     self._ended.set()
