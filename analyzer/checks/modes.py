@@ -460,9 +460,12 @@ def _tracker(ctx: Context) -> _Tracker:
 
 
 def current_mode(ctx: Context) -> str | None:
-    """The controller mode this run follows, once a GetMode reply or a transition has settled it."""
+    """The controller mode this run follows, once a GetMode reply or a transition has settled it; None while it
+    is unknown or a mode change still waits for its DelayedResponse."""
     t = ctx.state.get(__name__)
-    return t.api.mode.value if isinstance(t, _Tracker) and t.mode_known else None
+    if not isinstance(t, _Tracker) or not t.mode_known or t.transitions_open:
+        return None
+    return t.api.mode.value
 
 
 # The nine RP3xx rules share one state machine, so one unit implements them all and runs once per reply;

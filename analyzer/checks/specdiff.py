@@ -36,7 +36,7 @@ from analyzer.capture.reader import ReadReport, read_records
 from analyzer.capture.records import ConnectionEvent
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
-from analyzer.checks.modes import _tracker
+from analyzer.checks.modes import current_mode
 from analyzer.protocol.framer import Line
 from analyzer.protocol.messages import Mode, Reply, ReplyKind
 from analyzer.protocol.spec import ApiSpec, CommandSpec, Confidence, ReplySpec
@@ -115,8 +115,7 @@ class _Collector:
 
     def _mode_now(self) -> str | None:
         assert self.checker is not None
-        tr = _tracker(self.checker.ctx)
-        return tr.api.mode.value if tr.mode_known and not tr.transitions_open else None
+        return current_mode(self.checker.ctx)
 
     # -- Observer ---------------------------------------------------------------------------------------
 
