@@ -15,7 +15,6 @@ with hypothesis). Errors are returned as `YamlFailure` values; no exception leav
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Union
@@ -48,10 +47,15 @@ class _Bail(Exception):
 # it with json.loads: drop the single spaces around flow indicators, put a quote on both sides of every
 # indicator (so every scalar is quoted and empty mapping values become ""), and take the quotes off again next
 # to '{', '}', '[' and ']'. Anything outside the subset (quotes, ':' without a space, '#', '&', '*', '!', tabs,
-# runs of spaces, trailing commas, empty entries, '- ', more than MAX_DEPTH containers, non-ASCII) goes to the fallback, and so does any text json.loads
-# refuses. Within the subset, YAML's flow rules and JSON's coincide once scalars are quoted; the agreement
-# test (tests/test_inline_yaml.py) checks it on generated inputs.
-_SAFE = re.compile(r"[A-Za-z0-9_.+\-~/ {}\[\],:]*")
+# runs of spaces, trailing commas, empty entries, '- ', more than MAX_DEPTH containers, non-ASCII) goes to the
+# fallback, and so does any text json.loads refuses. Within the subset, YAML's flow rules and JSON's coincide
+# once scalars are quoted; the agreement test (tests/test_inline_yaml.py) checks it on generated inputs.
+#
+# Every check is one C-level pass, ordered so the common line pays for as few as possible (this function is
+# most of the cost of reading a line): the character set by bytes.translate, a ': ' becomes a \x01 marker (so
+# one search finds any ':' without its space), the space checks run only when spaces survive compaction, and
+# the empty-entry checks only when the JSON form holds an empty string, which each of them produces.
+_SAFE_BYTES = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.+-~/ {}[],:"
 _json_loads: Callable[[str], Any]
 try:  # orjson reads the JSON form about 4x faster than the standard library; either gives the same values
     from orjson import loads as _json_loads
@@ -60,28 +64,31 @@ except ImportError:  # pragma: no cover
 
 
 def _fast(text: str) -> Value:
-    if not _SAFE.fullmatch(text) or text.count(":") != text.count(": ") or "  " in text:
-        raise _Bail
-    # PyYAML (the reference) starts a plain scalar with '-' whenever a non-space follows, and '+' is no
-    # indicator at all; only "- " (a block-sequence entry) needs the fallback. Checked before compaction
-    # removes the space that tells.
-    if "- " in text:
+    if not text.isascii() or text.encode().translate(None, _SAFE_BYTES):
         raise _Bail
     if text.count("{") + text.count("[") > MAX_DEPTH:
         raise _Bail
     c = text.strip(" ")
-    if not c.startswith("{"):
+    if c[:1] != "{":
         raise _Bail
-    c = c.replace(", ", ",").replace(": ", ":")
+    c = c.replace(": ", "\x01")
+    if ":" in c:  # a ':' without its space: not a key indicator in YAML (the vendor's {code:1004} among them)
+        raise _Bail
+    c = c.replace(", ", ",")
     if " " in c:  # spaces left: around brackets, or inside scalars (those stay)
-        c = c.replace(" ,", ",").replace(" :", ":").replace("{ ", "{").replace(" }", "}").replace(
+        # A run of spaces (in `text`: compaction shortens it) or '- ' (PyYAML reads '-' as a scalar's start whenever a non-space follows; only
+        # '- ', a block-sequence entry, needs the fallback) always leaves a space behind compaction.
+        if "  " in text or "- " in c:
+            raise _Bail
+        c = c.replace(" ,", ",").replace(" \x01", "\x01").replace("{ ", "{").replace(" }", "}").replace(
             "[ ", "[").replace(" ]", "]")
-    if ",}" in c or ",]" in c or "[," in c or "{," in c or ",," in c or "{:" in c or ",:" in c:
-        raise _Bail
     js = (c.replace("{", '{"').replace("}", '"}').replace("[", '["').replace("]", '"]')
-          .replace(",", '","').replace(":", '":"')
-          .replace('"{', "{").replace('}"', "}").replace('"[', "[").replace(']"', "]")
-          .replace('{""}', "{}").replace('[""]', "[]"))
+          .replace(",", '","').replace("\x01", '":"')
+          .replace('"{', "{").replace('}"', "}").replace('"[', "[").replace(']"', "]"))
+    if '""' in js:  # an empty value, an empty container, or an empty entry the fallback must judge
+        if ",}" in c or ",]" in c or "[," in c or "{," in c or ",," in c or "{\x01" in c or ",\x01" in c:
+            raise _Bail
+        js = js.replace('{""}', "{}").replace('[""]', "[]")
     try:
         out = _json_loads(js)
     except ValueError:
