@@ -4,12 +4,14 @@ mid-session captures, and a clean simulator session at zero warnings (MCAP round
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 import analyzer.checks.modes  # noqa: F401  (registers the RP3xx units even before the registry lists them)
 from analyzer.capture.reader import read_records
 from analyzer.checks import CheckConfig, Checker
+from analyzer.checks.config import Thresholds
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, write_capture
 from analyzer.protocol.spec import ApiSpec, Confidence, Severity, load_spec
@@ -245,3 +247,58 @@ def test_golden_fault_profiles(spec: ApiSpec) -> None:
            for n in ("accept-in-wrong-mode", "clean", "drop-delayed")}
     assert "RP302" in got["accept-in-wrong-mode"]
     assert not {c for c in got["clean"] | got["drop-delayed"] if c.startswith("RP3")}
+
+
+def _interleaved(seed: int, n: int = 60) -> tuple[Script, list[dict[str, int]]]:
+    """Three connections sending Moves (seq) and SetMaxLinearSpeed (immediate) for two robots, their replies
+    interleaved at random; returns the script and each command's connection, line, robot, sent and done times."""
+    import random
+
+    rng = random.Random(seed)
+    s = session()
+    s.open(2).open(3)
+    lines = {1: len(SETUP), 2: 0, 3: 0}
+    queued: dict[int, list[tuple[str, dict[str, Any], bool]]] = {1: [], 2: [], 3: []}
+    cmds: list[dict[str, Any]] = []
+    seq = 100
+
+    def reply(c: int, after: float) -> None:
+        text, cmd, last = queued[c].pop(0)
+        s.controller(c, text, after=after)
+        if last:
+            cmd["done"] = s.t
+
+    for i in range(n):
+        c = rng.choice((1, 2, 3))
+        after = rng.choice((0.0005, 0.001, 0.3, 2.0))
+        if queued[c] and rng.random() < 0.6:
+            reply(c, after)
+            continue
+        robot = rng.choice(("robot1", "robot2"))
+        lines[c] += 1
+        s.client(c, f"{{topic: {'Move' if i % 2 else 'SetMaxLinearSpeed'}, id: {i}, data: {{robot_name: {robot}, "
+                 f"{'target: pick_1' if i % 2 else 'speed: 100'}}}}}", after=after)
+        cmd: dict[str, Any] = {"conn": c, "line": lines[c], "robot": robot, "sent": s.t}
+        if i % 2:
+            seq += 1
+            queued[c] += [(f"{{topic: Move, type: Response, id: {i}, data: {{seq: {seq}}}}}", cmd, False),
+                          (f"{{topic: Move, type: DelayedResponse, id: {i}, data: {{seq: {seq}}}}}", cmd, True)]
+        else:
+            queued[c].append((f"{{topic: SetMaxLinearSpeed, type: Response, id: {i}}}", cmd, True))
+        cmds.append(cmd)
+    for c in (1, 2, 3):
+        while queued[c]:
+            reply(c, 0.001)
+    return s, cmds
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_rp307_agrees_with_every_pair_on_random_interleavings(spec: ApiSpec, seed: int) -> None:
+    """The windowed bookkeeping reports exactly the commands that a pairwise check over the whole session finds
+    sent while another connection's command for the same robot was open (with Responses inside the horizon)."""
+    s, cmds = _interleaved(seed)
+    want = {(x["conn"], x["line"]) for x in cmds for y in cmds
+            if x["conn"] != y["conn"] and x["robot"] == y["robot"] and y["sent"] <= x["sent"] < y["done"]}
+    config = CheckConfig(thresholds=Thresholds(response_timeout_s=1e6))  # no Response is "settled" early
+    got = {(f.connection, f.line) for f in run(spec, s, config) if f.code == "RP307"}
+    assert got == want

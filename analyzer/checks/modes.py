@@ -35,6 +35,7 @@ are plain functions; every unit of this module feeds the same event to the track
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -59,7 +60,7 @@ _OPTIMISTIC = RobotState(active=True, connected=True, control=True)
 _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in_fault"})
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _NS = 1_000_000_000
-_RECENT_MAX = 64  # completed commands kept per robot for RP307
+_DONE_MAX = 100_000  # finished commands kept per robot for RP307 (those of the last response timeout)
 
 
 @dataclass(slots=True)
@@ -71,6 +72,7 @@ class _Cmd:
     sent_ns: int
     done_ns: int | None
     topic: str
+    order: int  # when it was judged (its Response), counting from 1
     reported: bool = False
 
 
@@ -99,7 +101,10 @@ class _Tracker:
     presets: dict[str, str] = field(default_factory=dict)
     axes: dict[tuple[str, str], int] = field(default_factory=dict)
     settings: dict[tuple[str, str | int], _Setting] = field(default_factory=dict)  # (scope, key) -> setting
-    robot_cmds: dict[str, list[_Cmd]] = field(default_factory=dict)
+    open_by_robot: dict[str, dict[tuple[int, int], _Cmd]] = field(default_factory=dict)  # RP307, see there
+    open_cmds: dict[tuple[int, int], tuple[str, _Cmd]] = field(default_factory=dict)
+    done_cmds: dict[str, deque[_Cmd]] = field(default_factory=dict)
+    cmd_count: int = 0
     last: object = None
     out: list[tuple[str, str, dict[str, Any]]] = field(default_factory=list)
 
@@ -391,59 +396,90 @@ class _Tracker:
 
     # ------------------------------------------------------------------------------------------ RP307
 
+    # Per robot, the commands still open (awaiting their DelayedResponse) by request, and the finished ones in the
+    # order they finished. A new command can overlap only an open one or one that finished after it was sent,
+    # so the scan walks the finished ones from the newest and stops at the first that finished before: a few
+    # entries, however busy the cell (a list of every recent command cost most of the RP3xx time).
+
     def _complete(self, p: PendingRequest, now: int) -> None:
-        for cmds in self.robot_cmds.values():
-            for c in cmds:
-                if c.connection == p.connection and c.line == p.line and c.done_ns is None:
-                    c.done_ns = now
-                    return
+        found = self.open_cmds.pop((p.connection, p.line), None)
+        if found is not None:
+            robot, c = found
+            c.done_ns = now
+            self._finished(robot, c, now)
+
+    def _finished(self, robot: str, c: _Cmd, now: int) -> None:
+        done = self.done_cmds.get(robot)
+        if done is None:
+            done = self.done_cmds[robot] = deque()
+        done.append(c)
+        # A finished command overlaps only commands sent before it finished, and their Responses come within
+        # the response timeout: finished ones older than that can never be reported again.
+        settled = now - self.resp_timeout_ns
+        while done and (done[0].done_ns or 0) <= settled:
+            done.popleft()
+        if len(done) > _DONE_MAX:
+            done.popleft()
 
     def _multi_source(self, ev: ReplyEvent, p: PendingRequest, cmd: CommandSpec, robot: str | None) -> None:
         if robot is None or cmd.name.startswith("Get"):
             return
         now = ev.time_ns
-        cmds = self.robot_cmds.setdefault(robot, [])
+        open_here = self.open_by_robot.get(robot)
+        if open_here is None:
+            open_here = self.open_by_robot[robot] = {}
         done = None if (ev.reply.code == 0 and ev.reply.seq is not None) else now
-        me = _Cmd(p.connection, p.line, p.time_ns, done, cmd.name)
-        conf = min(Confidence.INFERRED, cmd.arg("robot_name").confidence)  # type: ignore[union-attr]
+        self.cmd_count += 1
+        me = _Cmd(p.connection, p.line, p.time_ns, done, cmd.name, self.cmd_count)
+        sent = me.sent_ns
         stale = now - self.delayed_timeout_ns
-        for c in cmds:
-            if c.connection == me.connection:
-                continue
-            if c.done_ns is None and c.sent_ns < stale:
-                c.done_ns = c.sent_ns  # never completed within the delayed timeout: no longer open
-            if c.sent_ns <= me.sent_ns and (c.done_ns is None or c.done_ns > me.sent_ns):
-                later, earlier = me, c
-            elif me.sent_ns < c.sent_ns and (me.done_ns is None or me.done_ns > c.sent_ns):
-                later, earlier = c, me
-            else:
-                continue
-            if later.reported:
-                continue
-            later.reported = True
-            if later is me:
-                self._emit("unsynchronized-multi-source", f"{me.topic} for {robot} on connection {me.connection} was "
-                           f"sent while {earlier.topic} (connection {earlier.connection} line {earlier.line}) was "
-                           f"still open: the order between them is not deterministic", p, ev, conf,
-                           f"{robot}|{earlier.connection}->{me.connection}")
-            else:
-                self.out.append(("unsynchronized-multi-source", f"{later.topic} for {robot} on connection "
-                                 f"{later.connection} was sent while {me.topic} (connection {me.connection} line "
-                                 f"{me.line}) was still open: the order between them is not deterministic", {
-                                     "confidence": conf, "connection": later.connection, "line": later.line,
-                                     "direction": "client", "time_ns": later.sent_ns, "topic": later.topic,
-                                     "key": f"{robot}|{me.connection}->{later.connection}"}))
-        cmds.append(me)
-        if len(cmds) > 8:
-            # A finished command overlaps only commands sent before it finished, and their Responses come within
-            # the response timeout: finished ones older than that can never be reported again.
-            settled = now - self.resp_timeout_ns
-            cmds[:] = [c for c in cmds if c.done_ns is None or c.done_ns > settled]
-        horizon = now - self.delayed_timeout_ns
-        if len(cmds) > _RECENT_MAX:
-            cmds[:] = [c for c in cmds if c.done_ns is None and c.sent_ns > horizon][-_RECENT_MAX:] + [
-                c for c in cmds if c.done_ns is not None][-_RECENT_MAX // 2:]
-            cmds.sort(key=lambda c: c.sent_ns)
+        candidates = []
+        for key, c in list(open_here.items()):
+            if c.sent_ns < stale:  # never completed within the delayed timeout: no longer open
+                del open_here[key]
+                self.open_cmds.pop(key, None)
+            elif c.connection != me.connection:
+                candidates.append(c)
+        finished = self.done_cmds.get(robot)
+        if finished:
+            for c in reversed(finished):
+                if c.done_ns is not None and c.done_ns <= sent:
+                    break
+                if c.connection != me.connection:
+                    candidates.append(c)
+        if candidates:
+            candidates.sort(key=lambda c: c.order)  # in the order they were judged, as the messages name them
+            conf = min(Confidence.INFERRED, cmd.arg("robot_name").confidence)  # type: ignore[union-attr]
+            for c in candidates:
+                self._overlap(ev, p, robot, me, c, conf)
+        if done is None:
+            open_here[(me.connection, me.line)] = me
+            self.open_cmds[(me.connection, me.line)] = (robot, me)
+        else:
+            self._finished(robot, me, now)
+
+    def _overlap(self, ev: ReplyEvent, p: PendingRequest, robot: str, me: _Cmd, c: _Cmd, conf: Confidence) -> None:
+        if c.sent_ns <= me.sent_ns and (c.done_ns is None or c.done_ns > me.sent_ns):
+            later, earlier = me, c
+        elif me.sent_ns < c.sent_ns and (me.done_ns is None or me.done_ns > c.sent_ns):
+            later, earlier = c, me
+        else:
+            return
+        if later.reported:
+            return
+        later.reported = True
+        if later is me:
+            self._emit("unsynchronized-multi-source", f"{me.topic} for {robot} on connection {me.connection} was "
+                       f"sent while {earlier.topic} (connection {earlier.connection} line {earlier.line}) was "
+                       f"still open: the order between them is not deterministic", p, ev, conf,
+                       f"{robot}|{earlier.connection}->{me.connection}")
+        else:
+            self.out.append(("unsynchronized-multi-source", f"{later.topic} for {robot} on connection "
+                             f"{later.connection} was sent while {me.topic} (connection {me.connection} line "
+                             f"{me.line}) was still open: the order between them is not deterministic", {
+                                 "confidence": conf, "connection": later.connection, "line": later.line,
+                                 "direction": "client", "time_ns": later.sent_ns, "topic": later.topic,
+                                 "key": f"{robot}|{me.connection}->{later.connection}"}))
 
 
 # ---------------------------------------------------------------------------------------------- the rule units
