@@ -302,3 +302,14 @@ def test_rp307_agrees_with_every_pair_on_random_interleavings(spec: ApiSpec, see
     config = CheckConfig(thresholds=Thresholds(response_timeout_s=1e6))  # no Response is "settled" early
     got = {(f.connection, f.line) for f in run(spec, s, config) if f.code == "RP307"}
     assert got == want
+
+
+def test_rp307_keeps_nothing_open_once_moves_complete(spec: ApiSpec) -> None:
+    """Days-long live runs: completed moves leave the open table (they once stayed, and every later command
+    scanned them all)."""
+    s, _ = _interleaved(3, n=400)
+    ch = Checker(spec)
+    ch.feed_all(s.records)
+    tracker = ch.ctx.state["analyzer.checks.modes"]
+    assert tracker.open_cmds == {}
+    assert all(not cmds for cmds in tracker.open_by_robot.values())

@@ -137,3 +137,24 @@ def test_unknown_robots_for_offline_checker() -> None:
 
 def test_shutdown() -> None:
     assert run(LOADED, ("Shutdown", {})).shut_down
+
+
+def test_every_command_apply_success_handles_is_a_state_command() -> None:
+    """apply_success returns early for names outside STATE_COMMANDS (the checker's fast path relies on it):
+    a branch for a new command must not be skipped silently because the set was not extended."""
+    import ast
+    import inspect
+
+    from analyzer.protocol import modes
+
+    tree = ast.parse(inspect.getsource(modes.apply_success))
+    named = {c.value for node in ast.walk(tree) if isinstance(node, ast.Compare)
+             for c in ast.walk(node) if isinstance(c, ast.Constant) and isinstance(c.value, str)}
+    named |= {c.value for node in ast.walk(tree) if isinstance(node, ast.Compare)
+              for c in node.comparators if isinstance(c, ast.Tuple | ast.Set)
+              for c in c.elts if isinstance(c, ast.Constant)}
+    known = set(SPEC.commands)
+    assert named & known, "the AST walk found no command names"
+    assert named & known <= modes.STATE_COMMANDS
+    for name in sorted(known - modes.STATE_COMMANDS):
+        assert apply_success(OPER, name, {"robot_name": "robot1"}) is OPER, name

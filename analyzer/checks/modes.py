@@ -46,6 +46,7 @@ from analyzer.protocol.messages import MOVE_TOPICS, Mode, ReplyKind
 from analyzer.protocol.modes import (
     MODE_TRANSITIONS,
     RESETS_SETTINGS,
+    STATE_COMMANDS,
     ApiState,
     RobotState,
     apply_success,
@@ -60,6 +61,8 @@ _OPTIMISTIC = RobotState(active=True, connected=True, control=True)
 _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in_fault"})
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _NS = 1_000_000_000
+_VERDICTS_MAX = 4096
+_MODE_ONLY = "\x00mode"  # the verdict key of the mode check alone (no robot is named so)
 _DONE_MAX = 100_000  # finished commands kept per robot for RP307 (those of the last response timeout)
 
 
@@ -106,6 +109,9 @@ class _Tracker:
     done_cmds: dict[str, deque[_Cmd]] = field(default_factory=dict)
     cmd_count: int = 0
     last: object = None
+    _verdicts: dict[tuple[str, str | None], str | None] = field(default_factory=dict)  # see _refusal
+    _verdict_api: ApiState | None = None
+    _verdict_known: bool = False
     out: list[tuple[str, str, dict[str, Any]]] = field(default_factory=list)
 
     # ------------------------------------------------------------------------------------------ entry
@@ -150,6 +156,32 @@ class _Tracker:
         f = self.spec.error_policy.get(situation)
         return f.value if f is not None else None
 
+    def _fresh_verdicts(self) -> dict[tuple[str, str | None], str | None]:
+        if self._verdict_api is not self.api or self._verdict_known is not self.mode_known:
+            self._verdicts.clear()
+            self._verdict_api, self._verdict_known = self.api, self.mode_known
+        elif len(self._verdicts) >= _VERDICTS_MAX:  # robot names are the peer's words: keep the table bounded
+            self._verdicts.clear()
+        return self._verdicts
+
+    def _mode_refusal(self, cmd: CommandSpec) -> str | None:
+        verdicts = self._fresh_verdicts()
+        key = (cmd.name, _MODE_ONLY)
+        if key not in verdicts:
+            verdicts[key] = mode_refusal(self.api.mode, cmd)
+        return verdicts[key]
+
+    def _refusal(self, cmd: CommandSpec, args: dict[str, Any]) -> str | None:
+        """`refusal` in the state to judge `cmd` in, memoised while the state object stays the same: the state
+        only changes on effects, and most traffic is the same few queries and moves judged again and again."""
+        verdicts = self._fresh_verdicts()
+        robot = args.get("robot_name")
+        key = (cmd.name, robot if isinstance(robot, str) else None)
+        if key in verdicts:
+            return verdicts[key]
+        why = verdicts[key] = refusal(self._judge_state(cmd), cmd, args, self.spec)
+        return why
+
     def _judge_state(self, cmd: CommandSpec) -> ApiState:
         """The state to judge `cmd` in: with an unknown mode, one the command accepts (so only facts decide)."""
         if self.mode_known:
@@ -169,7 +201,7 @@ class _Tracker:
         mode = self.api.mode
         self._prune_transitions(ev.time_ns)
         # a mode change whose DelayedResponse is still outstanding leaves the mode uncertain: judge nothing
-        why = mode_refusal(mode, cmd) if self.mode_known and not self.transitions_open else None
+        why = self._mode_refusal(cmd) if self.mode_known and not self.transitions_open else None
         wrong_mode = False
         if why is not None:
             conf = min(cmd.modes.confidence, self.mode_conf)
@@ -221,7 +253,7 @@ class _Tracker:
     def _state_rules(self, ev: ReplyEvent, p: PendingRequest, cmd: CommandSpec, args: dict[str, Any],
                      robot: str | None, accepted: bool) -> None:
         name = cmd.name
-        why = refusal(self._judge_state(cmd), cmd, args, self.spec)
+        why = self._refusal(cmd, args)
         code = ev.reply.code
         if why is None and not accepted:  # the controller's code may name a state we did not know
             if code == self._code("no_project_loaded") and "project_loaded" in cmd.requires.value:
@@ -282,11 +314,13 @@ class _Tracker:
         if said is Mode.FAULT and self.api.mode is not Mode.FAULT:
             self.api = enter_fault(self.api)
             self.acquired.clear()
-        else:
+        elif said is not self.api.mode:
             self.api = replace(self.api, mode=said)
         self.mode_known, self.mode_conf = True, conf
 
     def _prune_transitions(self, now: int) -> None:
+        if not self.transitions_open:
+            return
         for k, t in list(self.transitions_open.items()):
             if now - t > self.delayed_timeout_ns:  # never completed: whether the mode changed is unknown
                 del self.transitions_open[k]
@@ -307,6 +341,8 @@ class _Tracker:
 
     def _apply(self, cmd: CommandSpec, args: dict[str, Any], p: PendingRequest) -> None:
         name = cmd.name
+        if name not in STATE_COMMANDS and not name.startswith("Set"):
+            return  # a query or a motion: no state effect, no setting (most of the traffic)
         before = self.api
         was_known = self.mode_known
         if not was_known and name in MODE_TRANSITIONS:
@@ -402,9 +438,11 @@ class _Tracker:
     # entries, however busy the cell (a list of every recent command cost most of the RP3xx time).
 
     def _complete(self, p: PendingRequest, now: int) -> None:
-        found = self.open_cmds.pop((p.connection, p.line), None)
+        key = (p.connection, p.line)
+        found = self.open_cmds.pop(key, None)
         if found is not None:
             robot, c = found
+            self.open_by_robot[robot].pop(key, None)
             c.done_ns = now
             self._finished(robot, c, now)
 

@@ -133,6 +133,12 @@ ROBOT_EFFECTS: Mapping[str, RobotEffect] = {
 # alternate locations, scene modelling) start over; persisted ones (`cmd.persisted`) survive.
 RESETS_SETTINGS: frozenset[str] = frozenset({"LoadProject", "UnloadProject"})
 
+# Every command whose success can change the state: `apply_success` returns any other command's state as it was.
+STATE_COMMANDS: frozenset[str] = frozenset(
+    {"LoadProject", "UnloadProject", "Shutdown", "EnterOperationMode", "ClearFaults", "ActivateRobots",
+     *ROBOT_EFFECTS, *MODE_TRANSITIONS}
+)
+
 # Order in which a state-dependent refusal is decided (first failing one wins).
 REQUIRE_ORDER: tuple[tuple[str, str], ...] = (
     ("project_loaded", "no_project_loaded"),
@@ -248,6 +254,8 @@ def apply_success(state: ApiState, command_name: str, args: Mapping[str, Any],
     `project_robots`: for LoadProject, the loaded project's robot names when the caller knows them.
     """
     name = command_name
+    if name not in STATE_COMMANDS:
+        return state
     if name == "LoadProject":
         return load_project(state, str(args.get("project_name")), project_robots)
     if name == "UnloadProject":
@@ -304,6 +312,7 @@ __all__ = [
     "REQUIRE_ORDER",
     "RESETS_SETTINGS",
     "ROBOT_EFFECTS",
+    "STATE_COMMANDS",
     "ApiState",
     "RobotEffect",
     "RobotState",
