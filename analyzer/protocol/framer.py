@@ -13,8 +13,8 @@ CR terminator. No clock, no socket: the caller stamps times.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 MAX_REQUEST_BYTES = 2048  # "less than 2KB" (seed 3.1); the exact boundary is an assumed fact in rules/
 PIECE_LIMIT = 65536
@@ -40,11 +40,13 @@ class Terminator(Enum):
 _BY_LABEL = {t.label: t for t in Terminator}
 
 
-@dataclass(frozen=True, slots=True)
-class Line:
-    """One line (or one piece of a very long line) of one direction of a connection."""
+class Line(NamedTuple):
+    """One line (or one piece of a very long line) of one direction of a connection.
 
-    index: int  # 1-based index of the line within its connection and direction
+    A NamedTuple (immutable) rather than a frozen dataclass: one is built for every line framed or read back,
+    and a frozen dataclass sets each field through object.__setattr__ (770 ns of a 1.9 us capture read)."""
+
+    index: int  # type: ignore[assignment]  # 1-based index within its connection and direction (shadows tuple.index)
     data: bytes  # the line's bytes without its terminator
     terminator: Terminator
     oversize: bool = False  # the whole line is max_request_bytes or longer
