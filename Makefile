@@ -4,7 +4,16 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint venv clean bench
+NATIVE := $(VENV)/.native
+# The compiled core (analyzer/native.py): rebuilt when a source of its packages changes. Without a C compiler
+# the build fails, says so, and everything runs as plain Python.
+NATIVE_SRC := $(wildcard analyzer/protocol/*.py analyzer/capture/*.py analyzer/checks/*.py) analyzer/native.py
+# The tests of the compiled modules, run a second time on the pure-Python modules.
+CORE_TESTS := tests/test_framer.py tests/test_inline_yaml.py tests/test_parse.py tests/test_validate.py \
+	tests/test_spec.py tests/test_vectors.py tests/test_modes.py tests/test_capture.py tests/test_damaged_captures.py \
+	tests/test_checks.py tests/test_checks_golden.py tests/test_checks_modes.py tests/test_checks_bounds.py
+
+.PHONY: demo test lint venv clean bench native pure
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,22 +23,40 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-demo: $(STAMP)
+$(NATIVE): $(STAMP) $(NATIVE_SRC)
+	@echo "building the compiled core (mypyc, about a minute)"
+	@RAPIDPLAN_PURE=1 $(PY) -c 'import sys, analyzer.native as n; sys.exit(n.main(["build"]))' \
+	  || echo "WARNING: no compiled core; the pure-Python modules run (slower, same results)" >&2
+	@touch $(NATIVE)
+
+native: $(NATIVE)
+
+# Remove the compiled core: run the pure-Python modules only.
+pure:
+	$(PY) -c 'import analyzer.native as n; n.main(["clean"])'
+	rm -f $(NATIVE)
+
+demo: $(NATIVE)
 	$(VENV)/bin/rapidplan-analyzer demo
 
 # Lint and types first (fast), then the whole suite. pytest's exit code 5 (no tests collected) is a failure.
-test: $(STAMP)
+# The suite runs on the compiled core when there is one, then the core's own tests run on the pure modules too.
+test: $(NATIVE)
 	$(VENV)/bin/ruff check analyzer tests bench
 	$(VENV)/bin/mypy
+	$(PY) -c 'import analyzer.native as n; n.main(["status"])'
 	$(PY) -m pytest -q -p no:cacheprovider; rc=$$?; \
+	  if [ $$rc -eq 5 ]; then echo "no tests ran: failing" >&2; exit 1; fi; exit $$rc
+	RAPIDPLAN_PURE=1 $(PY) -m pytest -q -p no:cacheprovider $(CORE_TESTS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "no tests ran: failing" >&2; exit 1; fi; exit $$rc
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check analyzer tests bench
 	$(VENV)/bin/mypy
 
-bench: $(STAMP)
+bench: $(NATIVE)
 	$(PY) bench/parse.py
 
 clean:
+	-$(PY) -c 'import analyzer.native as n; n.main(["clean"])'
 	rm -rf $(VENV) build dist *.egg-info

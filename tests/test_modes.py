@@ -143,11 +143,12 @@ def test_every_command_apply_success_handles_is_a_state_command() -> None:
     """apply_success returns early for names outside STATE_COMMANDS (the checker's fast path relies on it):
     a branch for a new command must not be skipped silently because the set was not extended."""
     import ast
-    import inspect
 
+    from analyzer import native
     from analyzer.protocol import modes
 
-    tree = ast.parse(inspect.getsource(modes.apply_success))
+    source = native.source_path(modes.__name__).read_text()  # (a compiled module has no source of its own)
+    tree = next(n for n in ast.walk(ast.parse(source)) if isinstance(n, ast.FunctionDef) and n.name == "apply_success")
     named = {c.value for node in ast.walk(tree) if isinstance(node, ast.Compare)
              for c in ast.walk(node) if isinstance(c, ast.Constant) and isinstance(c.value, str)}
     named |= {c.value for node in ast.walk(tree) if isinstance(node, ast.Compare)

@@ -32,6 +32,8 @@ from collections import deque
 from collections.abc import Callable, Iterable
 from typing import Any, Protocol
 
+from mypy_extensions import mypyc_attr
+
 from analyzer.capture.reader import ReadReport
 from analyzer.capture.records import (
     ClosedBy,
@@ -172,6 +174,7 @@ def _id_text(v: object) -> str | None:
     return v if isinstance(v, str) else None
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)  # the live-check tests subclass it
 class Checker:
     """Feed capture records, get findings. One instance per session (offline) or per proxy run (live)."""
 

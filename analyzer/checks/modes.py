@@ -108,7 +108,7 @@ class _Tracker:
     open_cmds: dict[tuple[int, int], tuple[str, _Cmd]] = field(default_factory=dict)
     done_cmds: dict[str, deque[_Cmd]] = field(default_factory=dict)
     cmd_count: int = 0
-    last: object = None
+    last: ReplyEvent | None = None  # (`object` here fails at import once compiled)
     _verdicts: dict[tuple[str, str | None], str | None] = field(default_factory=dict)  # see _refusal
     _verdict_api: ApiState | None = None
     _verdict_known: bool = False

@@ -8,6 +8,8 @@ docs/rules.md. The files ship inside the wheel as `analyzer._rules`; a checkout 
 
 from __future__ import annotations
 
+import copyreg
+import dataclasses
 import difflib
 import functools
 import re
@@ -19,6 +21,7 @@ from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 import yaml
+from mypy_extensions import mypyc_attr
 
 from analyzer.protocol.messages import ReplyKind
 
@@ -68,6 +71,7 @@ class Severity(IntEnum):
             raise SpecError(f"{where}: severity {text!r} is not error|warning|info") from None
 
 
+@mypyc_attr(native_class=False)  # mypyc: a native generic dataclass fails at import
 @dataclass(frozen=True, slots=True)
 class Fact(Generic[T]):
     value: T
@@ -568,12 +572,15 @@ def _read_yaml(path: Path) -> object:
 
 def default_rules_dir() -> Path:
     """`rules/` of the checkout when running from one, else the copy packaged in the wheel."""
-    checkout = Path(__file__).resolve().parents[2] / "rules"
+    import analyzer  # the package's own file (never compiled): a compiled module's __file__ is the shared library
+
+    package = Path(analyzer.__file__).resolve().parent
+    checkout = package.parent / "rules"
     if (checkout / API_FILE).is_file():
         return checkout
     # Installed: the wheel puts rules/ at analyzer/_rules. It is data, not a package (no __init__.py), so
     # importlib.resources would hand back a MultiplexedPath; the package's own location is the plain path.
-    installed = Path(__file__).resolve().parents[1] / "_rules"
+    installed = package / "_rules"
     if (installed / API_FILE).is_file():
         return installed
     return Path(str(resources.files("analyzer") / "_rules"))
@@ -651,3 +658,14 @@ def _display(p: Path) -> str:
         return str(p.relative_to(Path.cwd()))
     except ValueError:
         return str(p)
+
+
+def _reduce_frozen(obj: Any) -> tuple[Any, tuple[Any, ...]]:
+    """Pickle by constructor: compiled (mypyc) frozen dataclasses refuse the field-by-field __setstate__, and the
+    live checker sends the spec to its process by pickle."""
+    return type(obj), tuple(getattr(obj, f.name) for f in dataclasses.fields(obj))
+
+
+for _cls in [v for v in list(globals().values()) if isinstance(v, type) and v.__module__ == __name__
+             and dataclasses.is_dataclass(v) and v.__dataclass_params__.frozen]:  # type: ignore[attr-defined]
+    copyreg.pickle(_cls, _reduce_frozen)
