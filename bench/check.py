@@ -1,6 +1,7 @@
 """End-to-end speed of `check`: capture paths -> findings, against a naive mcap + yaml.CBaseLoader baseline.
 
-One command: `.venv/bin/python bench/check.py [LINES]` (default 1,000,000). It writes a synthetic capture with
+One command: `.venv/bin/python bench/check.py [LINES]` (default 1,000,000; `make native` first for the
+compiled core, `RAPIDPLAN_PURE=1` to time the pure-Python modules; the JSON's `core` says which ran). It writes a synthetic capture with
 the real CaptureWriter (a realistic mix on 4 connections: moves with seq, Feedback and DelayedResponse, joint
 and mode queries, one connection in CSV, a few formation mistakes and failed requests), then times, each in a
 fresh process so peak memory is its own:
@@ -110,9 +111,11 @@ def measure(which: str, path: Path) -> None:
 
         # "ours" is what `check --format json|junit|sarif` runs (CI); "ours-text" adds the Session tables
         # that the text format and the HTML report need.
+        from analyzer import native
+
         r = check_capture([path], load_spec(), session=which == "ours-text")
         lines = r.lines
-        extra = {"findings": r.groups.total, "groups": len(r.groups),
+        extra = {"findings": r.groups.total, "groups": len(r.groups), "core": native.state,
                  "counts": {k.label: v for k, v in r.counts().items()}}
     else:
         import yaml
@@ -154,6 +157,7 @@ def main() -> None:
     lps = ours["lines"] / ours["seconds"]
     blps = base["lines"] / base["seconds"]
     tlps = text["lines"] / text["seconds"]
+    print(f"core: {ours['core']} (analyzer/native.py; RAPIDPLAN_PURE=1 times the pure-Python modules)")
     print(f"ours:     {ours['lines']:>9,} lines in {ours['seconds']:.2f} s = {lps:>9,.0f} lines/s, "
           f"peak {ours['rss_mb']:.0f} MB; {ours['findings']} findings in {ours['groups']} groups {ours['counts']}")
     print(f"  +tables {text['lines']:>9,} lines in {text['seconds']:.2f} s = {tlps:>9,.0f} lines/s, "
@@ -163,7 +167,7 @@ def main() -> None:
     print(json.dumps({"bench": "check", "lines": ours["lines"], "lines_per_s": round(lps),
                       "baseline_lines_per_s": round(blps), "ratio": round(lps / blps, 2),
                       "peak_rss_mb": round(ours["rss_mb"]), "with_tables_lines_per_s": round(tlps),
-                      "with_tables_peak_rss_mb": round(text["rss_mb"])}))
+                      "with_tables_peak_rss_mb": round(text["rss_mb"]), "core": ours["core"]}))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Parse speed: the project's parser against plain yaml.load(line, CBaseLoader) on the same lines.
 
-One command: `.venv/bin/python bench/parse.py [N]`. Prints a table; the last line is one JSON object.
+One command: `.venv/bin/python bench/parse.py [N]` (`RAPIDPLAN_PURE=1` for the pure-Python modules). Prints a table; the last line is one JSON object.
 Both run on one core in this process; figures are medians of several rounds.
 """
 
@@ -16,6 +16,7 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from analyzer import native
 from analyzer.protocol.messages import ParseError, Reply, Request
 from analyzer.protocol.parse import _fix_colon_pairs, parse_reply, parse_request
 from analyzer.protocol.spec import load_spec
@@ -75,7 +76,7 @@ def main() -> None:
     print(f"mismatches: {mismatches} of {len(lines)} lines; ratio {ours_lps / base_lps:.1f}x (median of {rounds})")
     print(json.dumps({"bench": "parse", "lines": len(lines), "lines_per_s": round(ours_lps),
                       "baseline_lines_per_s": round(base_lps), "ratio": round(ours_lps / base_lps, 2),
-                      "mismatches": mismatches}))
+                      "mismatches": mismatches, "core": native.state}))
 
 
 if __name__ == "__main__":
