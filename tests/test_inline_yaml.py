@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -77,3 +78,22 @@ def test_hostile_inputs_are_refused_not_raised() -> None:
     assert isinstance(load_flow("[" * 10_000), YamlFailure)
     assert isinstance(load_flow("{a: b}{c: d}"), YamlFailure)
     assert isinstance(load_flow("\x00\x01\x02"), (YamlFailure, str))
+
+
+@pytest.mark.parametrize("text", ["{target: p{}1}", "{a{}a: }", "{-: a[{}--}", "{a: x[]}", "{a: []x}"])
+def test_an_empty_container_glued_to_a_scalar_is_what_yaml_says(text: str) -> None:
+    """The fast path once read `{target: p{}1}` as target 'p{}1'; YAML refuses it (found by a review)."""
+    assert load_flow_fast(text) is None
+    assert load_flow(text) == load_flow_fallback(text)
+
+
+def test_every_short_line_over_the_indicators_reads_as_the_fallback_does() -> None:
+    """Exhaustive over '{}[],: a-' up to 6 characters: wherever the fast path answers, the fallback agrees."""
+    import itertools
+
+    for n in range(1, 7):
+        for chars in itertools.product("{}[],: a-", repeat=n):
+            text = "{" + "".join(chars)
+            fast = load_flow_fast(text)
+            if fast is not None:
+                assert fast == load_flow_fallback(text), text

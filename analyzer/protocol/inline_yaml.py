@@ -15,6 +15,7 @@ with hypothesis). Errors are returned as `YamlFailure` values; no exception leav
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Union
@@ -56,6 +57,9 @@ class _Bail(Exception):
 # one search finds any ':' without its space), the space checks run only when spaces survive compaction, and
 # the empty-entry checks only when the JSON form holds an empty string, which each of them produces.
 _SAFE_BYTES = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.+-~/ {}[],:"
+# In the JSON form, an empty container is `{""}` / `[""]`, standing where a value may: after ':', ',' or '['
+# (or at the start), before ',', '}' or ']' (or at the end).
+_STUCK_EMPTY = re.compile(r'(?<=[^:,\[])[{\[]""[}\]]|[{\[]""[}\]](?=[^,}\]])')
 _json_loads: Callable[[str], Any]
 try:  # orjson reads the JSON form about 4x faster than the standard library; either gives the same values
     from orjson import loads as _json_loads
@@ -87,6 +91,8 @@ def _fast(text: str) -> Value:
           .replace('"{', "{").replace('}"', "}").replace('"[', "[").replace(']"', "]"))
     if '""' in js:  # an empty value, an empty container, or an empty entry the fallback must judge
         if ",}" in c or ",]" in c or "[," in c or "{," in c or ",," in c or "{\x01" in c or ",\x01" in c:
+            raise _Bail
+        if _STUCK_EMPTY.search(js):  # `p{}1`: an empty container glued to a scalar, which YAML refuses
             raise _Bail
         js = js.replace('{""}', "{}").replace('[""]', "[]")
     try:
