@@ -62,7 +62,6 @@ _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _NS = 1_000_000_000
 _VERDICTS_MAX = 4096
-_MODE_ONLY = "\x00mode"  # the verdict key of the mode check alone (no robot is named so)
 _DONE_MAX = 100_000  # finished commands kept per robot for RP307 (those of the last response timeout)
 
 
@@ -110,6 +109,7 @@ class _Tracker:
     cmd_count: int = 0
     last: ReplyEvent | None = None  # (`object` here fails at import once compiled)
     _verdicts: dict[tuple[str, str | None], str | None] = field(default_factory=dict)  # see _refusal
+    _mode_verdicts: dict[str, str | None] = field(default_factory=dict)  # by command name: the mode check alone
     _verdict_api: ApiState | None = None
     _verdict_known: bool = False
     out: list[tuple[str, str, dict[str, Any]]] = field(default_factory=list)
@@ -159,17 +159,19 @@ class _Tracker:
     def _fresh_verdicts(self) -> dict[tuple[str, str | None], str | None]:
         if self._verdict_api is not self.api or self._verdict_known is not self.mode_known:
             self._verdicts.clear()
+            self._mode_verdicts.clear()
             self._verdict_api, self._verdict_known = self.api, self.mode_known
         elif len(self._verdicts) >= _VERDICTS_MAX:  # robot names are the peer's words: keep the table bounded
             self._verdicts.clear()
         return self._verdicts
 
     def _mode_refusal(self, cmd: CommandSpec) -> str | None:
-        verdicts = self._fresh_verdicts()
-        key = (cmd.name, _MODE_ONLY)
-        if key not in verdicts:
-            verdicts[key] = mode_refusal(self.api.mode, cmd)
-        return verdicts[key]
+        self._fresh_verdicts()
+        verdicts = self._mode_verdicts
+        name = cmd.name
+        if name not in verdicts:
+            verdicts[name] = mode_refusal(self.api.mode, cmd)
+        return verdicts[name]
 
     def _refusal(self, cmd: CommandSpec, args: dict[str, Any]) -> str | None:
         """`refusal` in the state to judge `cmd` in, memoised while the state object stays the same: the state
@@ -450,7 +452,13 @@ class _Tracker:
         done = self.done_cmds.get(robot)
         if done is None:
             done = self.done_cmds[robot] = deque()
-        done.append(c)
+        if done and (done[-1].done_ns or 0) > now:  # the clock stepped back: keep the order the walk relies on
+            i = len(done)
+            while i > 0 and (done[i - 1].done_ns or 0) > now:
+                i -= 1
+            done.insert(i, c)
+        else:
+            done.append(c)
         # A finished command overlaps only commands sent before it finished, and their Responses come within
         # the response timeout: finished ones older than that can never be reported again.
         settled = now - self.resp_timeout_ns
