@@ -25,15 +25,18 @@ venv: $(STAMP)
 
 $(NATIVE): $(STAMP) $(NATIVE_SRC)
 	@echo "building the compiled core (mypyc, about a minute)"
-	@RAPIDPLAN_PURE=1 $(PY) -c 'import sys, analyzer.native as n; sys.exit(n.main(["build"]))' \
-	  || echo "WARNING: no compiled core; the pure-Python modules run (slower, same results)" >&2
-	@touch $(NATIVE)
+	@touch $(NATIVE).new  # before the build: a source saved during it is newer, and is built next time
+	@RAPIDPLAN_PURE=1 $(PY) -c 'import sys, analyzer.native as n; sys.exit(n.main(["build"]))'; rc=$$?; \
+	  if [ $$rc -eq 3 ]; then echo "WARNING: no compiled core on this machine; the pure-Python modules run" \
+	  "(slower, same results)" >&2; elif [ $$rc -ne 0 ]; then rm -f $(NATIVE).new; exit $$rc; fi
+	@mv $(NATIVE).new $(NATIVE)
 
 native: $(NATIVE)
 
-# Remove the compiled core: run the pure-Python modules only.
+# Remove the compiled core until the next `make native` (which demo, test and bench run). To run the pure
+# modules with a core built, set RAPIDPLAN_PURE=1.
 pure:
-	$(PY) -c 'import analyzer.native as n; n.main(["clean"])'
+	find analyzer \( -name '*.so' -o -name '*.pyd' -o -name '_native.json' \) -delete
 	rm -f $(NATIVE)
 
 demo: $(NATIVE)
@@ -57,6 +60,5 @@ lint: $(STAMP)
 bench: $(NATIVE)
 	$(PY) bench/parse.py
 
-clean:
-	-$(PY) -c 'import analyzer.native as n; n.main(["clean"])'
+clean: pure
 	rm -rf $(VENV) build dist *.egg-info
