@@ -5,14 +5,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records
-from analyzer.capture.session import Session, SessionBuilder
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
 from analyzer.protocol.spec import ApiSpec, Severity
+
+if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) never imports: 0.5 s of its start
+    from analyzer.capture.session import Session
 
 
 def tune_gc_for_batch() -> None:
@@ -50,7 +52,11 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
                   session: bool = True, cell: Any = None) -> CheckResult:
     """Check the files of one capture; CaptureError propagates for files that cannot be read at all."""
     meta = read_metadata(paths)
-    builder = SessionBuilder() if session else None
+    builder = None
+    if session:
+        from analyzer.capture.session import SessionBuilder
+
+        builder = SessionBuilder()
     checker = Checker(spec, config, builder, cell=cell)
     replay = None
     if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
