@@ -59,7 +59,7 @@ from analyzer.checks.events import (
 )
 from analyzer.checks.finding import Finding
 from analyzer.checks.registry import RuleImpl, registry
-from analyzer.protocol.framer import Line
+from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind
 from analyzer.protocol.parse import decode, parse_reply
 from analyzer.protocol.spec import ApiSpec, Confidence, RuleMeta, Severity
@@ -213,7 +213,7 @@ class Checker:
         self._outstanding: dict[int, SeqState] = {}  # seq -> state, until its DelayedResponse
         self._seen_seqs: set[int] = set()
         self._seen_order: deque[int] = deque()  # the same seqs, oldest first (for the window)
-        self._req_cache: dict[tuple[bytes, object, bool], CheckedRequest] = {}
+        self._req_cache: dict[object, CheckedRequest] = {}
         self._rep_cache: dict[str, Reply | ParseError] = {}
         self._t = th = self.config.thresholds
         self._slow_ns = int(th.slow_response_s * _NS)
@@ -302,7 +302,9 @@ class Checker:
     def _check(self, line: Line) -> CheckedRequest:
         if len(line.data) > _CACHEABLE_BYTES:
             return check_line(line, self.spec)
-        key = (line.data, line.terminator, line.oversize)
+        # The usual line is keyed by its bytes alone; hashing the Terminator enum runs Enum.__hash__ in Python.
+        key: object = line.data if line.terminator is Terminator.CRLF and not line.oversize else (
+            line.data, line.terminator.label, line.oversize)
         cache = self._req_cache
         c = cache.get(key)
         if c is None:

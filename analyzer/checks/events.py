@@ -6,7 +6,7 @@ request / seq); events are frozen snapshots given to rules, which must not keep 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 from typing import Any, NamedTuple
 
@@ -16,38 +16,58 @@ from analyzer.protocol.messages import ParseError, Reply, ReplyFormat
 from analyzer.protocol.spec import CommandSpec, Confidence
 from analyzer.protocol.validate import CheckedRequest, Violation
 
+# PendingRequest and SeqState are plain slots classes, not dataclasses: one is built per request and per seq, and
+# a dataclass's generated __init__ stays interpreted Python even in the compiled core (analyzer/native.py).
+# They are the lifecycle's mutable state, compared by identity.
 
-@dataclass(slots=True)
+
 class PendingRequest:
     """A request waiting for (or linked to) its immediate Response."""
 
-    connection: int
-    line: int
-    time_ns: int
-    topic: str | None  # canonical command name when known, else the topic as written
-    id: str | None
-    text: str
-    command: CommandSpec | None
-    rejecting: tuple[Violation, ...]  # formation violations that make the controller refuse it
-    args: dict[str, Any] = field(default_factory=dict)  # the coerced arguments check_line gave (shared, read-only)
-    reported: bool = False  # a live timeout already reported it as missing its Response
-    answer_conf: Confidence = Confidence.DOCUMENTED  # how sure we are that it gets a Response at all
+    __slots__ = ("answer_conf", "args", "command", "connection", "id", "line", "rejecting", "reported", "text",
+                 "time_ns", "topic")
+
+    def __init__(self, connection: int, line: int, time_ns: int, topic: str | None, id: str | None, text: str,
+                 command: CommandSpec | None, rejecting: tuple[Violation, ...], args: dict[str, Any] | None = None,
+                 reported: bool = False, answer_conf: Confidence = Confidence.DOCUMENTED) -> None:
+        self.connection = connection
+        self.line = line
+        self.time_ns = time_ns
+        self.topic = topic  # canonical command name when known, else the topic as written
+        self.id = id
+        self.text = text
+        self.command = command
+        self.rejecting = rejecting  # formation violations that make the controller refuse it
+        self.args: dict[str, Any] = {} if args is None else args  # the coerced arguments (shared, read-only)
+        self.reported = reported  # a live timeout already reported it as missing its Response
+        self.answer_conf = answer_conf  # how sure we are that it gets a Response at all
+
+    def __repr__(self) -> str:
+        return f"PendingRequest(connection={self.connection}, line={self.line}, topic={self.topic!r}, id={self.id!r})"
 
 
-@dataclass(slots=True)
 class SeqState:
     """An announced seq: its request, the Response that announced it, Feedback seen, the DelayedResponse."""
 
-    seq: int
-    connection: int
-    request: PendingRequest | None
-    response_line: int
-    response_ns: int
-    response_text: str = ""  # the Response that announced the seq (evidence of RP205)
-    feedback: list[int] = field(default_factory=list)
-    delayed_line: int | None = None
-    delayed_code: int | None = None
-    reported: bool = False
+    __slots__ = ("connection", "delayed_code", "delayed_line", "feedback", "reported", "request", "response_line",
+                 "response_ns", "response_text", "seq")
+
+    def __init__(self, seq: int, connection: int, request: PendingRequest | None, response_line: int,
+                 response_ns: int, response_text: str = "", feedback: list[int] | None = None,
+                 delayed_line: int | None = None, delayed_code: int | None = None, reported: bool = False) -> None:
+        self.seq = seq
+        self.connection = connection
+        self.request = request
+        self.response_line = response_line
+        self.response_ns = response_ns
+        self.response_text = response_text  # the Response that announced the seq (evidence of RP205)
+        self.feedback: list[int] = [] if feedback is None else feedback
+        self.delayed_line = delayed_line
+        self.delayed_code = delayed_code
+        self.reported = reported
+
+    def __repr__(self) -> str:
+        return f"SeqState(seq={self.seq}, connection={self.connection}, response_line={self.response_line})"
 
 
 class SeqStatus(Enum):

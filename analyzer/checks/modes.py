@@ -65,17 +65,20 @@ _VERDICTS_MAX = 4096
 _DONE_MAX = 100_000  # finished commands kept per robot for RP307 (those of the last response timeout)
 
 
-@dataclass(slots=True)
 class _Cmd:
-    """A robot command's life for RP307: sent, Response seen, completed (Response or DelayedResponse)."""
+    """A robot command's life for RP307: sent, Response seen, completed (Response or DelayedResponse). A plain
+    slots class: one per robot command, and a dataclass __init__ stays interpreted in the compiled core."""
 
-    connection: int
-    line: int
-    sent_ns: int
-    done_ns: int | None
-    topic: str
-    order: int  # when it was judged (its Response), counting from 1
-    reported: bool = False
+    __slots__ = ("connection", "done_ns", "line", "order", "reported", "sent_ns", "topic")
+
+    def __init__(self, connection: int, line: int, sent_ns: int, done_ns: int | None, topic: str, order: int) -> None:
+        self.connection = connection
+        self.line = line
+        self.sent_ns = sent_ns
+        self.done_ns = done_ns
+        self.topic = topic
+        self.order = order  # when it was judged (its Response), counting from 1
+        self.reported = False
 
 
 @dataclass(slots=True)
