@@ -313,7 +313,7 @@ rules:
   - code: RP211
     symbol: accepted-invalid-request
     severity: warning
-    rationale: "The formation rules say the request must be rejected; a code 0 reply means a controller bug or spec drift (section 3.2.1)."
+    rationale: "A documented formation rule says the request must be rejected; a code 0 reply means a controller bug or spec drift (section 3.2.1). Against a fact we only inferred or assumed the controller is the better witness: the formation finding becomes one warning instead, and spec-diff lists it."
     section: '3.2.1'
     live: true
     bad:
@@ -377,6 +377,32 @@ rules:
       - {dir: controller, line: 'SetResponseType,0'}
       - {dir: client, line: '{topic: GetMode}'}
       - {dir: controller, line: 'GetMode,0,CONFIG'}
+  - code: RP216
+    symbol: data-on-error-reply
+    severity: warning
+    rationale: "If an error occurs, data will not be returned, and the error key is a mapping of code and msg (section 3.3); a client that reads data on failure, or a msg-less error, goes wrong. The seq of a long command's reply is its pairing key, not data."
+    section: '3.3'
+    live: true
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, error: {code: 1001, msg: RTR_SERVER_ERROR}, data: {mode: CONFIG}}'}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, error: {code: 1001, msg: RTR_SERVER_ERROR}}'}
+  - code: RP217
+    symbol: delayed-without-seq
+    severity: error
+    rationale: "Both the immediate and the delayed responses carry the globally unique seq so that the DelayedResponse can be matched to its command (section 3.3); one without it cannot be matched safely."
+    section: '3.3'
+    live: true
+    bad:
+      - {dir: client, line: '{topic: LoadProject, id: 1, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 1, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 1}'}
+    good:
+      - {dir: client, line: '{topic: LoadProject, id: 1, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 1, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 1, data: {seq: 1}}'}
 
   # ------------------------------------------------------------ RP3xx modes and state
   - code: RP301

@@ -74,13 +74,24 @@ def test_accepted_invalid_request_and_near_miss(spec: ApiSpec) -> None:
     bad = (Script().open(1).client(1, "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}")
            .controller(1, "{topic: Move, type: Response, id: 4, data: {seq: 1}}")
            .controller(1, "{topic: Move, type: DelayedResponse, id: 4, data: {seq: 1}}").close(1))
-    f = [x for x in run(spec, bad) if x.code == "RP211"]
-    assert f and "argument-out-of-range" in f[0].message and f[0].direction == "controller"
+    # Speed's range is inferred: the controller that ran the move is the better witness. One warning, no RP211.
+    out = run(spec, bad)
+    assert "RP211" not in codes(out)
+    (r111,) = [x for x in out if x.code == "RP111"]
+    assert r111.severity is Severity.WARNING and "accepted" in r111.message and r111.confidence.label == "inferred"
+    # A documented fact (3.2.2 booleans) keeps the client's error and the controller's RP211.
+    doc = (Script().open(1).client(1, "{topic: ClearFaults, id: 5, data: {reset_connection: maybe}}")
+           .controller(1, "{topic: ClearFaults, type: Response, id: 5}").close(1))
+    out = run(spec, doc)
+    f = [x for x in out if x.code == "RP211"]
+    assert f and "invalid-boolean" in f[0].message and f[0].direction == "controller"
+    assert [x.severity for x in out if x.code == "RP113"] == [Severity.ERROR]
     refused = (Script().open(1).client(1, "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}")
                .controller(1, "{topic: Move, type: Response, id: 4, error: {code: 2003, msg: ARGUMENTS_INVALID}}")
                .close(1))
     out = run(spec, refused)
     assert "RP211" not in codes(out)
+    assert [x.severity for x in out if x.code == "RP111"] == [Severity.ERROR]  # the controller agreed: refused
     failed = [x for x in out if x.code == "RP212"]
     assert failed and "ARGUMENTS_INVALID" in failed[0].message and failed[0].severity is Severity.INFO
 
@@ -147,12 +158,11 @@ def test_reset_gap_and_oversize(spec: ApiSpec) -> None:
 
 
 def test_assumed_facts_capped_unless_strict(spec: ApiSpec) -> None:
-    steps = [{"dir": "client", "line": "{topic: LoadProject, id: 2, data: {project_name: cell_a}}"},
-             {"dir": "controller", "line": "{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}"},
-             {"dir": "controller", "line": "{topic: LoadProject, type: DelayedResponse, id: 3, data: {seq: 1}}"}]
-    f = next(x for x in conv(spec, steps) if x.code == "RP204")
+    # UserLog's `message` key is ours (assumed); no reply came, so nothing outweighs the guess.
+    steps = [{"dir": "client", "line": "{topic: UserLog, id: 2, data: {text: hello}}"}]
+    f = next(x for x in conv(spec, steps) if x.code == "RP109")
     assert f.confidence.label == "assumed" and f.severity is Severity.WARNING
-    f = next(x for x in conv(spec, steps, CheckConfig(strict=True)) if x.code == "RP204")
+    f = next(x for x in conv(spec, steps, CheckConfig(strict=True)) if x.code == "RP109")
     assert f.severity is Severity.ERROR
 
 

@@ -53,6 +53,7 @@ from analyzer.checks.events import (
     RequestEvent,
     SeqState,
     SeqStatus,
+    SettingEvent,
     UnansweredEvent,
     UndelayedEvent,
     ViolationEvent,
@@ -137,6 +138,7 @@ class Context:
         key: str = "",
         related_line: int | None = None,
         related_direction: str | None = None,
+        max_severity: Severity | None = None,
     ) -> None:
         meta = self._meta.get(symbol)
         if meta is None:
@@ -144,6 +146,8 @@ class Context:
         sev = self._sev[symbol]
         if confidence is Confidence.ASSUMED and not self.strict and sev > Severity.WARNING:
             sev = Severity.WARNING
+        if max_severity is not None and sev > max_severity:
+            sev = max_severity
         self.out.append(
             Finding(symbol, meta.code, sev, message, confidence, connection, line, direction, time_ns, topic, id,
                     None if evidence is None else shorten(evidence), key, related_line, related_direction)
@@ -210,6 +214,7 @@ class Checker:
         self._conns: dict[int, _Conn] = {}
         self._ip_open: dict[str, int] = {}
         self._ip_default: dict[str, tuple[ReplyFormat, Confidence]] = {}
+        self._ip_units: dict[str, tuple[str, str]] = {}  # SetUnits with set_ip_default, per client IP
         self._outstanding: dict[int, SeqState] = {}  # seq -> state, until its DelayedResponse
         self._seen_seqs: set[int] = set()
         self._seen_order: deque[int] = deque()  # the same seqs, oldest first (for the window)
@@ -288,6 +293,17 @@ class Checker:
             self.ctx.out = []
         return out
 
+    def _settle(self, p: PendingRequest | None, accepted: bool) -> None:
+        """Report a request's deferred violations, now that the controller has answered (or never will):
+        accepted -> each as a warning saying the controller accepted it; otherwise as the rule says."""
+        if p is None or not p.deferred:
+            return
+        for ve in p.deferred:
+            fn = self._violation.get(ve.violation.rule)
+            if fn is not None:
+                fn(self.ctx, ViolationEvent(ve.request, ve.violation, accepted))
+        p.deferred = ()
+
     def _dispatch(self, hook: str, event: object) -> None:
         for fn in self._hooks.get(hook, ()):
             fn(self.ctx, event)
@@ -329,13 +345,17 @@ class Checker:
         if self.observer is not None:
             self.observer.on_line(rec.connection, "client", line, rec.time_ns, text, "request", topic, None,
                                   None, rid, None)
+        deferred: list[ViolationEvent] = []
         if checked.violations:
             ev = RequestEvent(rec.connection, line, rec.time_ns, text, checked, topic, rid)
             vio = self._violation
             for v in checked.violations:
                 fn = vio.get(v.rule)
                 if fn is not None:
-                    fn(self.ctx, ViolationEvent(ev, v))
+                    if v.rejects and v.confidence < Confidence.DOCUMENTED and not checked.dropped:
+                        deferred.append(ViolationEvent(ev, v))  # the controller's answer decides (_settle)
+                    else:
+                        fn(self.ctx, ViolationEvent(ev, v))
         else:
             ev = None
         if "request" in self._hooks:
@@ -352,9 +372,12 @@ class Checker:
         p = PendingRequest(rec.connection, line.index, rec.time_ns, topic, rid, text, cmd,
                            checked.rejecting if checked.violations else (), args,
                            answer_conf=Confidence.DOCUMENTED if req is not None else Confidence.ASSUMED)
+        if deferred:
+            p.deferred = tuple(deferred)
         conn.pending.append(p)
         if len(conn.pending) > _PENDING_MAX:  # the controller stopped answering long ago: keep memory bounded
             old = conn.pending.popleft()
+            self._settle(old, False)
             if not old.reported:
                 old.reported = True
                 self._dispatch("unanswered", UnansweredEvent(old, "timeout", rec.time_ns))
@@ -409,6 +432,7 @@ class Checker:
         p: PendingRequest | None = None
         if conn.pending and not any(w in text for w in ("Feedback", "DelayedResponse", "Result,")):
             p = conn.pending.popleft()
+            self._settle(p, False)
             if self.observer is not None:
                 self.observer.on_link(p, rec.line.index, rec.time_ns, None, None)
         self._dispatch("malformed", MalformedEvent(rec.connection, rec.line.index, rec.time_ns, text, err, p))
@@ -426,6 +450,7 @@ class Checker:
                          0)
                 for _ in range(k):
                     s = pend.popleft()
+                    self._settle(s, False)
                     if not s.reported:
                         self._dispatch("unanswered", UnansweredEvent(s, "skipped", rec.time_ns))
                     if self.observer is not None:
@@ -458,6 +483,8 @@ class Checker:
         conn.oversize = None
         if p is None:
             return
+        if p.deferred and not (r.code == 0 and state is not None and state.request is p):
+            self._settle(p, r.code == 0)  # else at its DelayedResponse
         if r.code == 0 and p.args and not p.rejecting and p.command is not None and p.command.name in _SETTINGS:
             self._setting(conn, rec, p)
         if self.observer is not None and (state is None or state.request is not p):
@@ -479,9 +506,12 @@ class Checker:
                 self._ip_default[conn.ip] = (fmt, conf)
             if self.observer is not None:
                 self.observer.on_setting(conn.id, rec.time_ns, rec.line.index, "response_type", value)
-        elif self.observer is not None:
-            units = f"{a.get('length', 'mm')}/{a.get('angle', 'deg')}"
-            self.observer.on_setting(conn.id, rec.time_ns, rec.line.index, "units", units)
+        else:
+            length, angle = str(a.get("length", "mm")), str(a.get("angle", "deg"))
+            if a.get("set_ip_default") and conn.ip is not None:
+                self._ip_units[conn.ip] = (length, angle)
+            if self.observer is not None:
+                self.observer.on_setting(conn.id, rec.time_ns, rec.line.index, "units", f"{length}/{angle}")
 
     def _later(self, conn: _Conn, rec: LineRecord, text: str, r: Reply) -> None:
         """Feedback or DelayedResponse: matched by seq (or, for an error reply without seq, by topic and id)."""
@@ -515,6 +545,7 @@ class Checker:
         else:
             state.delayed_line = rec.line.index
             state.delayed_code = r.code
+            self._settle(state.request, r.code == 0)
             del self._outstanding[state.seq]
             if self.observer is not None and state.request is not None:
                 self.observer.on_link(state.request, state.response_line, state.response_ns, 0, state)
@@ -528,6 +559,7 @@ class Checker:
         if kind is ConnectionEventKind.OPEN:
             ip = _ip(ev.client)
             fmt, conf = ReplyFormat.YAML, Confidence.DOCUMENTED
+            inherit_units = self._ip_units.get(ip) if self._ip_open.get(ip, 0) > 0 else None
             if self._ip_open.get(ip, 0) > 0 and ip in self._ip_default:
                 fmt, conf = self._ip_default[ip]
             old = self._conns.get(ev.connection)
@@ -538,6 +570,10 @@ class Checker:
             self.connections.add(ev.connection)
             self._ip_open[ip] = self._ip_open.get(ip, 0) + 1
             self._dispatch("connection", ConnectionSeen(ev))
+            if inherit_units is not None:  # "only new connections will be affected by set_ip_default" (6.3)
+                self._dispatch("setting", SettingEvent(ev.connection, ev.time_ns, "units", inherit_units))
+                if self.observer is not None:
+                    self.observer.on_setting(ev.connection, ev.time_ns, 0, "units", "/".join(inherit_units))
         elif kind is ConnectionEventKind.CLOSE:
             c = self._conn(ev.connection)
             if c.closed:
@@ -558,6 +594,7 @@ class Checker:
                 if n <= 0:
                     self._ip_open.pop(c.ip, None)
                     self._ip_default.pop(c.ip, None)
+                    self._ip_units.pop(c.ip, None)
                 else:
                     self._ip_open[c.ip] = n
         else:
@@ -569,6 +606,7 @@ class Checker:
     def _close_outstanding(self, c: _Conn, now: int, resp_grace: int, delayed_grace: int, why: str) -> None:
         """Report what `c` leaves outstanding at `now`, except what is younger than the grace periods."""
         for p in c.pending:
+            self._settle(p, False)
             if not p.reported and now - p.time_ns >= resp_grace:
                 p.reported = True
                 self._dispatch("unanswered", UnansweredEvent(p, why, now))
@@ -576,6 +614,7 @@ class Checker:
                 self.observer.on_link(p, None, None, None, None)
         c.pending.clear()
         for s in [s for s in self._outstanding.values() if s.connection == c.id]:
+            self._settle(s.request, True)  # its Response said code 0; the work's outcome is RP205's matter
             if not s.reported and now - s.response_ns >= delayed_grace:
                 s.reported = True
                 self._dispatch("undelayed", UndelayedEvent(s, why, now))
@@ -590,6 +629,7 @@ class Checker:
         if c is not None and g.direction is not None:
             # lines were lost: pairing on this connection cannot be trusted; start over quietly
             for p in c.pending:
+                self._settle(p, False)
                 if self.observer is not None:
                     self.observer.on_link(p, None, None, None, None)
             c.pending.clear()

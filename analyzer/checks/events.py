@@ -24,8 +24,8 @@ from analyzer.protocol.validate import CheckedRequest, Violation
 class PendingRequest:
     """A request waiting for (or linked to) its immediate Response."""
 
-    __slots__ = ("answer_conf", "args", "command", "connection", "id", "line", "rejecting", "reported", "text",
-                 "time_ns", "topic")
+    __slots__ = ("answer_conf", "args", "command", "connection", "deferred", "id", "line", "rejecting", "reported",
+                 "text", "time_ns", "topic")
 
     def __init__(self, connection: int, line: int, time_ns: int, topic: str | None, id: str | None, text: str,
                  command: CommandSpec | None, rejecting: tuple[Violation, ...], args: dict[str, Any] | None = None,
@@ -41,6 +41,9 @@ class PendingRequest:
         self.args: dict[str, Any] = {} if args is None else args  # the coerced arguments (shared, read-only)
         self.reported = reported  # a live timeout already reported it as missing its Response
         self.answer_conf = answer_conf  # how sure we are that it gets a Response at all
+        # Rejecting violations of facts we only inferred or assumed: reported once the controller has answered,
+        # because its acceptance outweighs our guess (analyzer.checks.checker.Checker._settle).
+        self.deferred: tuple[ViolationEvent, ...] = ()
 
     def __repr__(self) -> str:
         return f"PendingRequest(connection={self.connection}, line={self.line}, topic={self.topic!r}, id={self.id!r})"
@@ -96,6 +99,17 @@ class RequestEvent(NamedTuple):
 class ViolationEvent(NamedTuple):
     request: RequestEvent
     violation: Violation
+    accepted: bool = False  # the controller accepted the request (code 0) although the violation rejects it
+
+
+class SettingEvent(NamedTuple):
+    """A connection setting the lifecycle applied without a request on that connection: a new connection from an
+    IP whose SetUnits or SetResponseType set_ip_default is in force (section 6.1/6.3)."""
+
+    connection: int
+    time_ns: int
+    name: str  # "units" | "response_type"
+    value: tuple[str, ...]  # ("mm", "deg") | ("csv",)
 
 
 class ReplyEvent(NamedTuple):

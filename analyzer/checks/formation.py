@@ -9,14 +9,22 @@ from __future__ import annotations
 from analyzer.checks.checker import Context
 from analyzer.checks.events import ViolationEvent
 from analyzer.checks.registry import rule
+from analyzer.protocol.spec import Severity
 from analyzer.protocol.validate import FORMATION_RULES
 
 
 def report_violation(ctx: Context, ev: ViolationEvent) -> None:
     r, v = ev.request, ev.violation
+    message = v.message
+    if ev.accepted:
+        # The controller is the better witness than a fact we only inferred or assumed: one warning, and
+        # spec-diff lists the disagreement (no RP211 "controller bug" either).
+        message += (f"; rules/ has this as {v.confidence.label} only, and this controller accepted the request "
+                    "(code 0): see `spec-diff`")
     ctx.emit(
         v.rule,
-        v.message,
+        message,
+        max_severity=Severity.WARNING if ev.accepted else None,
         confidence=v.confidence,
         connection=r.connection,
         line=r.line.index,

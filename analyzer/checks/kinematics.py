@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import Any
 
 from analyzer.checks.checker import Context
-from analyzer.checks.events import ReplyEvent, RequestEvent
+from analyzer.checks.events import ReplyEvent, RequestEvent, SettingEvent
 from analyzer.checks.registry import rule
 from analyzer.kinematics.replay import KinematicReplay
 
@@ -40,6 +40,13 @@ def install(ctx: Context, hooks: dict[str, list[Callable[[Context, Any], None]]]
     ctx.kinematics = _State(KinematicReplay(ctx.cell, ctx.spec))
     hooks.setdefault("request", []).insert(0, _on_request)
     hooks.setdefault("reply", []).insert(0, _on_reply)
+    hooks.setdefault("setting", []).insert(0, _on_setting)
+
+
+def _on_setting(ctx: Context, ev: SettingEvent) -> None:
+    st: _State | None = ctx.kinematics
+    if st is not None and ev.name == "units" and len(ev.value) == 2:
+        st.replay.set_units(ev.connection, ev.value[0], ev.value[1])
 
 
 def _on_request(ctx: Context, ev: RequestEvent) -> None:

@@ -23,13 +23,16 @@ def summary(result: CheckResult) -> dict[str, int]:
 
 
 def to_json(result: CheckResult) -> dict[str, Any]:
-    return {
+    out = {
         "capture": result.capture,
         "api_version": result.spec.version,
         "tool_version": analyzer.__version__,
         "summary": summary(result),
         "findings": [g.to_json() for g in result.groups.sorted()],
     }
+    if result.spec.overlay is not None:  # an added field: which site overlay the findings were judged with
+        out["rules_overlay"] = result.spec.overlay
+    return out
 
 
 def _counterpart(result: CheckResult, f: Finding) -> tuple[str, str] | None:

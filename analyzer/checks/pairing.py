@@ -88,7 +88,9 @@ def response_id_mismatch(ctx: Context, ev: ReplyEvent) -> None:
     got = r.id if isinstance(r.id, str) else None
     if got == p.id:
         return
-    conf = Confidence.DOCUMENTED if r.kind is ReplyKind.RESPONSE else Confidence.ASSUMED
+    # Section 3.3: "If a client provided an id, the same id will be returned in the responses" (all of them; the
+    # Feedback and DelayedResponse templates carry it too).
+    conf = Confidence.DOCUMENTED
     what = f"id {got}" if got is not None else "no id"
     ctx.emit("response-id-mismatch", f"{r.kind.value} carries {what}, the request (line {p.line}) has id {p.id}",
              confidence=conf, key=r.kind.value, **_at_reply(ev))  # type: ignore[arg-type]
@@ -157,8 +159,13 @@ def accepted_invalid_request(ctx: Context, ev: ReplyEvent) -> None:
     p = ev.request
     if p is None or not p.rejecting or ev.reply.kind is not ReplyKind.RESPONSE or ev.reply.code != 0:
         return
-    v = p.rejecting[0]
-    conf = min(x.confidence for x in p.rejecting)
+    # Only a documented fact makes an accepting controller wrong; against an inferred or assumed one it is the
+    # better witness (the formation finding itself says so, and spec-diff lists it).
+    documented = [x for x in p.rejecting if x.confidence >= Confidence.DOCUMENTED]
+    if not documented:
+        return
+    v = documented[0]
+    conf = min(x.confidence for x in documented)
     ctx.emit("accepted-invalid-request", f"the controller accepted {p.topic or 'the request'} (code 0) although "
              f"it must be rejected: {v.message} [{v.rule}]", confidence=conf, key=f"{v.rule}|{v.key}",
              **_at_reply(ev))  # type: ignore[arg-type]
@@ -196,6 +203,9 @@ def slow_response(ctx: Context, ev: ReplyEvent) -> None:
         return
     dt = ev.time_ns - p.time_ns
     limit = ctx.config.thresholds.slow_response_s
+    own = p.command.slow_response_s if p.command is not None else None
+    if own is not None and own.value > limit:
+        limit = own.value  # Connect, EnterOperationMode: connecting the robots may take this long
     if dt > limit * 1e9:
         ctx.emit("slow-response", f"{ev.reply.topic} Response after {dt / 1e9:.3f} s (threshold {limit:g} s)",
                  key="slow", **_at_reply(ev))  # type: ignore[arg-type]
@@ -225,3 +235,31 @@ def csv_field_count(ctx: Context, ev: ReplyEvent) -> None:
     ctx.emit("csv-field-count", f"{r.wire_topic} has {len(r.fields)} fields after the code, the spec says "
              f"{expected} ({', '.join(rs.csv_fields) or 'none'})", confidence=rs.confidence,
              key=f"{r.wire_topic}|{len(r.fields)}", **_at_reply(ev))  # type: ignore[arg-type]
+
+
+@rule("data-on-error-reply", "reply")
+def data_on_error_reply(ctx: Context, ev: ReplyEvent) -> None:
+    r = ev.reply
+    if r.format is not ReplyFormat.YAML or r.code == 0:
+        return
+    # The seq is the pairing key every reply of a long command carries (section 3.3), not returned data.
+    extra = [k for k in r.data if k != "seq"] if isinstance(r.data, dict) else []
+    if extra:
+        ctx.emit("data-on-error-reply", f"{r.kind.value} with error {r.code} also carries data "
+                 f"({', '.join(map(str, extra[:4]))}): if an error occurs, data is not returned",
+                 key="data", **_at_reply(ev))  # type: ignore[arg-type]
+    elif r.error_msg is None:
+        ctx.emit("data-on-error-reply", f"{r.kind.value} error {r.code} has no msg: the error key holds code and msg",
+                 key="msg", **_at_reply(ev))  # type: ignore[arg-type]
+
+
+@rule("delayed-without-seq", "reply")
+def delayed_without_seq(ctx: Context, ev: ReplyEvent) -> None:
+    r = ev.reply
+    s = ev.seq_state
+    if r.kind is not ReplyKind.DELAYED or r.seq is not None or s is None:
+        return
+    topic = s.request.topic if s.request is not None else r.topic
+    ctx.emit("delayed-without-seq", f"{topic} DelayedResponse carries no seq; its Response announced seq {s.seq} "
+             "(both the immediate and the delayed response carry the globally unique seq)",
+             key=r.format.value, **_at_reply(ev))  # type: ignore[arg-type]

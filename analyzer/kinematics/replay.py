@@ -342,12 +342,15 @@ class KinematicReplay:
 
     def _r_SetUnits(self, req: Req, reply: Reply, t: int, line: int) -> None:
         a = req.args
-        length = str(a.get("length", "mm")).strip().lower()
-        angle = str(a.get("angle", "deg")).strip().lower()
+        self.set_units(req.connection, str(a.get("length", "mm")), str(a.get("angle", "deg")))
+
+    def set_units(self, connection: int, length: str, angle: str) -> None:
+        """The units in force on a connection: its own SetUnits, or its IP's set_ip_default."""
+        length, angle = length.strip().lower(), angle.strip().lower()
         length = _LENGTH_ALIASES.get(length, length)
         angle = _ANGLE_ALIASES.get(angle, angle)
         if length in LENGTH_MM and angle in ANGLE_DEG:
-            self._units[req.connection] = Units(length, angle)
+            self._units[connection] = Units(length, angle)
 
     def _r_SetMaxLinearSpeed(self, req: Req, reply: Reply, t: int, line: int) -> None:
         st = self._robots.get(str(req.args.get("robot_name", "")))
@@ -370,7 +373,7 @@ class KinematicReplay:
     def _r_AddBox(self, req: Req, reply: Reply, t: int, line: int) -> None:
         a = req.args
         name = str(a.get("box_name", ""))
-        dims = _floats(a.get("dimensions"))
+        dims = _floats(a["size"] if "size" in a else a.get("dimensions"))
         if not name or dims is None or len(dims) != 3:
             return
         size = np.asarray(dims, dtype=float) * req.units.lf
@@ -699,7 +702,7 @@ class KinematicReplay:
                 r0 = ck.check(q)
                 consider(r0.collision, r0.min_distance_mm, np.asarray(q), frac, r0.pair, how)
             if not observed and not direct:
-                self._emit("path-not-observed", f"{what}: {g.move_type} move, the path is the controller's and the"
+                self._emit("path-not-observed", f"{what}: {_move_kind(g.move_type)} move, the path is the controller's and the"
                            " capture shows no configuration during it: only its endpoints were checked", req,
                            Confidence.DOCUMENTED, time_ns=t1, key=f"{st.name}:{g.move_type}",
                            related_line=delayed_line)
@@ -885,3 +888,8 @@ def _looks_like_radians(vals: Sequence[float]) -> bool:
         if k != 0 and abs(v - k * math.pi / 2) < 0.002 and abs(v - round(v)) > 0.01:
             return True
     return False
+
+
+def _move_kind(move_type: str) -> str:
+    """How a move type reads in a message: `roadmap`, or `move_type 0` for the integer codes a real cell sent."""
+    return f"move_type {move_type}" if move_type.isdigit() else move_type

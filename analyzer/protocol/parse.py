@@ -157,7 +157,10 @@ def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
         return Reply(topic, kind, ReplyFormat.CSV, code, None, None, None, {}, fields, wire_topic)
     cmd, kind = resolved
     reply_spec = cmd.replies.get(kind)
-    data = _name_fields(reply_spec.csv_fields, fields) if reply_spec is not None and fields else {}
+    names = reply_spec.csv_fields if reply_spec is not None else ()
+    if code != 0 and kind is not ReplyKind.RESPONSE and fields and "seq" in names:
+        names = ("seq",)  # a failed Feedback/DelayedResponse keeps only its seq
+    data = _name_fields(names, fields) if fields else {}
     raw_seq = data.get("seq")
     seq = _int(raw_seq) if isinstance(raw_seq, str) else None
     return Reply(cmd.name, kind, ReplyFormat.CSV, code, None, None, seq, data, fields, wire_topic)

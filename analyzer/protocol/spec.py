@@ -40,7 +40,10 @@ class Confidence(IntEnum):
 
     ASSUMED = 0
     INFERRED = 1
-    DOCUMENTED = 2
+    # A site's own controller did it (a rules overlay written by `spec-diff --write-overlay`): better evidence
+    # than our inference for that firmware, still below the vendor's text.
+    OBSERVED = 2
+    DOCUMENTED = 3
 
     @property
     def label(self) -> str:
@@ -51,7 +54,7 @@ class Confidence(IntEnum):
         try:
             return cls[str(text).upper()]
         except KeyError:
-            raise SpecError(f"{where}: confidence {text!r} is not documented|inferred|assumed") from None
+            raise SpecError(f"{where}: confidence {text!r} is not documented|observed|inferred|assumed") from None
 
 
 class Severity(IntEnum):
@@ -112,6 +115,9 @@ class ArgSpec:
     note: str | None = None
     segment_of: str | None = None  # SEGMENTS: the command whose arguments describe one segment
     segment_without: tuple[str, ...] = ()  # ... minus these keys (given once for the whole list)
+    segment_optional: tuple[str, ...] = ()  # ... and these keys optional in a segment (the whole list's apply)
+    max_items: int | None = None  # SEGMENTS / lists: at most this many elements
+    accepted: frozenset[str] = frozenset()  # values a controller accepted although the row's type rejects them
 
     def conf(self, what: str) -> Confidence:
         """Confidence of one field of this row (`range`, `default`, `allowed`, `type`), else the row's."""
@@ -175,6 +181,12 @@ class CommandSpec:
     unsupported: tuple[Combination, ...] = ()
     examples: tuple[Example, ...] = ()
     notes: str | None = None
+    # How sure we are that `args` lists every key the controller knows: RP115 (unknown-argument) rests on it.
+    args_complete: Fact[bool] = field(default_factory=lambda: Fact(True, Confidence.ASSUMED))
+    # The longest an immediate Response may take before RP214, when this command is known to take longer than
+    # the general threshold (Connect, EnterOperationMode); None: the configured threshold alone.
+    slow_response_s: Fact[float] | None = None
+    only_in: str | None = None  # a topic of another API version (e.g. '2.0'): named, not in this version
     _by_key: Mapping[str, ArgSpec] = field(default_factory=dict, repr=False)
 
     def arg(self, key: str) -> ArgSpec | None:
@@ -237,6 +249,7 @@ class ApiSpec:
     error_policy: Mapping[str, Fact[int]]
     catalog: Catalog
     source_dir: Path
+    overlay: str | None = None  # the rules overlay applied over rules/, if any (its path as given)
     _by_lower: Mapping[str, CommandSpec] = field(default_factory=dict, repr=False)
     _csv_topics: Mapping[str, tuple[CommandSpec, ReplyKind]] = field(default_factory=dict, repr=False)
 
@@ -346,7 +359,7 @@ def _names_fact(r: _Reader, raw: dict[str, Any], key: str, path: str) -> Fact[fr
     return Fact(frozenset(str(v) for v in vals), f.confidence, f.source, f.note)
 
 
-_FIELD_CONF = ("range", "default", "allowed", "type", "required", "units", "length")
+_FIELD_CONF = ("range", "default", "allowed", "type", "required", "units", "length", "max_items")
 
 
 def _arg(r: _Reader, raw: object, path: str, parent_conf: Confidence | None) -> ArgSpec:
@@ -388,6 +401,12 @@ def _arg(r: _Reader, raw: object, path: str, parent_conf: Confidence | None) -> 
             _arg(r, a, f"{path}.args[{i}]", conf) for i, a in enumerate(r.seq(m["args"], f"{path}.args"))
         )
     required = m.get("required")
+    max_items = m.get("max_items")
+    if max_items is not None and not (isinstance(max_items, int) and not isinstance(max_items, bool)):
+        raise r.fail(f"{path}.max_items", "expected an integer")
+    accepted = m.get("accepted") or []
+    if not isinstance(accepted, list):
+        raise r.fail(f"{path}.accepted", "expected a list of values")
     segment_of = _opt_str(m.get("segment_of"))
     if arg_type is ArgType.SEGMENTS and segment_of is None:
         raise r.fail(f"{path}.segment_of", "a segments argument names the command a segment is validated as")
@@ -407,6 +426,9 @@ def _arg(r: _Reader, raw: object, path: str, parent_conf: Confidence | None) -> 
         note=_opt_str(m.get("note") or m.get("notes")),
         segment_of=segment_of,
         segment_without=tuple(str(k) for k in (m.get("segment_without") or ())),
+        segment_optional=tuple(str(k) for k in (m.get("segment_optional") or ())),
+        max_items=max_items,
+        accepted=frozenset("" if v is None else str(v).lower() if isinstance(v, bool) else str(v) for v in accepted),
     )
 
 
@@ -479,6 +501,13 @@ def _command(r: _Reader, name: str, raw: object) -> CommandSpec:
     replaced = m.get("replaced_by")
     if isinstance(replaced, dict):
         replaced = replaced.get("value")
+    args_complete = _bool_fact(r, m, "args_complete", path, True)
+    slow: Fact[float] | None = None
+    if m.get("slow_response_s") is not None:
+        sf = r.fact(m["slow_response_s"], f"{path}.slow_response_s")
+        if not _is_num(sf.value):
+            raise r.fail(f"{path}.slow_response_s.value", "expected a number of seconds")
+        slow = Fact(float(sf.value), sf.confidence, sf.source, sf.note)
     return CommandSpec(
         name=name,
         section=r.string(m.get("section", ""), f"{path}.section"),
@@ -497,6 +526,9 @@ def _command(r: _Reader, name: str, raw: object) -> CommandSpec:
         unsupported=tuple(unsupported),
         examples=tuple(examples),
         notes=_opt_str(m.get("notes") or m.get("note")),
+        args_complete=args_complete,
+        slow_response_s=slow,
+        only_in=_opt_str(m.get("only_in")),
         _by_key={a.key: a for a in args},
     )
 
@@ -521,8 +553,8 @@ def _formation(r: _Reader, raw: object) -> Formation:
     return Formation(
         Fact(int(mrb.value), mrb.confidence, mrb.source, mrb.note),
         Fact(pattern, sp.confidence, sp.source, sp.note),
-        frozenset(str(v) for v in true_vals),
-        frozenset(str(v) for v in false_vals),
+        frozenset(str(v).lower() for v in true_vals),  # compared lower-cased: section 3.2.2 says case-insensitive
+        frozenset(str(v).lower() for v in false_vals),
         r.conf(b, "formation.booleans"),
         Fact(frozenset("" if v is None else str(v) for v in (nl.value or [])), nl.confidence, nl.source, nl.note),
         Fact(tuple(str(v) for v in (rt.value or [])), rt.confidence),
@@ -644,13 +676,25 @@ def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name:
     )
 
 
-@functools.lru_cache(maxsize=4)
-def load_spec(rules_dir: Path | None = None) -> ApiSpec:
-    """Load and validate the API spec and rule catalog; raises SpecError with a one-line message."""
+@functools.lru_cache(maxsize=8)
+def load_spec(rules_dir: Path | None = None, overlay: Path | None = None) -> ApiSpec:
+    """Load and validate the API spec and rule catalog, with a site's rules overlay applied over it when given
+    (analyzer.protocol.overlay); raises SpecError with a one-line message."""
     d = rules_dir or default_rules_dir()
     api_path = d / API_FILE
     cat_path = d / CATALOG_FILE
-    return build_spec(_read_yaml(api_path), _read_yaml(cat_path), d, _display(api_path), _display(cat_path))
+    api_raw = _read_yaml(api_path)
+    if overlay is not None:
+        from analyzer.protocol.overlay import OverlayError, apply_overlay
+
+        try:
+            api_raw = apply_overlay(api_raw, _read_yaml(overlay), _display(overlay))
+        except OverlayError as exc:
+            raise SpecError(str(exc)) from None
+    spec = build_spec(api_raw, _read_yaml(cat_path), d, _display(api_path), _display(cat_path))
+    if overlay is not None:
+        spec = dataclasses.replace(spec, overlay=_display(overlay))
+    return spec
 
 
 def _display(p: Path) -> str:

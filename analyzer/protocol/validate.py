@@ -18,7 +18,7 @@ from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.inline_yaml import Value
 from analyzer.protocol.messages import ParseError, Request
 from analyzer.protocol.parse import decode, parse_request
-from analyzer.protocol.spec import ApiSpec, ArgSpec, ArgType, CommandSpec, Confidence
+from analyzer.protocol.spec import ApiSpec, ArgSpec, ArgType, CommandSpec, Confidence, Fact
 
 # Every catalog rule a Violation of check_line can carry (the RP1xx family), and of those, the ones whose
 # violation makes the controller refuse the request (RP102: it drops it and closes the connection).
@@ -119,7 +119,9 @@ class _Validator:
     # -- arguments -------------------------------------------------------------------------------------
 
     def args(self, provided: dict[str, Value], specs: tuple[ArgSpec, ...], by_key: dict[str, ArgSpec] | None,
-             prefix: str) -> dict[str, Any]:
+             prefix: str, complete: Fact[bool] | None = None, optional: tuple[str, ...] = ()) -> dict[str, Any]:
+        """`complete`: how sure we are that `specs` is every key there is (RP115 rests on it; a list known to be
+        incomplete reports no unknown key). `optional`: keys not required here (a CombinedMove segment's)."""
         by_key = by_key if by_key is not None else {a.key: a for a in specs}
         out: dict[str, Any] = {}
         unknown = [k for k in provided if k not in by_key]
@@ -128,18 +130,22 @@ class _Validator:
                 value = self.value(provided[a.key], a, f"{prefix}{a.key}")
                 if value is not _INVALID:
                     out[a.key] = value
-            elif a.required:
+            elif a.required and a.key not in optional:
                 near = difflib.get_close_matches(a.key, unknown, n=1, cutoff=0.6)
                 hint = f" ('{near[0]}' looks like a misspelling)" if near else ""
                 self.add("missing-required-argument", f"required argument '{a.key}' is missing{hint}",
                          f"{prefix}{a.key}", a.type.value, near[0] if near else None, a.conf("required"))
             elif a.default is not None:
                 out[a.key] = a.default
+        if complete is not None and not complete.value:
+            return out
+        # "Irrelevant keys are ignored" is documented; that this key is irrelevant rests on our argument list.
+        conf = min(Confidence.DOCUMENTED, complete.confidence) if complete is not None else Confidence.ASSUMED
         for k in unknown:
             near = difflib.get_close_matches(k, list(by_key), n=1, cutoff=0.6)
             hint = f"; did you mean '{near[0]}'? It falls back to its default" if near else ""
             self.add("unknown-argument", f"'{k}' is not an argument of this topic and is ignored{hint}",
-                     f"{prefix}{k}", near[0] if near else None, k, Confidence.DOCUMENTED)
+                     f"{prefix}{k}", near[0] if near else None, k, conf)
         return out
 
     def value(self, v: Value, a: ArgSpec, key: str) -> Any:
@@ -147,11 +153,13 @@ class _Validator:
         conf_type = a.conf("type")
         if t is ArgType.ANY:
             return v
+        if a.accepted and isinstance(v, str) and v in a.accepted:
+            return v  # a site's controller accepted exactly this value (rules overlay)
         if t is ArgType.MAPPING:
             if not isinstance(v, dict):
                 self.add("invalid-argument-value", f"'{key}' must be a mapping", key, "mapping", _show(v), conf_type)
                 return _INVALID
-            return self.args(v, a.args, None, f"{key}.") if a.args else v
+            return self.args(v, a.args, None, f"{key}.", Fact(True, a.conf("type"))) if a.args else v
         if t is ArgType.SEGMENTS:
             return self.segments(v, a, key)
         if t in (ArgType.POSE, ArgType.FLOATS, ArgType.NAMES):
@@ -165,12 +173,17 @@ class _Validator:
             return v
         if t is ArgType.BOOL:
             f = self.spec.formation
-            if v in f.true_values:
+            low = v.lower()  # section 3.2.2: "integers or case insensitive strings"
+            if low in f.true_values:
                 return True
-            if v in f.false_values:
+            if low in f.false_values:
                 return False
+            conf = f.booleans_confidence
+            if _as_int(v) is not None:
+                # Integers are accepted; the seed lists only 1 and 0, so what another integer means is our guess.
+                conf = min(conf, Confidence.INFERRED)
             self.add("invalid-boolean", f"'{key}' is {v!r}, not an accepted boolean spelling", key,
-                     "y|yes|true|on|1 or n|no|false|off|0", v, f.booleans_confidence)
+                     "y|yes|true|on|1 or n|no|false|off|0 (any case)", v, conf)
             return _INVALID
         if t is ArgType.ENUM:
             low = v.lower()
@@ -226,6 +239,10 @@ class _Validator:
             return _INVALID
         if cmd is None:  # the loader rejects a segment_of that names no command
             return v
+        if a.max_items is not None and len(v) > a.max_items:
+            self.add("argument-out-of-range", f"'{key}' has {len(v)} segments, at most {a.max_items} are accepted",
+                     key, f"<= {a.max_items} segments", str(len(v)), a.conf("max_items"))
+            return _INVALID
         specs = tuple(x for x in cmd.args if x.key not in a.segment_without)
         out = []
         for i, seg in enumerate(v):
@@ -234,7 +251,7 @@ class _Validator:
                 self.add("invalid-argument-value", f"'{where}' must be a mapping of {cmd.name} arguments", where,
                          "mapping", _show(seg), a.conf("type"))
                 return _INVALID
-            coerced = self.args(seg, specs, None, f"{where}.")
+            coerced = self.args(seg, specs, None, f"{where}.", cmd.args_complete, a.segment_optional)
             self.command_rules(cmd, seg, coerced, f"{where}.")
             out.append(coerced)
         return out
@@ -316,10 +333,15 @@ def validate_request(req: Request, spec: ApiSpec) -> CheckedRequest:
         v.add("missing-topic", "'topic' is not a topic name", "topic", "a topic name", _show(topic))
         return CheckedRequest(req, None, {}, tuple(v.out))
     cmd = spec.command(topic)
+    if cmd is not None and cmd.only_in is not None:
+        # That it is gone rests on the 2.4 contents not listing it; a controller that still answers it outweighs us.
+        v.add("unknown-topic", f"{cmd.name} is a {cmd.only_in} topic, not in the {spec.version} API", "topic", None,
+              topic, Confidence.INFERRED)
+        return CheckedRequest(req, None, {}, tuple(v.out))
     if cmd is None:
         near = spec.suggest_topic(topic)
         hint = f"; did you mean {near}?" if near else ""
-        v.add("unknown-topic", f"topic '{topic}' is not in the 2.4 API{hint}", "topic", near, topic)
+        v.add("unknown-topic", f"topic '{topic}' is not in the {spec.version} API{hint}", "topic", near, topic)
         return CheckedRequest(req, None, {}, tuple(v.out))
     if cmd.deprecated.value:
         by = f"; use {cmd.replaced_by}" if cmd.replaced_by else ""
@@ -343,7 +365,7 @@ def validate_request(req: Request, spec: ApiSpec) -> CheckedRequest:
     else:
         v.add("invalid-argument-value", "'data' must be a mapping of arguments", "data", "mapping", _show(data))
         return CheckedRequest(req, cmd, {}, tuple(v.out))
-    args = v.args(provided, cmd.args, dict(cmd._by_key), "data.")
+    args = v.args(provided, cmd.args, dict(cmd._by_key), "data.", cmd.args_complete)
     v.command_rules(cmd, provided, args, "data.")
     return CheckedRequest(req, cmd, args, tuple(v.out))
 
