@@ -14,6 +14,7 @@ meta:
     robot_yaml: "shared/spec/robot.yaml (+ robot_gaps.md): section 7 facts; early-2.x Move text (move_early), 1.x code"
     project_scene_yaml: "shared/spec/project_scene.yaml (+ project_scene_gaps.md): sections 6, 8, 9; page-history diffs S5-S8"
     architecture: "shared/design/architecture.md: 'Facts the spec does not settle' (project conventions, adopted as assumed)"
+    vendor_client: "shared/spec/vendor-client-2.0-facts.md: the vendor's own 2.0 Python client (repository kevin-ur/rpc_python_manager2.0, lib/PythonASCIICommander.py = vc:PythonASCIICommander.py) and a real UR5 cell program driving a controller with it (control_ur.py = vc:control_ur.py). 2.0 facts: they raise an assumed fact to inferred, never to documented"
 
 formation:
   max_request_bytes: {value: 2048, confidence: assumed, source: "seed:3.1",
@@ -41,13 +42,17 @@ conventions:
   csv_feedback_suffix: {value: Feedback, confidence: documented, source: "seed:3.3"}
   csv_delayed_suffix: {value: Result, confidence: inferred, source: "seed:1 revision 2022/05/12",
     note: "documented only for CreateTarget (CreateTargetResult); 1.x used MoveResult; generalised to every topic"}
-  seq_in_yaml: {value: data.seq, confidence: assumed, source: architecture}
-  seq_in_csv: {value: first field after code, confidence: assumed, source: architecture}
-  yaml_success_has_no_error_key: {value: true, confidence: assumed, source: architecture,
+  seq_in_yaml: {value: data.seq, confidence: inferred, source: "architecture; vc:PythonASCIICommander.py (reads data.seq of the Response)"}
+  seq_in_csv: {value: last field, confidence: inferred, source: "vc:PythonASCIICommander.py",
+    note: "the vendor client reads the seq from the last field of a reply with more than two fields; for replies whose only field is the seq this is also the first field after the code"}
+  yaml_success_has_no_error_key: {value: true, confidence: inferred, source: "architecture; vc:PythonASCIICommander.py (no error key means code 0)",
     note: "seed: the error key is optional and present 'if a problem has occurred'; vendor example success reply '{topic: ClearFaults,type: Response}' has none"}
   yaml_error_has_no_data: {value: true, confidence: documented, source: "seed:3.3", note: "'If an error occurs, data will not be returned.'"}
   csv_error_has_no_fields: {value: true, confidence: assumed,
-    note: "a refused request's CSV reply is 'Topic,code' only (no seq, no results); RP215 counts fields on code 0 replies only"}
+    note: "a refused request's immediate CSV Response is 'Topic,code' only (no seq announced, no results); RP215 counts fields on code 0 replies only. A failed Feedback or DelayedResponse keeps its seq ('MoveResult,2002,12'): seed 3.3, both responses carry the seq"}
+  error_delayed_keeps_seq: {value: true, confidence: documented, source: "seed:3.3",
+    note: "'Both the immediate and delayed responses will have a globally unique sequence number'. YAML: data: {seq: N} beside the error (the seq is the pairing key, not returned data: RP216 ignores it)"}
+  reply_kind_csv: {value: "a reply that starts with '{' is YAML, anything else CSV; a Feedback names 'Feedback' in its first field", confidence: inferred, source: "vc:PythonASCIICommander.py"}
   csv_always_has_code: {value: true, confidence: documented, source: "seed:3.3"}
   csv_omits_id: {value: true, confidence: documented, source: "seed:3.3"}
   yaml_echoes_id: {value: true, confidence: documented, source: "seed:3.2"}
@@ -231,11 +236,11 @@ commands:
     args:
       - {key: length, type: enum, required: false, default: mm, allowed: [m, cm, mm, ft, in],
          aliases: {'0': m, meter: m, '1': cm, centimeter: cm, '2': mm, millimeter: mm, '3': ft, foot: ft, '4': in, inch: in},
-         confidence: documented, default_confidence: assumed, source: "project_scene.yaml:S5",
+         confidence: documented, default_confidence: inferred, source: "project_scene.yaml:S5; vc:PythonASCIICommander.py (integer codes: length 0 m, 1 cm, 2 mm, 3 ft, 4 in; angle 0 rad, 1 deg; default mm and deg)",
          note: "optional (assumed): an omitted key takes the default per seed 3.2.1, i.e. mm. The vendor alias lists end in a trailing comma; plurals (meters...) may also be accepted"}
       - {key: angle, type: enum, required: false, default: deg, allowed: [rad, deg],
          aliases: {'0': rad, rads: rad, radian: rad, '1': deg, degs: deg, degree: deg, degrees: deg, "\u00b0": deg},
-         confidence: documented, default_confidence: assumed, source: "project_scene.yaml:S5",
+         confidence: documented, default_confidence: inferred, source: "project_scene.yaml:S5; vc:PythonASCIICommander.py (integer codes: length 0 m, 1 cm, 2 mm, 3 ft, 4 in; angle 0 rad, 1 deg; default mm and deg)",
          note: "the documented alias '\u00b0' is not ASCII, so sending it also triggers RP117 (contradiction in the vendor doc)"}
       - {key: set_ip_default, type: bool, required: false, default: false, confidence: documented, default_confidence: assumed,
          source: "project_scene.yaml:S5"}
@@ -344,7 +349,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args: []
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [project_name], csv_fields: [project_name], confidence: assumed, note: "empty string when no project is loaded (assumed)"}
@@ -363,7 +368,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args: []
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -384,7 +389,7 @@ commands:
     args:
       - {key: project_name, type: name, required: false, confidence: documented, source: "seed:1 revisions 2022/12/03, 2023/03/24",
          note: "optional since 2.3; omitting it clears the default project"}
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -406,11 +411,12 @@ commands:
     args:
       - {key: connect, type: bool, required: false, default: true, confidence: documented, type_confidence: assumed, default_confidence: assumed,
          source: "seed:1 revision 2023/06/12; architecture", note: "since 2.4: connect the project's robots first unless connect: false (then they must already be connected)"}
-    seq: {value: true, confidence: assumed, note: "connecting robots and starting motion planning takes time (1.x had BEGIN_OPERATION_MODE_TIMEOUT)"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py",
+      note: "the vendor client expects no DelayedResponse for EnterOperationMode; it waits up to 60 s for the immediate Response instead"}
+    slow_response_s: {value: 60, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "connecting many robots can take a while: the vendor client waits 60 s"}
     feedback: {value: false, confidence: assumed}
     replies:
-      Response: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed}
-      DelayedResponse: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed, note: "mode becomes OPERATION when this arrives with code 0"}
+      Response: {yaml_keys: [], csv_fields: [], confidence: inferred, source: "vc:PythonASCIICommander.py", note: "mode becomes OPERATION when this arrives with code 0"}
     modes: {value: [CONFIG], confidence: inferred, source: "project_scene.yaml:EnterOperationMode (1.x BeginOperationMode CONFIG->OPERATION)"}
     requires: {value: [project_loaded], confidence: assumed,
       note: "with connect: false also robot_connected (documented via ClearFaults: Connect needed before EnterOperationMode after reset_connection: false)"}
@@ -418,10 +424,8 @@ commands:
     examples:
       - {kind: request, text: '{topic: EnterOperationMode, id: 10}', valid: true}
       - {kind: request, text: '{topic: EnterOperationMode, id: 11, data: {connect: false}}', valid: true}
-      - {kind: yaml_response, text: '{topic: EnterOperationMode, type: Response, id: 10, data: {seq: 2}}'}
-      - {kind: yaml_response, text: '{topic: EnterOperationMode, type: DelayedResponse, id: 10, data: {seq: 2}}'}
-      - {kind: csv_response, text: 'EnterOperationMode,0,2'}
-      - {kind: csv_response, text: 'EnterOperationModeResult,0,2'}
+      - {kind: yaml_response, text: '{topic: EnterOperationMode, type: Response, id: 10}'}
+      - {kind: csv_response, text: 'EnterOperationMode,0'}
       - {kind: csv_response, text: 'EnterOperationMode,2004'}
       - {kind: request, text: '{topic: EnterOperationMode, data: {connect: sure}}', valid: false, violation: invalid-boolean}
     notes: "1.x name: BeginOperationMode (1.x CSV reply 'BeginOperationMode,0,OPERATION')."
@@ -433,7 +437,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args: []
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -581,8 +585,12 @@ commands:
     since: '2.0'
     deprecated: {value: false, confidence: documented}
     replaced_by: null
-    args: []
-    seq: {value: false, confidence: assumed}
+    args:
+      - {key: workcell_preset, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: robot_name, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "omitted: every active robot"}
+    args_complete: {value: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "no DelayedResponse; the client waits up to 60 s for the Response"}
+    slow_response_s: {value: 60, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "connecting many robots can take a while"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -594,7 +602,8 @@ commands:
       - {kind: yaml_response, text: '{topic: Connect, type: Response, id: 22}'}
       - {kind: yaml_response, text: '{topic: Connect, type: Response, id: 22, error: {code: 1003, msg: CONNECTION_ERROR}}'}
       - {kind: csv_response, text: 'Connect,0'}
-    notes: "No arguments (assumed): connects every active robot of the loaded project. Needed before EnterOperationMode after ClearFaults with reset_connection: false (documented, S6)."
+      - {kind: request, text: '{data: {}, topic: Connect}', valid: true, source: "vc:PythonASCIICommander.py (empty data)"}
+    notes: "Optional workcell_preset and robot_name (vendor 2.0 client); without them it connects every active robot of the loaded project. Needed before EnterOperationMode after ClearFaults with reset_connection: false (documented, S6)."
 
   Disconnect:
     section: '7.4'
@@ -602,19 +611,21 @@ commands:
     since: '2.0'
     deprecated: {value: false, confidence: documented}
     replaced_by: null
-    args: []
-    seq: {value: false, confidence: assumed}
+    args:
+      - {key: robot_name, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "omitted: every robot"}
+    args_complete: {value: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
-    modes: {value: [CONFIG], confidence: assumed}
+    modes: {value: [CONFIG], confidence: inferred, source: "vc:PythonASCIICommander.py", note: "succeeds only in CONFIG mode; robots return to Initialized"}
     requires: {value: [project_loaded], confidence: assumed}
     persisted: {value: false, confidence: assumed}
     examples:
       - {kind: request, text: '{topic: Disconnect, id: 23}', valid: true}
       - {kind: yaml_response, text: '{topic: Disconnect, type: Response, id: 23}'}
       - {kind: csv_response, text: 'Disconnect,0'}
-    notes: "No arguments (assumed): disconnects every robot."
+    notes: "Optional robot_name (vendor 2.0 client): all robots unless one is named."
 
   AcquireControl:
     section: '7.5'
@@ -623,8 +634,9 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: preset_name, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "preset to use from here on (omitted: the active one)"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -645,8 +657,9 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: preset_name, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "preset to use from here on (omitted: the active one)"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -671,7 +684,7 @@ commands:
          note: "value key, units and maximum not recovered (a maximum exists: corrected 2022/06/17); required unless reset is true"}
       - {key: reset, type: bool, required: false, default: false, confidence: inferred, default_confidence: assumed,
          source: "robot.yaml:doc24 revision 2022/06/14", note: "'reset flag' named by the revision; spelling reset is ours; true restores the robot's default limit"}
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -697,7 +710,7 @@ commands:
          note: "TCP speed cap (not Move's 0.01-1.0 fraction); key, units and range not recovered; required unless reset is true"}
       - {key: reset, type: bool, required: false, default: false, confidence: inferred, default_confidence: assumed,
          source: "robot.yaml:doc24 revision 2022/06/14"}
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -717,13 +730,18 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-      - {key: target, type: name, required: true, confidence: assumed, note: "the fallback location, a target of the robot (key is ours)"}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: enabled, type: bool, required: false, default: true, confidence: inferred, default_confidence: assumed, source: "vc:PythonASCIICommander.py",
+         note: "the vendor client always sends it; whether it may be omitted is not known"}
+      - {key: target_name, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "the alternate location (enabled, mode 0): target_name or pose"}
+      - {key: pose, type: pose, required: false, units: 'mm, deg', confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: target, type: name, required: false, confidence: assumed, note: "our earlier spelling of the alternate location, kept so old programs are not called wrong; the vendor client says target_name"}
       - {key: mode, type: enum, required: false, default: '0', allowed: ['0', '1'], confidence: documented, default_confidence: assumed,
          source: "robot.yaml:doc24 revision 2022/04/08", note: "values 0 and 1 appear in the revision text (0 with complete_move 1, or 1: uses SetInterruptBehavior's timeout); 2.5 adds multirobot"}
       - {key: timeout, type: float, required: false, units: s, confidence: documented, type_confidence: assumed,
          source: "robot.yaml:doc24 revision 2023/03/24", note: "since 2.3; default not recovered"}
-    seq: {value: false, confidence: assumed}
+      - {key: complete_move, type: bool, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "optional only when disabled (vendor client)"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -735,6 +753,7 @@ commands:
       - {kind: yaml_response, text: '{topic: SetAlternateLocation, type: Response, id: 29}'}
       - {kind: csv_response, text: 'SetAlternateLocation,0'}
       - {kind: request, text: '{topic: SetAlternateLocation, data: {robot_name: robot1, target: wait_1, mode: 3}}', valid: false, violation: invalid-argument-value}
+      - {kind: request, text: '{data: {enabled: true, mode: 0, robot_name: UR5, target_name: home}, topic: SetAlternateLocation}', valid: true, source: "vc:PythonASCIICommander.py (dialect)"}
 
   SetInterruptBehavior:
     section: '7.10'
@@ -743,12 +762,13 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-      - {key: timeout, type: float, required: false, units: s, confidence: documented, type_confidence: assumed,
-         source: "robot.yaml:doc24 revision 2022/04/08", note: "defaults changed in 2.3, values not recovered; also the alternate-location timeout"}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: timeout, type: float, required: false, default: 30.0, units: s, confidence: documented, type_confidence: inferred, default_confidence: inferred,
+         source: "robot.yaml:doc24 revision 2022/04/08; vc:PythonASCIICommander.py (a project's default is 30)", note: "also the alternate-location timeout"}
+      - {key: max_replans, type: int, required: false, default: 10, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "a project's default is 10"}
       - {key: complete_move, type: bool, required: false, confidence: documented, type_confidence: assumed,
          source: "robot.yaml:doc24 revision 2022/04/08", note: "value 1 appears in the revision text"}
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -768,9 +788,9 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-      - {key: preset_name, type: name, required: true, confidence: assumed, note: "same spelling as Move's preset_name (early-2.x key)"}
-    seq: {value: false, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "the vendor client sends it; ReleaseControl first when the axis count changes (seed 1)"}
+      - {key: preset_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -793,7 +813,7 @@ commands:
     replaced_by: null
     args:
       - {key: robot_name, type: name, required: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [active_preset, presets], csv_fields: [active_preset, 'presets*'], confidence: assumed}
@@ -818,22 +838,23 @@ commands:
          note: "[x, y, z, r, p, y]; r,p,y fixed-axis X-Y-Z, robot base frame unless ref_frame (architecture, assumed)"}
       - {key: config, type: floats, required: false, units: 'deg (revolute), mm (prismatic)', confidence: inferred, type_confidence: assumed,
          source: "seed:5 (matrix row 'config')", note: "full joint configuration incl. external axes (seed 5 footnote); key spelling from the matrix label"}
-      - {key: move_type, type: enum, required: false, default: roadmap, allowed: [roadmap, direct, planning], confidence: documented, default_confidence: assumed,
-         source: "robot.yaml:move_early (key); seed:5 (values)"}
+      - {key: move_type, type: enum, required: false, default: roadmap, allowed: [roadmap, direct, planning, '0', '1', '2'], confidence: documented, allowed_confidence: inferred, default_confidence: assumed,
+         source: "robot.yaml:move_early (key); seed:5 (values); vc:control_ur.py (integers)",
+         note: "the three names are documented (seed 5); a real 2022 cell sent move_type: 0 in CombinedMove segments and the controller ran it, so integers are accepted too (which integer means which move type is not known); that no other spelling exists is inferred"}
       - {key: speed, type: float, required: false, default: 1.0, range: [0.01, 1.0], units: fraction of max velocity, confidence: inferred, default_confidence: assumed,
          source: "robot.yaml:move_early", note: "scales max velocity only; planning moves are capped at 0.1 by the controller"}
-      - {key: interp, type: enum, required: false, default: joint, allowed: [joint, linear], confidence: inferred, allowed_confidence: assumed, default_confidence: assumed,
-         source: "robot.yaml:move_early (key)"}
-      - {key: smoothing, type: float, required: false, default: 0.0, range: [0.0, 1.0], confidence: inferred, type_confidence: assumed, default_confidence: assumed,
-         source: "robot.yaml:move_early (key)", note: "blending with the next queued move; 0 = stop at the goal"}
-      - {key: collision_check, type: bool, required: false, default: true, confidence: inferred, type_confidence: assumed, default_confidence: assumed,
-         source: "robot.yaml:move_early (key)"}
-      - {key: collision_check_dsm, type: bool, required: false, default: true, confidence: inferred, type_confidence: assumed, default_confidence: assumed,
-         source: "robot.yaml:move_early (key); seed:1 revision 2022/03/21", note: "collision checking against the dynamic scene model (frames/boxes/objects)"}
+      - {key: interp, type: enum, required: false, default: joint, allowed: [joint, linear], aliases: {j: joint, l: linear}, confidence: inferred, allowed_confidence: assumed, default_confidence: assumed,
+         source: "robot.yaml:move_early (key); vc:control_ur.py (interp: j)", note: "a real cell sent 'j' (accepted); 'l' for linear by analogy (assumed)"}
+      - {key: smoothing, type: float, required: false, default: 0.0, range: [0.0, null], confidence: inferred, type_confidence: inferred, range_confidence: assumed, default_confidence: assumed,
+         source: "robot.yaml:move_early (key); vc:control_ur.py (smoothing: 0.0 and 10.0)", note: "blending with the next queued move; 0 = stop at the goal. A real cell sent 10.0 and it ran, so no upper bound is known"}
+      - {key: collision_check, type: bool, required: false, default: true, confidence: inferred, type_confidence: inferred, default_confidence: assumed,
+         source: "robot.yaml:move_early (key); vc:control_ur.py (true/false)"}
+      - {key: collision_check_dsm, type: bool, required: false, default: true, confidence: inferred, type_confidence: inferred, default_confidence: assumed,
+         source: "robot.yaml:move_early (key); vc:control_ur.py (true/false); seed:1 revision 2022/03/21", note: "collision checking against the dynamic scene model (frames/boxes/objects)"}
       - {key: timeout, type: float, required: false, units: s, confidence: inferred, type_confidence: assumed, source: "robot.yaml:move_early (key)",
          note: "planning timeout; omitted = controller default"}
-      - {key: relative, type: bool, required: false, default: false, confidence: inferred, type_confidence: assumed, default_confidence: assumed,
-         source: "robot.yaml:move_early (key)", note: "pose/config is an offset from the current state (incl. external axes since 2.3)"}
+      - {key: relative, type: bool, required: false, default: false, confidence: inferred, type_confidence: inferred, default_confidence: assumed,
+         source: "robot.yaml:move_early (key); vc:control_ur.py (true/false)", note: "pose/config is an offset from the current state (incl. external axes since 2.3)"}
       - {key: ref_frame, type: name, required: false, confidence: inferred, source: "robot.yaml:move_early", note: "frame of pose; default robot base frame (assumed)"}
       - {key: preset_name, type: name, required: false, confidence: inferred, source: "robot.yaml:move_early; seed:1 revisions 2022/03/21, 2022/05/31",
          note: "switch to this preset for the move; omitted = active preset"}
@@ -846,6 +867,8 @@ commands:
             source: "robot.yaml:move_early", note: "seconds after move start (assumed)"}]}
       - {key: external_axes, type: any, required: false, confidence: inferred, type_confidence: assumed, source: "robot.yaml:move_early",
          note: "a mapping {<axis name>: active | <number>} whose keys are the project's axis names, so it is typed any; only with pose goals (seed 5)"}
+      - {key: ext_axes, type: any, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py",
+         note: "the 2.0 client's spelling; the 2.4 revision history says external_axes (both accepted here)"}
       - {key: costs, type: any, required: false, confidence: documented, type_confidence: assumed, source: "robot.yaml:doc24 revision 2023/03/27",
          note: "since 2.3; a mapping of cost weights whose names were not recovered, so typed any; their sum is unconstrained (2.6 note)"}
       - {key: shortest_path_only, type: bool, required: false, default: false, confidence: documented, type_confidence: assumed, default_confidence: assumed,
@@ -882,6 +905,7 @@ commands:
       - {kind: request, text: '{topic: Move, data: {robot_name: robot1, pose: [600, 0, 400]}}', valid: false, violation: invalid-argument-value}
       - {kind: request, text: '{topic: Move, data: {robot_name: robot1}}', valid: false, violation: missing-required-argument}
       - {kind: request, text: '{topic: Move, data: {robot_name: robot1, target: pick_1, sped: 0.2}}', valid: true, violation: unknown-argument, note: "accepted by the formation rules (a warning, not a rejection)"}
+      - {kind: request, text: '{data: {collision_check: true, collision_check_dsm: true, interp: j, move_type: planning, pose: [0, 0, -19, 0, 0, 0], relative: true, robot_name: UR5, smoothing: 0.0, speed: 0.08}, topic: Move}', valid: true, source: "vc:control_ur.py (dialect and values)"}
     notes: "Early-2.x structure (robot.yaml:move_early): '{topic: Move,data: {robot_name: <value>,goal: <values>,speed: <value>,move_type: <value>,smoothing: <value>,interp: <value>,collision_check: <value>,collision_check_dsm: <value>,timeout: <value>,relative: <value>,ref_frame: <value>,preset_name: <value>, trigger: {name: <value>, output: <value>, time: <value>}, external_axes: {<axis name 1>: active, <axis name 2>: <value>}}}'. Moves sent while the robot moves are queued (7.13)."
 
   CombinedMove:
@@ -891,15 +915,16 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: inferred, source: "robot.yaml:move_early (Move's key)"}
-      - {key: moves, type: segments, segment_of: Move, segment_without: [robot_name], required: true, confidence: assumed,
-         note: "the segment list: a list of mappings, each a Move data mapping without robot_name (exactly one of target/pose/config, plus move_type, speed, interp, smoothing, collision_check, relative, ref_frame, preset_name, trigger, external_axes); each segment is checked with Move's arguments, one_of and unsupported combinations (section 5 applies per segment)"}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "robot.yaml:move_early (Move's key); vc:PythonASCIICommander.py"}
+      - {key: moves, type: segments, segment_of: Move, segment_optional: [robot_name], max_items: 10, required: true, confidence: inferred, max_items_confidence: inferred,
+         source: "vc:PythonASCIICommander.py (key, up to 10 segments); vc:control_ur.py (segment values)",
+         note: "each segment is a Move data mapping with its own robot_name and speed (vendor client), checked with Move's arguments, one_of and unsupported combinations (section 5 applies per segment); a segment without robot_name takes the CombinedMove's (assumed)"}
       - {key: preset_name, type: name, required: false, confidence: inferred, source: "seed:1 revision 2022/03/21", note: "preset for the whole CombinedMove; a segment's own preset_name overrides it"}
-    seq: {value: true, confidence: inferred, source: "seed:3.3"}
+    seq: {value: true, confidence: documented, source: "seed:3.3 (a Feedback per segment before the CombinedMove's DelayedResponse)"}
     feedback: {value: true, confidence: documented, source: "seed:3.3", note: "one Feedback per completed segment, before the DelayedResponse"}
     replies:
       Response: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed, source: architecture}
-      Feedback: {yaml_keys: [seq, segment], csv_fields: [seq, segment], confidence: assumed, note: "segment = 0-based index of the finished segment; CSV topic CombinedMoveFeedback (documented suffix)"}
+      Feedback: {yaml_keys: [seq, segment], csv_fields: [segment, seq], confidence: assumed, note: "segment = 0-based index of the finished segment; CSV topic CombinedMoveFeedback (documented suffix)"}
       DelayedResponse: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed, note: "CSV topic CombinedMoveResult"}
     modes: {value: [OPERATION], confidence: assumed}
     requires: {value: [project_loaded, robot_connected, robot_control, robot_active], confidence: assumed}
@@ -910,10 +935,11 @@ commands:
       - {kind: yaml_response, text: '{topic: CombinedMove, type: Feedback, id: 40, data: {seq: 13, segment: 0}}'}
       - {kind: yaml_response, text: '{topic: CombinedMove, type: DelayedResponse, id: 40, data: {seq: 13}}'}
       - {kind: csv_response, text: 'CombinedMove,0,13'}
-      - {kind: csv_response, text: 'CombinedMoveFeedback,0,13,0'}
+      - {kind: csv_response, text: 'CombinedMoveFeedback,0,0,13', note: "seq last (vendor client reads it from the last field)"}
       - {kind: csv_response, text: 'CombinedMoveResult,0,13'}
       - {kind: request, text: '{topic: CombinedMove, data: {robot_name: robot1}}', valid: false, violation: missing-required-argument}
-    notes: "Segment list name and shape not found in any source (robot_gaps.md); `moves` is our decision. 2.2 added external_axes and triggers (per segment, assumed)."
+      - {kind: request, text: '{data: {moves: [{interp: j, move_type: 0, pose: [127.775, -50.649, 201.619, 1.724, -179.921, -179.977], relative: false, robot_name: UR5, smoothing: 10.0, speed: 1.0}], robot_name: UR5}, topic: CombinedMove}', valid: true, source: "vc:control_ur.py (dialect and values)"}
+    notes: "Segment list `moves` of up to 10 Move data mappings, each with its own robot_name and speed (vendor 2.0 client). 2.2 added external_axes and triggers (per segment, assumed)."
 
   CancelMove:
     section: '7.16'
@@ -922,7 +948,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
       - {key: acceleration_factor, type: float, required: false, default: 0.8, range: [0.01, 1.0], confidence: documented, type_confidence: assumed,
          range_confidence: assumed, default_confidence: assumed, source: "robot.yaml:doc24 revision 2023/03/24",
          note: "since 2.3; 2.2 ramped down at a fixed 80%, kept as the default"}
@@ -949,7 +975,7 @@ commands:
     replaced_by: null
     args:
       - {key: robot_name, type: name, required: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [targets], csv_fields: ['targets*'], confidence: assumed}
@@ -968,8 +994,8 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-      - {key: target_name, type: name, required: true, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: target_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "taken from the robot's current joints / TCP unless a pose or joint_config is given"}
       - {key: pose, type: pose, required: false, units: 'mm, deg', confidence: assumed, note: "spelling as UpdateTarget's documented pose key"}
       - {key: joint_config, type: floats, required: false, confidence: assumed, note: "spelling as UpdateTarget's documented joint_config key"}
       - {key: ref_frame, type: name, required: false, confidence: assumed}
@@ -982,8 +1008,9 @@ commands:
     replies:
       Response: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed}
       DelayedResponse: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed, note: "CSV topic CreateTargetResult is documented"}
-    modes: {value: [CONFIG], confidence: assumed, note: "roadmap editing"}
-    requires: {value: [project_loaded], confidence: assumed}
+    modes: {value: [CONFIG], confidence: inferred, source: "vc:PythonASCIICommander.py", note: "roadmap editing: only in CONFIG mode"}
+    requires: {value: [project_loaded, robot_connected], confidence: inferred, source: "vc:PythonASCIICommander.py",
+      note: "the robot must be connected: without a pose or joint_config the target is taken from its current joints / TCP"}
     persisted: {value: true, confidence: documented, source: "seed:3.5"}
     examples:
       - {kind: request, text: '{topic: CreateTarget, id: 44, data: {robot_name: robot1, target_name: pick_2, pose: [650, -100, 300, 180, 0, 90]}}', valid: true}
@@ -1001,8 +1028,8 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-      - {key: target_name, type: name, required: true, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: target_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "taken from the robot's current joints / TCP unless a pose or joint_config is given"}
       - {key: pose, type: pose, required: false, units: 'mm, deg', confidence: documented, type_confidence: inferred, source: "robot.yaml:doc24 revision 2023/03/24"}
       - {key: joint_config, type: floats, required: false, confidence: documented, type_confidence: assumed, source: "robot.yaml:doc24 revision 2023/06/12"}
       - {key: ref_frame, type: name, required: false, confidence: documented, type_confidence: inferred, source: "robot.yaml:doc24 revision 2023/06/12"}
@@ -1010,13 +1037,14 @@ commands:
          note: "object states the target is valid for; shape unknown (a mapping object -> state, assumed)"}
       - {key: regenerate_autoconnects, type: bool, required: false, default: false, confidence: inferred, type_confidence: assumed, default_confidence: assumed,
          source: "seed:1 revision 2022/04/08", note: "the optional regeneration exists; the key is ours"}
-    seq: {value: true, confidence: assumed, note: "like CreateTarget: moving a target re-validates its connections"}
+    seq: {value: true, confidence: inferred, source: "vc:PythonASCIICommander.py (expects a DelayedResponse)"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed}
       DelayedResponse: {yaml_keys: [seq], csv_fields: [seq], confidence: assumed}
-    modes: {value: [CONFIG], confidence: assumed}
-    requires: {value: [project_loaded], confidence: assumed}
+    modes: {value: [CONFIG], confidence: inferred, source: "vc:PythonASCIICommander.py", note: "roadmap editing: only in CONFIG mode"}
+    requires: {value: [project_loaded, robot_connected], confidence: inferred, source: "vc:PythonASCIICommander.py",
+      note: "the robot must be connected: without a pose or joint_config the target is taken from its current joints / TCP"}
     persisted: {value: true, confidence: documented, source: "seed:3.5"}
     examples:
       - {kind: request, text: '{topic: UpdateTarget, id: 46, data: {robot_name: robot1, target_name: pick_2, pose: [650, -120, 300, 180, 0, 90], ref_frame: table}}', valid: true}
@@ -1124,7 +1152,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
       - {key: native, type: bool, required: false, default: false, confidence: documented, type_confidence: assumed, default_confidence: assumed,
          source: "robot.yaml:doc24 revision 2023/03/24", note: "since 2.3; true: values in the robot controller's native convention/units (assumed meaning)"}
       - {key: with_joint_names, type: bool, required: false, default: false, confidence: documented, type_confidence: assumed, default_confidence: assumed,
@@ -1151,8 +1179,8 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
-      - {key: ref_frame, type: name, required: false, confidence: assumed, note: "as Move's ref_frame; default robot base frame"}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: ref_frame, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "as Move's ref_frame; default robot base frame"}
     seq: {value: false, confidence: inferred}
     feedback: {value: false, confidence: assumed}
     replies:
@@ -1173,7 +1201,7 @@ commands:
     deprecated: {value: true, confidence: documented, source: "seed:1 revisions 2022/05/31, 2022/12/05"}
     replaced_by: GetJointConfiguration
     args:
-      - {key: robot_name, type: name, required: true, confidence: assumed}
+      - {key: robot_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     seq: {value: false, confidence: inferred}
     feedback: {value: false, confidence: assumed}
     replies:
@@ -1195,7 +1223,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args: []
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [object_states], csv_fields: ['object_states*'], confidence: assumed,
@@ -1215,7 +1243,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args: []
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [objects], csv_fields: ['objects*'], confidence: assumed, note: "names of the project's stateful objects (Profinet limit 32)"}
@@ -1234,9 +1262,9 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: object_name, type: name, required: true, confidence: assumed, source: "project_scene.yaml:args_guess (object)"}
-      - {key: state_name, type: name, required: true, confidence: assumed, source: "project_scene.yaml:args_guess (state)"}
-    seq: {value: false, confidence: assumed}
+      - {key: object_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+      - {key: state_name, type: name, required: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1257,7 +1285,7 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args: []
-    seq: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [frames], csv_fields: ['frames*'], confidence: assumed, note: "frame names (project and AddFrame)"}
@@ -1277,9 +1305,10 @@ commands:
     replaced_by: null
     args:
       - {key: frame_name, type: name, required: true, confidence: assumed}
-      - {key: pose, type: pose, required: true, units: 'mm, deg', confidence: assumed, note: "placement in the parent frame"}
+      - {key: pose, type: pose, required: false, default: [0, 0, 0, 0, 0, 0], units: 'mm, deg', confidence: assumed, note: "placement in the parent frame; the vendor client sends offset instead"}
       - {key: parent_frame, type: name, required: false, default: world, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+      - {key: offset, type: any, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1300,9 +1329,11 @@ commands:
     replaced_by: null
     args:
       - {key: frame_name, type: name, required: true, confidence: assumed}
-      - {key: pose, type: pose, required: true, units: 'mm, deg', confidence: assumed}
+      - {key: pose, type: pose, required: false, units: 'mm, deg', confidence: inferred, source: "vc:PythonASCIICommander.py (pose?)"}
       - {key: parent_frame, type: name, required: false, confidence: assumed, note: "omitted = keep the current parent"}
-    seq: {value: false, confidence: assumed}
+      - {key: reference_frame, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "the frame the pose or offset is given in; UpdateFrame cannot re-parent"}
+      - {key: offset, type: any, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1321,8 +1352,8 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: frame_names, type: names, required: true, confidence: assumed, note: "plural topic: a list of frame names"}
-    seq: {value: false, confidence: assumed}
+      - {key: frame_names, type: names, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "omitted: removes all"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1342,14 +1373,16 @@ commands:
     replaced_by: null
     args:
       - {key: box_name, type: name, required: true, confidence: assumed}
-      - {key: dimensions, type: floats, length: 3, required: true, units: mm, confidence: assumed, note: "[x, y, z] edge lengths"}
+      - {key: size, type: floats, length: 3, required: false, units: mm, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "[x, y, z] edge lengths (the vendor client's key)"}
+      - {key: dimensions, type: floats, length: 3, required: false, units: mm, confidence: assumed, note: "our earlier spelling of size, still accepted"}
       - {key: pose, type: pose, required: false, default: [0, 0, 0, 0, 0, 0], units: 'mm, deg', confidence: assumed, note: "placement of the box origin in parent_frame"}
       - {key: origin, type: enum, required: false, default: center, allowed: [center, corner], confidence: assumed,
          source: "seed:1 revision 2022/04/14", note: "a box-origin argument exists (documented); its key and values are ours"}
       - {key: offset, type: floats, length: 3, required: false, default: [0, 0, 0], units: mm, confidence: assumed,
          source: "seed:1 revision 2022/04/14", note: "an offset argument exists (documented); key and shape are ours"}
       - {key: parent_frame, type: name, required: false, default: world, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+    one_of: {value: [[size, dimensions]], confidence: assumed, note: "the box's edge lengths are needed under one of the two spellings"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1370,10 +1403,13 @@ commands:
     replaced_by: null
     args:
       - {key: object_name, type: name, required: true, confidence: assumed, note: "name of the new scene object"}
-      - {key: model_name, type: name, required: true, confidence: assumed, note: "a geometry defined in the project"}
+      - {key: object_type, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "a geometry defined in the project (the vendor client's key)"}
+      - {key: model_name, type: name, required: false, confidence: assumed, note: "our earlier spelling of object_type, still accepted"}
       - {key: pose, type: pose, required: false, default: [0, 0, 0, 0, 0, 0], units: 'mm, deg', confidence: assumed}
       - {key: parent_frame, type: name, required: false, default: world, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+      - {key: offset, type: any, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    one_of: {value: [[object_type, model_name]], confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1392,8 +1428,8 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: box_names, type: names, required: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+      - {key: box_names, type: names, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "omitted: removes all"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1412,8 +1448,8 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: object_names, type: names, required: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+      - {key: object_names, type: names, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "omitted: removes all"}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1432,10 +1468,13 @@ commands:
     deprecated: {value: false, confidence: documented}
     replaced_by: null
     args:
-      - {key: child_name, type: name, required: true, confidence: assumed, note: "a frame, box or object"}
-      - {key: parent_name, type: name, required: true, confidence: assumed, note: "a frame (incl. a robot's TCP frame, to carry a part)"}
+      - {key: box_name, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "the box to carry (the vendor client's key)"}
+      - {key: child_name, type: name, required: false, confidence: assumed, note: "our earlier spelling (a frame, box or object), still accepted"}
+      - {key: parent_frame, type: name, required: false, confidence: inferred, source: "vc:PythonASCIICommander.py", note: "a robot's default TCP frame is <robot_name>_default_tcp"}
+      - {key: parent_name, type: name, required: false, confidence: assumed, note: "our earlier spelling of parent_frame, still accepted"}
       - {key: keep_world_pose, type: bool, required: false, default: true, confidence: assumed}
-    seq: {value: false, confidence: assumed}
+    one_of: {value: [[box_name, child_name], [parent_frame, parent_name]], confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
     feedback: {value: false, confidence: assumed}
     replies:
       Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
@@ -1469,3 +1508,245 @@ commands:
       - {kind: yaml_response, text: '{topic: SetWorkcellState, type: Response, id: 80}'}
       - {kind: csv_response, text: 'SetWorkcellState,0'}
     notes: "New in 2.4 (revision 2023/06/12): robot presets and object states in one request (meaning from the section title)."
+
+  # ---------------------------------------------------------------- named by the revision history only
+  # The seed's revisions add these (2022/08/30) but the 2.4 contents list none of them and no argument or reply
+  # was recovered: known topics (no RP105), with an argument list we do not know (no RP115).
+  OverrideInspectError:
+    section: '1 (revision 2022/08/30)'
+    group: project
+    since: '2.0'
+    deprecated: {value: false, confidence: documented}
+    args: []
+    args_complete: {value: false, confidence: documented, source: "seed:1 revision 2022/08/30", note: "description added; arguments not recovered"}
+    seq: {value: false, confidence: assumed}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed, note: "not known; accepted in every mode so no mode finding rests on a guess"}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    examples:
+      - {kind: request, text: '{topic: OverrideInspectError, id: 90}', valid: true}
+
+  ToggleMonitorFaults:
+    section: '1 (revision 2022/08/30)'
+    group: project
+    since: '2.0'
+    deprecated: {value: false, confidence: documented}
+    args: []
+    args_complete: {value: false, confidence: documented, source: "seed:1 revision 2022/08/30", note: "description added; arguments not recovered"}
+    seq: {value: false, confidence: assumed}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed, note: "not known"}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    examples:
+      - {kind: request, text: '{topic: ToggleMonitorFaults, id: 91}', valid: true}
+
+  Calibrate:
+    section: '1 (revision 2022/08/30)'
+    group: robot
+    since: '2.0'
+    deprecated: {value: false, confidence: documented}
+    args: []
+    args_complete: {value: false, confidence: documented, source: "seed:1 revision 2022/08/30", note: "description added; arguments not recovered"}
+    seq: {value: false, confidence: assumed}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed, note: "not known (seed 6.4 names a Calibration mode)"}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    examples:
+      - {kind: request, text: '{topic: Calibrate, id: 92}', valid: true}
+
+  # ---------------------------------------------------------------- 2.0 topics (vendor 2.0 client), not in 2.4
+  ChoreographyInstall:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyLoad:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyStage:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyRun:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyStep:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: true, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyCancel:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyUnload:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyUnstage:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ChoreographyUninstall:
+    section: '2.0'
+    group: robot
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (choreography); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ClearDSM:
+    section: '2.0'
+    group: scene
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (dynamic scene model); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."
+
+  ReleaseBox:
+    section: '2.0'
+    group: scene
+    only_in: '2.0'
+    since: '2.0'
+    deprecated: {value: false, confidence: inferred}
+    args: []
+    args_complete: {value: false, confidence: assumed}
+    seq: {value: false, confidence: inferred, source: "vc:PythonASCIICommander.py"}
+    feedback: {value: false, confidence: assumed}
+    replies:
+      Response: {yaml_keys: [], csv_fields: [], confidence: assumed}
+    modes: {value: [CONFIG, OPERATION, FAULT, CALIBRATION], confidence: assumed}
+    requires: {value: [], confidence: assumed}
+    persisted: {value: false, confidence: assumed}
+    notes: "A 2.0 topic of the vendor's 2.0 client (dynamic scene model); not in the 2.4 contents, so RP105 names it as 2.0-only (inferred: a 2.4 controller that still answers it shows up in spec-diff)."

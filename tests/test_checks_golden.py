@@ -24,6 +24,14 @@ def test_golden(spec: ApiSpec, name: str) -> None:
     assert got == want
 
 
+def test_vendor_client_session_has_no_error(spec: ApiSpec) -> None:
+    """PyYAML flow dumps (keys sorted, topic last, no ids, true/false, 1.0, quoted '0001', data: {}, GetTcpPose)
+    with the values a real 2022 cell sent (move_type: 0, smoothing: 10.0, interp: j) on two pooled sockets."""
+    got = to_json(check_capture([GOLDEN / "vendor-client.mcap"], spec))
+    assert got["summary"]["error"] == 0
+    assert [f["code"] for f in got["findings"]] == ["RP116"]
+
+
 def test_clean_session_has_no_warnings(spec: ApiSpec) -> None:
     got = to_json(check_capture([GOLDEN / "clean.mcap"], spec))
     assert got["summary"]["error"] == 0 and got["summary"]["warning"] == 0
@@ -41,6 +49,7 @@ def test_fault_profiles_found(spec: ApiSpec, name: str, code: str) -> None:
 # by make_golden.py can pin a bug the simulator and the checker share; this table cannot.
 EXPECTED_CODES = {
     "clean": set(),
+    "vendor-client": {"RP116"},  # GetJointAngles is deprecated (documented): the only finding, a warning
     "client-mistakes": {"RP101", "RP102", "RP105", "RP111", "RP113", "RP114", "RP115", "RP116", "RP212", "RP301"},
     "drop-delayed": {"RP205", "RP501"},
     "wrong-id": {"RP204"},

@@ -199,6 +199,8 @@ def test_targets_and_scene() -> None:
         await c.send("{topic: LoadProject, data: {project_name: demo}}")
         await c.line()
         await c.line()
+        # CreateTarget needs the robot connected, in CONFIG (the vendor client's precondition)
+        assert await c.ask("{topic: Connect, data: {}}") == ["{topic: Connect, type: Response}"]
         assert await c.ask("{topic: CreateTarget, data: {robot_name: robot1, target_name: t1, "
                            "joint_config: [0, 0, 0, 0, 90, 0]}}", 2) == [
             "{topic: CreateTarget, type: Response, data: {seq: 2}}",

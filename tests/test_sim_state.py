@@ -89,12 +89,9 @@ def test_project_and_mode_lifecycle() -> None:
     assert sim.send("{topic: LoadProject, id: 5, data: {project_name: demo}}") == [
         "{topic: LoadProject, type: Response, id: 5, error: {code: 3004, msg: PROJECT_LOAD_IN_PROGRESS}}"]
     assert sim.run() == [(pytest.approx(0.2), "{topic: LoadProject, type: DelayedResponse, id: 4, data: {seq: 1}}")]
-    assert sim.send("{topic: EnterOperationMode, id: 6}") == [
-        "{topic: EnterOperationMode, type: Response, id: 6, data: {seq: 2}}"]
-    # the mode changes at the DelayedResponse, not before
-    assert sim.send("{topic: GetMode, id: 7}") == ["{topic: GetMode, type: Response, id: 7, data: {mode: CONFIG}}"]
-    assert [line for _, line in sim.run()] == [
-        "{topic: EnterOperationMode, type: DelayedResponse, id: 6, data: {seq: 2}}"]
+    # no DelayedResponse (the vendor client expects none): the mode changes with the Response
+    assert sim.send("{topic: EnterOperationMode, id: 6}") == ["{topic: EnterOperationMode, type: Response, id: 6}"]
+    assert sim.run() == []
     assert sim.send("{topic: GetMode, id: 8}") == ["{topic: GetMode, type: Response, id: 8, data: {mode: OPERATION}}"]
     assert sim.send("{topic: UnloadProject, id: 9}") == [
         "{topic: UnloadProject, type: Response, id: 9, error: {code: 2004, msg: SERVER_NOT_IN_CONFIG_MODE}}"]
@@ -125,9 +122,9 @@ def test_move_timing_queue_and_positions() -> None:
     sim.ready()
     t0 = sim.t
     assert sim.send("{topic: Move, id: 1, data: {robot_name: robot1, target: pick}}") == [
-        "{topic: Move, type: Response, id: 1, data: {seq: 3}}"]
+        "{topic: Move, type: Response, id: 1, data: {seq: 2}}"]
     assert sim.send("{topic: Move, id: 2, data: {robot_name: robot1, target: home, speed: 0.5}}") == [
-        "{topic: Move, type: Response, id: 2, data: {seq: 4}}"]
+        "{topic: Move, type: Response, id: 2, data: {seq: 3}}"]
     d1 = move_time("home", "pick")
     d2 = move_time("pick", "home", 0.5)
     mid = sim.run(until=t0 + d1 / 2)
@@ -140,8 +137,8 @@ def test_move_timing_queue_and_positions() -> None:
     assert q[1] == pytest.approx((-20 + 30.14) / 2, abs=0.01)
     got = sim.run()
     assert got == [
-        (pytest.approx(t0 + d1), "{topic: Move, type: DelayedResponse, id: 1, data: {seq: 3}}"),
-        (pytest.approx(t0 + d1 + d2), "{topic: Move, type: DelayedResponse, id: 2, data: {seq: 4}}"),
+        (pytest.approx(t0 + d1), "{topic: Move, type: DelayedResponse, id: 1, data: {seq: 2}}"),
+        (pytest.approx(t0 + d1 + d2), "{topic: Move, type: DelayedResponse, id: 2, data: {seq: 3}}"),
     ]
     assert sim.send("{topic: GetJointConfiguration, data: {robot_name: robot1}}") == [
         "{topic: GetJointConfiguration, type: Response, data: {joints: [0, -20, 0, 0, 110, 0]}}"]
@@ -156,8 +153,9 @@ def test_cancel_move_ends_running_and_queued_moves() -> None:
     sim.send("{topic: Move, id: 2, data: {robot_name: robot1, target: place}}")
     sim.run(until=t0 + 0.1)
     assert sim.send("{topic: CancelMove, id: 3, data: {robot_name: robot1}}") == [
-        "{topic: Move, type: DelayedResponse, id: 1, error: {code: 2002, msg: CANCELED_BY_USER}}",
-        "{topic: Move, type: DelayedResponse, id: 2, error: {code: 2002, msg: CANCELED_BY_USER}}",
+        # a failed DelayedResponse keeps its seq (section 3.3)
+        "{topic: Move, type: DelayedResponse, id: 1, error: {code: 2002, msg: CANCELED_BY_USER}, data: {seq: 2}}",
+        "{topic: Move, type: DelayedResponse, id: 2, error: {code: 2002, msg: CANCELED_BY_USER}, data: {seq: 3}}",
         "{topic: CancelMove, type: Response, id: 3}",
     ]
     assert sim.run() == []
@@ -172,12 +170,12 @@ def test_combined_move_feedback_per_segment_csv() -> None:
     t0 = sim.t
     assert sim.send("{topic: SetResponseType, data: {response_type: csv}}") == ["SetResponseType,0"]
     assert sim.send("{topic: CombinedMove, data: {robot_name: robot1, moves: [{target: pick}, {target: home}]}}") == [
-        "CombinedMove,0,3"]
+        "CombinedMove,0,2"]
     d1, d2 = move_time("home", "pick"), move_time("pick", "home")
     assert sim.run() == [
-        (pytest.approx(t0 + d1), "CombinedMoveFeedback,0,3,0"),
-        (pytest.approx(t0 + d1 + d2), "CombinedMoveFeedback,0,3,1"),
-        (pytest.approx(t0 + d1 + d2), "CombinedMoveResult,0,3"),
+        (pytest.approx(t0 + d1), "CombinedMoveFeedback,0,0,2"),  # segment, then seq last (vendor client)
+        (pytest.approx(t0 + d1 + d2), "CombinedMoveFeedback,0,1,2"),
+        (pytest.approx(t0 + d1 + d2), "CombinedMoveResult,0,2"),
     ]
     assert sim.send("{topic: CombinedMove, data: {robot_name: robot1, moves: [{target: pick, speed: 7}]}}") == [
         "CombinedMove,2003"]
@@ -237,6 +235,7 @@ def test_persisted_vs_session_settings_across_reload() -> None:
     sim.open()
     sim.send("{topic: LoadProject, data: {project_name: demo}}")
     sim.run()
+    sim.send("{topic: Connect}")
     sim.send("{topic: CreateTarget, data: {robot_name: robot1, target_name: t1, joint_config: [1, 2, 3, 4, 5, 6]}}")
     sim.run()
     sim.send("{topic: AddFrame, data: {frame_name: f1, pose: [1, 2, 3, 0, 0, 0]}}")

@@ -3,7 +3,8 @@
 YAML: `{topic: T, type: K, id: I, data: {k: v, ...}}` with the keys of `replies[K].yaml_keys` in that order;
 success has no `error`, an error is `error: {code: N, msg: NAME}` and no data. CSV: `T,code,f1,f2,...` with the
 fields of `replies[K].csv_fields` (a `name*` field spreads a list, or a mapping as alternating key,value); the
-topic carries the Feedback/Result suffix of the conventions; an error is `T,code` only. Lines end with CRLF.
+topic carries the Feedback/Result suffix of the conventions; an error is `T,code` only, and a failed Feedback or
+DelayedResponse keeps its seq (`MoveResult,2002,12`; YAML `data: {seq: 12}` beside the error). Lines end with CRLF.
 """
 
 from __future__ import annotations
@@ -93,8 +94,13 @@ def encode_reply(
     data = data or {}
     cmd = spec.command(topic)
     rs = cmd.replies.get(kind) if cmd is not None else None
+    # A failed Feedback or DelayedResponse still carries its seq (section 3.3: both the immediate and the delayed
+    # responses have it), as the only field (CSV) or the only data (YAML).
+    error_seq = data.get("seq") if code != 0 and kind is not ReplyKind.RESPONSE else None
     if fmt is ReplyFormat.CSV:
         parts = [csv_topic(spec, topic, kind), str(code)]
+        if error_seq is not None:
+            parts.append(_csv_scalar(error_seq))
         if code == 0 and rs is not None:
             for name in rs.csv_fields:
                 if name.endswith("*"):
@@ -107,6 +113,8 @@ def encode_reply(
         items.append(f"id: {_scalar(id)}")
     if code != 0:
         items.append(f"error: {{code: {code}, msg: {spec.error_name(code) or 'ERROR'}}}")
+        if error_seq is not None:
+            items.append(f"data: {{seq: {_scalar(error_seq)}}}")
     else:
         keys: Sequence[str] = rs.yaml_keys if rs is not None else tuple(data)
         shown = {k: data[k] for k in keys if k in data}

@@ -21,6 +21,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+from analyzer.protocol.spec import ApiSpec
 from analyzer.sim.faults import Fault
 from analyzer.sim.state import Close, ControllerState, Outgoing, Send, Stop
 
@@ -172,9 +173,11 @@ async def start_sim(
     faults: Iterable[Fault] = (),
     speedup: float = 1.0,
     state: ControllerState | None = None,
+    spec: ApiSpec | None = None,
 ) -> SimServer:
-    """Start a simulator on the running loop and return once it listens (`port=0`: any free port, see `.port`)."""
-    server = SimServer(state or ControllerState(cells=cells, faults=faults, speedup=speedup))
+    """Start a simulator on the running loop and return once it listens (`port=0`: any free port, see `.port`).
+    `spec`: the rules it answers by (rules/ with a site's overlay: it then accepts what that firmware accepts)."""
+    server = SimServer(state or ControllerState(spec, cells=cells, faults=faults, speedup=speedup))
     await server.listen(host, port)
     log.info("simulator listening on %s:%d (faults: %s, speedup %g)", server.host, server.port,
              ",".join(sorted(f.value for f in server.state.faults)) or "none", server.state.speedup)
@@ -189,9 +192,10 @@ async def serve(
     faults: Iterable[Fault] = (),
     speedup: float = 1.0,
     ready: asyncio.Future[tuple[str, int]] | None = None,
+    spec: ApiSpec | None = None,
 ) -> None:
     """Run a simulator until Shutdown or cancellation; `ready` gets (host, port) once it listens."""
-    server = await start_sim(host, port, cells=cells, faults=faults, speedup=speedup)
+    server = await start_sim(host, port, cells=cells, faults=faults, speedup=speedup, spec=spec)
     if ready is not None and not ready.done():
         ready.set_result((server.host, server.port))
     try:
@@ -207,11 +211,12 @@ def run_sim(
     cells: Sequence[Path | str] = (),
     faults: Iterable[Fault] = (),
     speedup: float = 1.0,
+    spec: ApiSpec | None = None,
 ) -> None:
     """Blocking entry point of `rapidplan-analyzer sim`: serves until SIGINT/SIGTERM or Shutdown."""
 
     async def main() -> None:
-        task = asyncio.ensure_future(serve(host, port, cells=cells, faults=faults, speedup=speedup))
+        task = asyncio.ensure_future(serve(host, port, cells=cells, faults=faults, speedup=speedup, spec=spec))
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGINT, signal.SIGTERM):
             with contextlib.suppress(NotImplementedError, RuntimeError):

@@ -691,8 +691,10 @@ class ControllerState:
 
     def _h_SetAlternateLocation(self, x: Ctx) -> Accepted:
         robot = str(x.args["robot_name"])
-        self._target(robot, str(x.args["target"]))
-        self.session.alternate[robot] = (str(x.args["target"]), str(x.args.get("mode", "0")), x.args.get("timeout"))
+        target = x.args.get("target_name", x.args.get("target"))
+        if target is not None:
+            self._target(robot, str(target))
+        self.session.alternate[robot] = (str(target or ""), str(x.args.get("mode", "0")), x.args.get("timeout"))
         return Accepted()
 
     def _h_SetRobotPreset(self, x: Ctx) -> Accepted:
@@ -1045,11 +1047,12 @@ class ControllerState:
             raise Refused("frame_not_found")
         parent = str(x.args.get("parent_frame") or self.session.frames[name][1])
         self._frame_world(parent)
-        self.session.frames[name] = (self._pose_arg(x), parent)
+        pose = self._pose_arg(x) if "pose" in x.args else self.session.frames[name][0]
+        self.session.frames[name] = (pose, parent)
         return Accepted()
 
     def _h_RemoveFrames(self, x: Ctx) -> Accepted:
-        names = [str(n) for n in x.args["frame_names"]]
+        names = [str(n) for n in x.args.get("frame_names", list(self.session.frames))]  # none named: all
         if any(n not in self.session.frames for n in names):
             raise Refused("frame_not_found")
         for n in names:
@@ -1058,7 +1061,7 @@ class ControllerState:
 
     def _h_AddBox(self, x: Ctx) -> Accepted:
         name, parent = str(x.args["box_name"]), str(x.args.get("parent_frame", "world"))
-        dims = x.args["dimensions"]
+        dims = x.args["size"] if "size" in x.args else x.args["dimensions"]
         if len(dims) != 3 or any(d <= 0 for d in dims):
             raise Refused("invalid_argument")
         if self._name_taken(name):
@@ -1070,7 +1073,7 @@ class ControllerState:
 
     def _h_AddObject(self, x: Ctx) -> Accepted:
         name, parent = str(x.args["object_name"]), str(x.args.get("parent_frame", "world"))
-        model = str(x.args["model_name"])
+        model = str(x.args["object_type"] if "object_type" in x.args else x.args["model_name"])
         if model not in self.project.models:
             raise Refused("model_not_found")
         if self._name_taken(name):
@@ -1080,7 +1083,7 @@ class ControllerState:
         return Accepted()
 
     def _h_RemoveBoxes(self, x: Ctx) -> Accepted:
-        names = [str(n) for n in x.args["box_names"]]
+        names = [str(n) for n in x.args.get("box_names", list(self.session.boxes))]  # none named: all
         if any(n not in self.session.boxes for n in names):
             raise Refused("box_not_found")
         for n in names:
@@ -1088,7 +1091,7 @@ class ControllerState:
         return Accepted()
 
     def _h_RemoveObjects(self, x: Ctx) -> Accepted:
-        names = [str(n) for n in x.args["object_names"]]
+        names = [str(n) for n in x.args.get("object_names", list(self.session.objects))]  # none named: all
         if any(n not in self.session.objects for n in names):
             raise Refused("object_not_found")
         for n in names:
@@ -1103,7 +1106,9 @@ class ControllerState:
         return None
 
     def _h_Reparent(self, x: Ctx) -> Accepted:
-        child, parent = str(x.args["child_name"]), str(x.args["parent_name"])
+        a = x.args
+        child = str(a["box_name"] if "box_name" in a else a["child_name"])
+        parent = str(a["parent_frame"] if "parent_frame" in a else a["parent_name"])
         s = self.session
         table: dict[str, Any] | None = next((t for t in (s.frames, s.boxes, s.objects) if child in t), None)
         if table is None:

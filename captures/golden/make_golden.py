@@ -159,6 +159,46 @@ def client_mistakes() -> Drive:
     return d.wait(1.0)
 
 
+def _vendor(obj: dict[str, object]) -> str:
+    """A request as the vendor's 2.0 Python client writes it: one PyYAML flow-style dump (keys sorted, so `topic`
+    comes last; true/false; floats with a point; strings YAML would read as another type single-quoted)."""
+    import yaml
+
+    return yaml.safe_dump(obj, default_flow_style=True, width=float("inf")).strip()
+
+
+def vendor_client() -> Drive:
+    """A session written the way the vendor's own 2.0 client writes it, with the argument values a real 2022 UR5
+    pick-and-place cell sent (../shared/spec/vendor-client-2.0-facts.md), on two pooled sockets."""
+    d = Drive()
+    d.open(1)
+    d.send(1, _vendor({"topic": "GetMode"}))
+    d.send(1, _vendor({"topic": "LoadProject", "data": {"project_name": PROJECT}}), wait=2.0)
+    d.send(1, _vendor({"topic": "EnterOperationMode"}), wait=2.0)
+    d.open(2)  # the client's socket pool: a second connection from the same address
+    d.send(2, _vendor({"topic": "SetInterruptBehavior", "data": {"robot_name": "robot1", "timeout": 30.0,
+                                                               "max_replans": 10}}))
+    d.send(2, _vendor({"topic": "SetRobotPreset", "data": {"robot_name": "robot1", "preset_name": "default"}}))
+    d.send(1, _vendor({"topic": "Move", "id": "0001", "data": {
+        "robot_name": "robot1", "target": "pick_approach", "speed": 1.0, "move_type": "roadmap", "interp": "j",
+        "smoothing": 0.0, "collision_check": True, "collision_check_dsm": True}}), wait=3.0)
+    d.send(1, _vendor({"topic": "Move", "id": "move_3fa9c2d1", "data": {
+        "robot_name": "robot1", "pose": [0, 0, -19, 0, 0, 0], "relative": True, "speed": 0.08, "move_type": "direct",
+        "interp": "j", "smoothing": 0.0, "collision_check": False}}), wait=3.0)
+    d.send(1, _vendor({"topic": "CombinedMove", "data": {"robot_name": "robot1", "moves": [
+        {"robot_name": "robot1", "target": "pick", "move_type": 0, "smoothing": 10.0, "interp": "j", "speed": 1.0,
+         "relative": False},
+        {"robot_name": "robot1", "target": "pick_approach", "move_type": 0, "smoothing": 10.0, "interp": "j",
+         "speed": 1.0, "relative": False}]}}), wait=6.0)
+    d.send(2, _vendor({"topic": "GetTcpPose", "data": {"robot_name": "robot1"}}))
+    d.send(2, _vendor({"topic": "GetJointAngles", "data": {"robot_name": "robot1"}}))
+    d.send(2, _vendor({"topic": "RemoveBoxes", "data": {}}))
+    d.send(1, _vendor({"topic": "EnterConfigurationMode"}), wait=2.0)
+    d.send(1, _vendor({"topic": "Disconnect", "data": {"robot_name": "robot1"}}))
+    d.close(2)
+    return d.close(1)
+
+
 def faulty(fault: Fault, body: Callable[[Drive], None] | None = None, speedup: float = 20.0) -> Callable[[], Drive]:
     def make() -> Drive:
         d = setup(Drive(frozenset({fault}), speedup))
@@ -190,6 +230,7 @@ def _reset(d: Drive) -> None:
 SCENARIOS: dict[str, Callable[[], Drive]] = {
     "clean": clean,
     "client-mistakes": client_mistakes,
+    "vendor-client": vendor_client,
     "drop-delayed": faulty(Fault.DROP_DELAYED),
     "wrong-id": faulty(Fault.WRONG_ID),
     "duplicate-seq": faulty(Fault.DUPLICATE_SEQ),
