@@ -19,6 +19,11 @@ Facts compared, one row each (topic, fact, rules value + confidence, observed va
 - `error_codes[N]`: every non-zero code seen, with its msg (known code? same name?)
 - `GetMode wire string`: each mode string GetMode replied with (one of the `modes` names?)
 
+- `formation: <key> <rule>`: a request our rules reject on a fact we only inferred or assumed (or observed at
+  another site), which this controller accepted (code 0, and a successful DelayedResponse where one was due);
+  and `formation (refused)`: a request our rules accept that the controller refused with a formation code
+  (error_policy: ARGUMENTS_INVALID). Each accepted one also becomes an overlay fact (`--write-overlay`).
+
 `agrees` is yes / no / unobserved (a reply kind the rules describe for a topic the capture used, but never
 seen in that format). Documented facts are listed as well: a disagreement there matters just as much.
 """
@@ -26,9 +31,11 @@ seen in that format). Documented facts are listed as well: a disagreement there 
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -66,6 +73,7 @@ class SpecDiff:
     capture: str
     rows: list[Row]
     report: ReadReport = field(default_factory=ReadReport)
+    overlay_facts: list[dict[str, Any]] = field(default_factory=list)  # analyzer.protocol.overlay format
 
     @property
     def disagrees(self) -> bool:
@@ -105,6 +113,13 @@ class _Collector:
         self.topics: dict[str, _Topic] = {}
         self.errors: dict[int, tuple[Counter[str], Counter[str]]] = {}  # code -> (msgs, topics)
         self.wire_modes: Counter[str] = Counter()
+        # (topic, rule, key, expected, got, confidence) -> [count, first (connection, line, time_ns)]
+        self.accepted: dict[tuple[str, str, str, str, str, str], list[Any]] = {}
+        self.refused: dict[tuple[str, int], list[Any]] = {}  # (topic, code) -> [count, first place, text]
+        self._formation_codes = frozenset(
+            f.value for k, f in spec.error_policy.items()
+            if k in ("invalid_argument", "out_of_range", "missing_argument", "unsupported_combination",
+                     "unknown_topic", "invalid_request_type"))
         self._at_response: dict[tuple[int, int], str | None] = {}  # (conn, response line) -> mode before
 
     def _topic(self, name: str) -> _Topic:
@@ -162,6 +177,7 @@ class _Collector:
         if response_line is None:
             return
         mode = self._at_response.pop((request.connection, response_line), None)
+        self._formation(request, response_ns, response_code, seq)
         if response_code != 0 or request.command is None or request.rejecting:
             return
         t = self._topic(request.command.name)
@@ -172,6 +188,20 @@ class _Collector:
             t.unknown_mode += 1
         else:
             t.modes[mode] += 1
+
+    def _formation(self, p: PendingRequest, response_ns: int | None, code: int | None, seq: SeqState | None) -> None:
+        where = (p.connection, p.line, p.time_ns)
+        accepted = code == 0 and (seq is None or seq.delayed_code in (None, 0))
+        if accepted and p.rejecting:
+            for v in p.rejecting:
+                if v.confidence >= Confidence.DOCUMENTED:
+                    continue  # a documented fact stays: that is RP211, a controller bug or spec drift
+                k = (p.topic or "", v.rule, v.key or "", v.expected or "", v.got or "", v.confidence.label)
+                entry = self.accepted.setdefault(k, [0, where])
+                entry[0] += 1
+        elif code in self._formation_codes and not p.rejecting and p.command is not None:
+            entry = self.refused.setdefault((p.command.name, code), [0, where, p.text])
+            entry[0] += 1
 
     def on_connection(self, event: ConnectionEvent) -> None:
         pass
@@ -281,6 +311,73 @@ def _mode_rows(spec: ApiSpec, wire: Counter[str]) -> list[Row]:
     return rows
 
 
+_SEGMENT = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\[\d+\]\.(.+)$")
+
+
+def _overlay_target(spec: ApiSpec, topic: str, key: str) -> tuple[str, str | None] | None:
+    """Where a violation's key lives in rules/: (topic, argument key), a segment's key under its command."""
+    if key == "topic":
+        return topic, None
+    if not key.startswith("data."):
+        return None
+    rest = key[5:]
+    cmd = spec.command(topic)
+    m = _SEGMENT.match(rest)
+    if m is not None and cmd is not None:
+        a = cmd.arg(m.group(1))
+        if a is not None and a.segment_of is not None:
+            topic, rest = a.segment_of, m.group(2)
+            cmd = spec.command(topic)
+    if "." in rest or "[" in rest:
+        return None  # a nested mapping key: listed, not learned
+    return topic, rest
+
+
+def _iso(ns: int) -> str:
+    return datetime.fromtimestamp(ns / 1e9, tz=UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z")
+
+
+def _formation_rows(spec: ApiSpec, c: _Collector, capture: str) -> tuple[list[Row], list[dict[str, Any]]]:
+    rows: list[Row] = []
+    facts: dict[tuple[str, str | None, str], dict[str, Any]] = {}
+    for (topic, rule, key, expected, got, conf), (n, (conn, line, t)) in sorted(c.accepted.items()):
+        short = key[5:] if key.startswith("data.") else key
+        rows.append(Row(topic, f"formation: {short} {rule}", expected or "reject", conf,
+                        f"accepted {got!r}" if got else "accepted", n, NO))
+        target = _overlay_target(spec, topic, key)
+        if target is None or rule == "unknown-argument":
+            continue  # a nested key, or an ignored one: nothing to learn from code 0
+        otopic, okey = target
+        if rule == "unknown-topic" or okey is None:
+            fk: tuple[str, str | None, str] = (otopic, None, "known")
+            fact = facts.setdefault(fk, {"topic": otopic, "known": True})
+        elif rule == "missing-required-argument":
+            fact = facts.setdefault((otopic, okey, "required"), {"topic": otopic, "key": okey, "required": False})
+        elif rule == "argument-out-of-range":
+            try:
+                x = float(got)
+            except ValueError:
+                continue  # a segment count (max_items): listed only
+            cmd = spec.command(otopic)
+            arg = cmd.arg(okey) if cmd is not None else None
+            lo, hi = arg.range if arg is not None and arg.range is not None else (None, None)
+            fact = facts.setdefault((otopic, okey, "range"), {"topic": otopic, "key": okey, "range": [lo, hi]})
+            lo, hi = fact["range"]
+            fact["range"] = [x if lo is None or x < lo else lo, x if hi is None or x > hi else hi]
+        elif got:
+            fact = facts.setdefault((otopic, okey, "accepted"), {"topic": otopic, "key": okey, "accepted": []})
+            if got not in fact["accepted"]:
+                fact["accepted"].append(got)
+        else:
+            continue
+        fact.setdefault("confidence", "observed")
+        fact.setdefault("source", f"{capture} connection {conn} line {line} at {_iso(t)}")
+    for (topic, code), (n, _where, text) in sorted(c.refused.items()):
+        rows.append(Row(topic, "formation (refused)", "accept", "-",
+                        f"refused {code} {spec.error_name(code) or ''}: {text[:80]}".rstrip(), n, NO))
+    return rows, list(facts.values())
+
+
 def spec_diff(paths: Sequence[Path], spec: ApiSpec, capture: str = "") -> SpecDiff:
     """Stream the files of one capture; CaptureError propagates for files that cannot be read at all."""
     collector = _Collector(spec)
@@ -296,7 +393,29 @@ def spec_diff(paths: Sequence[Path], spec: ApiSpec, capture: str = "") -> SpecDi
         rows.extend(_topic_rows(name, spec.command(name), collector.topics[name]))
     rows.extend(_error_rows(spec, collector.errors))
     rows.extend(_mode_rows(spec, collector.wire_modes))
-    return SpecDiff(capture or ", ".join(str(p) for p in paths), rows, report)
+    name = capture or ", ".join(str(p) for p in paths)
+    formation, facts = _formation_rows(spec, collector, name)
+    rows.extend(formation)
+    return SpecDiff(name, rows, report, facts)
+
+
+def overlay_document(diff: SpecDiff, spec: ApiSpec, tool_version: str) -> dict[str, Any]:
+    """The rules overlay (analyzer.protocol.overlay) that teaches the validator what this controller accepted."""
+    from analyzer.protocol.overlay import OVERLAY_FORMAT
+
+    refused = [{"topic": r.topic, "observed": r.observed, "count": r.count}
+               for r in diff.rows if r.fact == "formation (refused)"]
+    doc: dict[str, Any] = {
+        "rapidplan_rules_overlay": OVERLAY_FORMAT,
+        "api_version": spec.version,
+        "written_by": f"rapidplan-analyzer {tool_version} spec-diff",
+        "capture": diff.capture,
+        "written": datetime.now(UTC).isoformat(timespec="seconds").replace("+00:00", "Z"),
+        "facts": diff.overlay_facts,
+    }
+    if refused:
+        doc["refused"] = refused  # for review: requests our rules accept that this controller refused
+    return doc
 
 
 # ------------------------------------------------------------------------------------------------ output
@@ -328,4 +447,4 @@ def write(diff: SpecDiff, fmt: str, out: TextIO, color: bool = False) -> None:
     console.print(table)
 
 
-__all__ = ["FORMATS", "NO", "UNOBSERVED", "YES", "Row", "SpecDiff", "spec_diff", "write"]
+__all__ = ["FORMATS", "NO", "UNOBSERVED", "YES", "Row", "SpecDiff", "overlay_document", "spec_diff", "write"]

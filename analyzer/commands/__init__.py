@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import TYPE_CHECKING
+
 import typer
+
+if TYPE_CHECKING:
+    from analyzer.protocol.spec import ApiSpec
 
 
 def not_built(command: str, issue: int) -> None:
@@ -15,3 +21,20 @@ def fail(message: str, code: int = 2) -> None:
     """One clear line on stderr and the exit code; never a traceback."""
     typer.echo(f"rapidplan-analyzer: {message}", err=True)
     raise typer.Exit(code)
+
+
+RULES_OVERLAY_HELP = ("a site's rules overlay (written by `spec-diff --write-overlay`), applied over rules/: what "
+                      "this controller was seen to accept")
+
+
+def load_rules(overlay: Path | None = None) -> ApiSpec:
+    """rules/ with a site's overlay applied; a missing or malformed file is one line and exit 2."""
+    from analyzer.protocol.spec import SpecError, load_spec
+
+    if overlay is not None and not overlay.is_file():
+        fail(f"--rules-overlay {overlay}: no such file")
+    try:
+        return load_spec(None, overlay)
+    except SpecError as e:
+        fail(str(e))
+        raise  # unreachable: fail() exits

@@ -1,11 +1,11 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
 
 
 def check(
@@ -17,6 +17,7 @@ def check(
     select: Annotated[list[str] | None, typer.Option("--select", help="codes, symbols or prefixes (RP2)")] = None,
     ignore: Annotated[list[str] | None, typer.Option("--ignore", help="codes, symbols or prefixes to skip")] = None,
     strict: Annotated[bool, typer.Option("--strict", help="do not cap findings on assumed facts at warning")] = False,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP)] = None,
 ) -> None:
     """Check a capture against the rule catalog. Exit 0: no error; 1: an error finding; 2: unreadable input."""
     from analyzer.checks.run import tune_gc_for_batch
@@ -29,12 +30,12 @@ def check(
     from analyzer.checks.output import FORMATS, write
     from analyzer.checks.registry import RegistryError, verify_registry
     from analyzer.checks.run import check_capture
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.spec import SpecError
 
     if fmt not in FORMATS:
         fail(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    spec = load_rules(rules_overlay)
     try:
-        spec = load_spec()
         verify_registry(spec)
         cfg = load_config(config).with_options(select, ignore, strict)
         cfg.validate(spec.catalog.rules)
@@ -76,6 +77,10 @@ def spec_diff(
     capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
     fmt: Annotated[str, typer.Option("--format", help="text | json")] = "text",
     output: Annotated[Path | None, typer.Option("--output", "-o", help="write the report here (default stdout)")] = None,
+    write_overlay: Annotated[Path | None, typer.Option(
+        "--write-overlay", help="write what this controller accepted against our rules as a rules overlay "
+                                "(facts with confidence observed) for --rules-overlay")] = None,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP)] = None,
 ) -> None:
     """Report what the controller did where rules/ says assumed or inferred. Exit 0: everything observed agrees;
     1: something disagrees; 2: unreadable input. See docs/spec-diff.md."""
@@ -87,12 +92,12 @@ def spec_diff(
     from analyzer.capture import CaptureError, resolve_capture_paths
     from analyzer.checks.specdiff import FORMATS, write
     from analyzer.checks.specdiff import spec_diff as diff_capture
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.spec import SpecError
 
     if fmt not in FORMATS:
         fail(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    spec = load_rules(rules_overlay)
     try:
-        spec = load_spec()
         paths = resolve_capture_paths(capture)
         diff = diff_capture(paths, spec, capture)
     except (CaptureError, SpecError) as e:
@@ -101,6 +106,8 @@ def spec_diff(
         fail(f"{capture}: cannot read ({e.strerror or e})")
     if diff.report.problems and not diff.report.records:  # nothing readable at all (e.g. not an MCAP file)
         fail(diff.report.problems[0])
+    if write_overlay is not None:
+        _write_overlay(diff, spec, write_overlay)
     try:
         if output is None:
             write(diff, fmt, sys.stdout, color=sys.stdout.isatty())
@@ -113,3 +120,21 @@ def spec_diff(
     except OSError as e:
         fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
     raise typer.Exit(1 if diff.disagrees else 0)
+
+
+def _write_overlay(diff: Any, spec: Any, path: Path) -> None:
+    import yaml
+
+    from analyzer import __version__
+    from analyzer.checks.specdiff import overlay_document
+
+    doc = overlay_document(diff, spec, __version__)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("x" if not path.exists() else "w", encoding="utf-8") as fh:
+            fh.write("# A rules overlay: what this site's controller accepted where rules/ only inferred or assumed.\n"
+                     "# Review it, then pass it with --rules-overlay to check, report, record, spec-diff and sim.\n")
+            yaml.safe_dump(doc, fh, sort_keys=False, width=120)
+    except OSError as e:
+        fail(f"cannot write {path}: {e.strerror or e}")
+    typer.echo(f"overlay: {path} ({len(doc['facts'])} fact{'s' if len(doc['facts']) != 1 else ''})", err=True)

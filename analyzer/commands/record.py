@@ -6,7 +6,7 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
 
 
 def record(
@@ -23,6 +23,8 @@ def record(
                                                          help="poll moving robots' joints at HZ on a connection of"
                                                          " our own (recorded as its own connection; RP4xx). Costs"
                                                          " 10-25 us of the proxy's loop per forwarded line")] = None,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP +
+                                                       " (for the live checks)")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.writer import CaptureError
@@ -39,6 +41,7 @@ def record(
         fail("--rotate-size and --rotate-time must be positive")
     if observe_joints is not None and not 0 < observe_joints <= 100:
         fail("--observe-joints: HZ must be in (0, 100]")
+    live_checker = _live_checker(check, rules_overlay)  # a bad overlay fails before anything is opened
     if out is None:
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ") + ".mcap")
     try:
@@ -50,7 +53,7 @@ def record(
     except CaptureError as e:
         fail(str(e))
     try:
-        result = run_record(listen_addr, upstream_addr, writer, live, networks, live_checker=_live_checker(check),
+        result = run_record(listen_addr, upstream_addr, writer, live, networks, live_checker=live_checker,
                             observe_hz=observe_joints)
     except OSError as e:  # cannot bind
         writer.close()
@@ -70,12 +73,11 @@ def record(
         typer.echo(f"rapidplan-analyzer: RECORDING FAILED during the run: {result.error}", err=True)
 
 
-def _live_checker(enabled: bool):  # type: ignore[no-untyped-def]
+def _live_checker(enabled: bool, overlay: Path | None = None):  # type: ignore[no-untyped-def]
     """The live checking tap factory for the proxy run (the proxy itself knows no rule)."""
     if not enabled:
         return None
-    from analyzer.protocol.spec import load_spec
     from analyzer.proxy.livecheck import LiveChecker
 
-    spec = load_spec()
+    spec = load_rules(overlay)
     return lambda console: LiveChecker(console, spec)

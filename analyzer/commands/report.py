@@ -6,7 +6,7 @@ from typing import Annotated, Any
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
 
 
 def _default_out(capture: str) -> Path:
@@ -24,6 +24,7 @@ def report(
     baseline: Annotated[str | None, typer.Option(
         "--baseline", help="an earlier capture of the same session (e.g. the original of a replay): add a "
                            "'Replay diff' section, BASELINE -> CAPTURE")] = None,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP)] = None,
 ) -> None:
     """Check a capture and write a self-contained HTML report (one file, opens offline)."""
     from analyzer.checks.run import tune_gc_for_batch
@@ -50,7 +51,8 @@ def report(
         except CellError as e:
             fail(str(e))
     try:
-        data = build_report_data(capture, given, cell=cell_model, cell_arg=cell)
+        data = build_report_data(capture, given, cell=cell_model, cell_arg=cell,
+                                 spec=load_rules(rules_overlay) if rules_overlay is not None else None)
     except CaptureError as e:
         fail(str(e))
     if baseline is not None:

@@ -5,7 +5,7 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
 from analyzer.sim.faults import FAULT_HELP
 
 _FAULTS = "; ".join(f"{f.value}: {text}" for f, text in FAULT_HELP.items())
@@ -18,6 +18,8 @@ def sim(
     fault: Annotated[str | None, typer.Option(help=f"comma-separated fault profiles. {_FAULTS}")] = None,
     speedup: Annotated[float, typer.Option(help="simulated time runs this many times faster (moves, delays)")] = 1.0,
     verbose: Annotated[bool, typer.Option("--verbose/--quiet", help="log connections and rejected requests")] = True,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP +
+                                                       "; the simulator then answers as that firmware does")] = None,
 ) -> None:
     """Run the RapidPlan 2.4 controller simulator (see docs/simulator.md)."""
     import logging
@@ -44,6 +46,7 @@ def sim(
             fail(str(e))
     logging.basicConfig(level=logging.INFO if verbose else logging.WARNING, format="sim: %(message)s")
     try:
-        run_sim(host, port, cells=cell or [], faults=faults, speedup=speedup)
+        run_sim(host, port, cells=cell or [], faults=faults, speedup=speedup,
+                spec=load_rules(rules_overlay) if rules_overlay is not None else None)
     except OSError as e:
         fail(f"cannot listen on {listen}: {e.strerror or e}")

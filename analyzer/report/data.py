@@ -194,6 +194,7 @@ def build_report_data(
     config: Any = None,
     cell: Any = None,
     cell_arg: str | None = None,
+    spec: Any = None,
 ) -> ReportData:
     """Check a capture (file, directory or glob) and assemble the report's data: one pass of the checker gives
     the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own."""
@@ -202,7 +203,7 @@ def build_report_data(
     from analyzer.protocol.spec import load_spec
 
     paths = resolve_capture_paths(capture)
-    spec = load_spec()
+    spec = spec or load_spec()
     result = check_capture(paths, spec, config, capture=capture, cell=cell)
     if cell is not None and kinematics is None and result.replay is not None:
         from analyzer.kinematics.report import to_report
