@@ -80,7 +80,8 @@ def test_mode_transitions() -> None:
 
 
 def test_effect_at_follows_seq() -> None:
-    assert effect_at(cmd("EnterOperationMode")) is ReplyKind.DELAYED
+    assert effect_at(cmd("EnterOperationMode")) is ReplyKind.RESPONSE  # no DelayedResponse (vendor client)
+    assert effect_at(cmd("CreateTarget")) is ReplyKind.DELAYED
     assert effect_at(cmd("EnterConfigurationMode")) is ReplyKind.RESPONSE
     assert effect_at(cmd("LoadProject")) is ReplyKind.DELAYED
 

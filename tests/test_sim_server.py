@@ -84,9 +84,8 @@ async def ready(c: Client, csv: bool = False) -> None:
     await c.send("{topic: LoadProject, id: 1, data: {project_name: demo}}")
     await c.line()
     await c.line()
-    await c.send("{topic: EnterOperationMode, id: 2}")
-    await c.line()
-    await c.line()
+    assert await c.ask("{topic: EnterOperationMode, id: 2}") == [
+        "EnterOperationMode,0" if csv else "{topic: EnterOperationMode, type: Response, id: 2}"]
 
 
 # ------------------------------------------------------------------------------------------ conversations
@@ -100,18 +99,16 @@ def test_commissioning_session_yaml() -> None:
             "{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}",
             "{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}",
         ]
-        assert await c.ask("{topic: EnterOperationMode, id: 3}", 2) == [
-            "{topic: EnterOperationMode, type: Response, id: 3, data: {seq: 2}}",
-            "{topic: EnterOperationMode, type: DelayedResponse, id: 3, data: {seq: 2}}",
-        ]
+        # no DelayedResponse: the vendor client expects none for EnterOperationMode
+        assert await c.ask("{topic: EnterOperationMode, id: 3}") == ["{topic: EnterOperationMode, type: Response, id: 3}"]
         assert await c.ask("{topic: AcquireControl, id: 4, data: {robot_name: robot1}}") == [
             "{topic: AcquireControl, type: Response, id: 4}"]
         assert await c.ask("{topic: Move, id: 5, data: {robot_name: robot1, target: pick}}") == [
-            "{topic: Move, type: Response, id: 5, data: {seq: 3}}"]
+            "{topic: Move, type: Response, id: 5, data: {seq: 2}}"]
         assert await c.ask("{topic: Move, id: 6, data: {robot_name: robot1, target: place}}") == [
-            "{topic: Move, type: Response, id: 6, data: {seq: 4}}"]
-        assert await c.line() == "{topic: Move, type: DelayedResponse, id: 5, data: {seq: 3}}"
-        assert await c.line() == "{topic: Move, type: DelayedResponse, id: 6, data: {seq: 4}}"
+            "{topic: Move, type: Response, id: 6, data: {seq: 3}}"]
+        assert await c.line() == "{topic: Move, type: DelayedResponse, id: 5, data: {seq: 2}}"
+        assert await c.line() == "{topic: Move, type: DelayedResponse, id: 6, data: {seq: 3}}"
         (pose,) = await c.ask("{topic: GetTCPPose, id: 7, data: {robot_name: robot1}}")
         assert pose.startswith("{topic: GetTCPPose, type: Response, id: 7, data: {pose: [")
         assert await c.ask("{topic: EnterConfigurationMode, id: 8}") == [
@@ -127,11 +124,11 @@ def test_commissioning_session_csv_with_queue_and_cancel() -> None:
         c = await Client.connect(s)
         await ready(c, csv=True)
         assert await c.ask("{topic: GetMode}") == ["GetMode,0,OPERATION"]
-        assert await c.ask("{topic: Move, data: {robot_name: robot1, target: pick}}") == ["Move,0,3"]
-        assert await c.ask("{topic: Move, data: {robot_name: robot1, target: place}}") == ["Move,0,4"]
-        assert await c.ask("{topic: Move, data: {robot_name: robot1, config: [0, 0, 0, 0, 90, 0]}}") == ["Move,0,5"]
-        assert await c.ask("{topic: CancelMove, data: {robot_name: robot1}}", 4) == [
-            "MoveResult,2002", "MoveResult,2002", "MoveResult,2002", "CancelMove,0"]
+        assert await c.ask("{topic: Move, data: {robot_name: robot1, target: pick}}") == ["Move,0,2"]
+        assert await c.ask("{topic: Move, data: {robot_name: robot1, target: place}}") == ["Move,0,3"]
+        assert await c.ask("{topic: Move, data: {robot_name: robot1, config: [0, 0, 0, 0, 90, 0]}}") == ["Move,0,4"]
+        assert await c.ask("{topic: CancelMove, data: {robot_name: robot1}}", 4) == [  # failed DelayedResponses keep seq
+            "MoveResult,2002,2", "MoveResult,2002,3", "MoveResult,2002,4", "CancelMove,0"]
         (joints,) = await c.ask("{topic: GetJointConfiguration, data: {robot_name: robot1}}")
         assert joints.startswith("GetJointConfiguration,0,") and len(joints.split(",")) == 8
         assert await c.ask("{topic: GetUnits}") == ["GetUnits,0,mm,deg"]
@@ -176,9 +173,7 @@ def test_robots_and_control() -> None:
             "{topic: SetAlternateLocation, type: Response}"]
         assert await c.ask("{topic: AcquireControl, data: {robot_name: robot1}}") == [
             "{topic: AcquireControl, type: Response, error: {code: 2001, msg: SERVER_NOT_IN_OPERATION_MODE}}"]
-        await c.send("{topic: EnterOperationMode}")
-        await c.line()
-        await c.line()
+        assert await c.ask("{topic: EnterOperationMode}") == ["{topic: EnterOperationMode, type: Response}"]
         assert await c.ask("{topic: ReleaseControl, data: {robot_name: robot1}}") == ["{topic: ReleaseControl, type: Response}"]
         assert await c.ask("{topic: Move, data: {robot_name: robot1, target: pick}}") == [
             "{topic: Move, type: Response, error: {code: 2103, msg: ROBOT_NOT_IN_CONTROL}}"]
@@ -311,8 +306,8 @@ def test_fault_duplicate_seq() -> None:
         await ready(c)
         a = reply((await c.ask("{topic: Move, data: {robot_name: robot1, target: pick}}"))[0])
         b = reply((await c.ask("{topic: Move, data: {robot_name: robot1, target: home}}"))[0])
-        # LoadProject seq 1, EnterOperationMode reuses 1, the first Move gets 2 and the second reuses it
-        assert [a.seq, b.seq] == [2, 2]
+        # LoadProject seq 1; every second seq is a repeat: the first Move reuses 1 (EnterOperationMode announces none)
+        assert [a.seq, b.seq] == [1, 2]
 
     run(scenario, faults=(Fault.DUPLICATE_SEQ,))
 
@@ -366,7 +361,7 @@ def test_fault_reset_mid_move() -> None:
         c = await Client.connect(s)
         await ready(c)
         assert await c.ask("{topic: Move, data: {robot_name: robot1, target: pick}}") == [
-            "{topic: Move, type: Response, data: {seq: 3}}"]
+            "{topic: Move, type: Response, data: {seq: 2}}"]
         assert await c.closed()
         other = await Client.connect(s)
         assert await other.ask("{topic: GetMode}") == ["{topic: GetMode, type: Response, data: {mode: OPERATION}}"]

@@ -341,3 +341,20 @@ def test_overlay_never_edits_its_input(spec: ApiSpec) -> None:
     assert out["commands"]["Move"]["args"][0]["range"] == [0, 2]  # type: ignore[index]
     with pytest.raises(OverlayError):
         apply_overlay(raw, {"rapidplan_rules_overlay": 2}, "o.yaml")
+
+
+def test_accepted_in_wrong_mode_rests_on_the_mode_facts(spec: ApiSpec) -> None:
+    def session(topic: str, data: str = "") -> list[Finding]:
+        s = (Script().open(1).client(1, "{topic: GetMode, id: 1}")
+             .controller(1, "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}")
+             .client(1, f"{{topic: {topic}, id: 2{data}}}").controller(1, f"{{topic: {topic}, type: Response, id: 2}}")
+             .close(1))
+        return by_code(run(spec, s), "RP302")
+
+    # CancelMove is only accepted in OPERATION mode (documented, revision 2022/05/12), but that the controller was
+    # in CONFIG rests on how GetMode reports the mode (not documented): the weakest fact decides, so a warning.
+    (doc,) = session("CancelMove", ", data: {robot_name: robot1}")
+    assert doc.severity is Severity.WARNING and doc.confidence < Confidence.DOCUMENTED and "spec-diff" in doc.message
+    # AcquireControl's OPERATION-only is our assumption
+    (guess,) = session("AcquireControl", ", data: {robot_name: robot1}")
+    assert guess.severity is Severity.WARNING and guess.confidence is Confidence.ASSUMED

@@ -146,8 +146,8 @@ class Context:
         sev = self._sev[symbol]
         if confidence is Confidence.ASSUMED and not self.strict and sev > Severity.WARNING:
             sev = Severity.WARNING
-        if max_severity is not None and sev > max_severity:
-            sev = max_severity
+        if max_severity is not None and sev > max_severity and not self.strict:
+            sev = max_severity  # the controller's own answer outweighs a guess; --strict trusts rules/ entirely
         self.out.append(
             Finding(symbol, meta.code, sev, message, confidence, connection, line, direction, time_ns, topic, id,
                     None if evidence is None else shorten(evidence), key, related_line, related_direction)

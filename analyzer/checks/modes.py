@@ -54,7 +54,7 @@ from analyzer.protocol.modes import (
     mode_refusal,
     refusal,
 )
-from analyzer.protocol.spec import ApiSpec, CommandSpec, Confidence
+from analyzer.protocol.spec import ApiSpec, CommandSpec, Confidence, Severity
 
 _UNKNOWN_PROJECT = "\x00unknown"  # an optimistic placeholder: some project may be loaded
 _OPTIMISTIC = RobotState(active=True, connected=True, control=True)
@@ -139,11 +139,11 @@ class _Tracker:
         return p.args  # coerced by check_line when the request was read; never validated twice
 
     def _emit(self, symbol: str, message: str, p: PendingRequest, ev: ReplyEvent, confidence: Confidence,
-              key: str) -> None:
+              key: str, max_severity: Severity | None = None) -> None:
         self.out.append((symbol, message, {
             "confidence": confidence, "connection": p.connection, "line": p.line, "direction": "client",
             "time_ns": p.time_ns, "topic": p.topic, "id": p.id, "evidence": p.text, "key": key,
-            "related_line": ev.line, "related_direction": "controller"}))
+            "related_line": ev.line, "related_direction": "controller", "max_severity": max_severity}))
 
     def _mode_fact_conf(self, mode: Mode) -> Confidence:
         for f in self.spec.modes:
@@ -213,8 +213,12 @@ class _Tracker:
             allowed = "/".join(m for m in ("CONFIG", "OPERATION", "FAULT", "CALIBRATION") if m in cmd.modes.value)
             if accepted:
                 wrong_mode = True
+                # Only a documented mode fact makes the accepting controller wrong; else it is the better witness.
+                doubt = conf < Confidence.DOCUMENTED
+                witness = f" (rules/ has this only as {conf.label}: see spec-diff)" if doubt else ""
                 self._emit("accepted-in-wrong-mode", f"the controller accepted {name} (code 0) in {mode.value} mode;"
-                           f" the rules accept it only in {allowed}", p, ev, conf, f"{name}|{mode.value}")
+                           f" the rules accept it only in {allowed}{witness}", p, ev, conf, f"{name}|{mode.value}",
+                           Severity.WARNING if doubt else None)
             elif why == "in_fault":
                 self._emit("command-during-fault", f"{name} sent in FAULT mode (only ClearFaults, GetMode and "
                            f"read-only queries are accepted); clear the faults first", p, ev, conf, name)
