@@ -1,11 +1,30 @@
 # Rule catalog: the fixed contract of shared/design/rule-catalog.md (codes, symbols, severities) with rationale,
 # spec section, liveness and bad/good examples. Examples use the data of rules/rapidplan-2.4.yaml.
-# RP1xx: single request lines; the CRLF terminator is implied (RP101's bad line spells out its bare LF).
-# RP2xx/RP3xx: conversations, lists of {dir: client|controller, line: ...} on one connection, YAML replies unless
-# the conversation switches to CSV. Rules that need a cell model, timing, several connections or capture
-# damage carry `kind: description` and describe the bad and good situation in words.
-# Conversations that need OPERATION mode start with the same setup:
-#   GetMode -> CONFIG, LoadProject (seq 1), EnterOperationMode (seq 2, connects robots; RTR holds control).
+#
+# Examples. Every rule has an executable `bad` and `good` example; tests/test_checks.py runs each one through
+# the real Checker after writing it to a real MCAP file with the project's writer and reading it back: the bad
+# one must raise the rule's code, the good one neither that code nor any warning or error. There are no prose
+# examples (a string where steps are expected fails the test).
+# - RP1xx may give one request line as a string: the client sends it (CRLF implied; RP101's bad line spells
+#   out its bare LF) and the capture ends there, so only the line itself is judged.
+# - Otherwise an example is a conversation: a list of steps, played in order by Script.play
+#   (analyzer/checks/script.py). Each step is 1 ms after the previous one unless it says `after: SECONDS`.
+#     {dir: client|controller, line: '...'}         a line on connection 1 (CRLF added); `conn: N` for another
+#                                                   connection, which opens at its first line
+#     {event: open, conn: N, client: 'IP:PORT'}     a connection opens (to give it a client address)
+#     {event: close, conn: N, by: client|controller, reason: eof}   an orderly close (or another reason)
+#     {event: reset, conn: N, by: controller}       the connection fails (TCP reset) and closes
+#     {event: gap, conn: N, dir: controller, lines: 120}   the recorder lost lines (its queue was full)
+#     {event: recorder-killed}                      the recorder dies here: the file keeps what came before,
+#                                                   without its summary and footer; later steps are lost
+#   After the last step the example waits 10 s (past every reply timeout), then the client closes every
+#   connection still open. Replies are YAML unless the conversation switches to CSV.
+# - `cell: demo` on a rule runs its examples with the shipped demo cell (analyzer/data/cells/demo/cell.yaml:
+#   robot1, a six-axis arm, its targets home, pick_approach, pick, ..., fixture_clip, and a table, a fixture and
+#   a wall), which turns on the RP4xx kinematic replay; the examples' GetJointConfiguration and GetTCPPose
+#   replies are configurations and poses of that cell.
+# Conversations that need OPERATION mode start with the same setup: GetMode -> CONFIG, LoadProject (seq 1, its
+# DelayedResponse), EnterOperationMode (a plain code-0 Response: connects the robots; RTR holds control).
 
 rules:
   # ------------------------------------------------------------ RP1xx request formation
@@ -261,8 +280,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: CombinedMove, id: 3, data: {robot_name: robot1, moves: [{target: pick_1}, {target: place_1}]}}'}
       - {dir: controller, line: '{topic: CombinedMove, type: Response, id: 3, data: {seq: 3}}'}
       - {dir: controller, line: '{topic: CombinedMove, type: Feedback, id: 3, data: {seq: 3, segment: 0}}'}
@@ -275,8 +293,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: CombinedMove, id: 3, data: {robot_name: robot1, moves: [{target: pick_1}, {target: place_1}]}}'}
       - {dir: controller, line: '{topic: CombinedMove, type: Response, id: 3, data: {seq: 3}}'}
       - {dir: controller, line: '{topic: CombinedMove, type: Feedback, id: 3, data: {seq: 3, segment: 0}}'}
@@ -358,9 +375,12 @@ rules:
     rationale: "The immediate Response should follow quickly; long work is reported by a DelayedResponse (section 3.3). The threshold is configurable."
     section: transport
     live: true
-    kind: description
-    bad: "client '{topic: GetMode, id: 1}' at t=0 s; controller '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}' at t=3.0 s (threshold 1 s)"
-    good: "the same Response at t=0.004 s"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}', after: 3.0}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}', after: 0.004}
   - code: RP215
     symbol: csv-field-count
     severity: warning
@@ -423,8 +443,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: CancelMove, id: 3, data: {robot_name: robot1}}'}
       - {dir: controller, line: '{topic: CancelMove, type: Response, id: 3}'}
   - code: RP302
@@ -445,8 +464,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: CancelMove, id: 3, data: {robot_name: robot1}}'}
       - {dir: controller, line: '{topic: CancelMove, type: Response, id: 3}'}
   - code: RP303
@@ -462,8 +480,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: GetMode, id: 3}'}
       - {dir: controller, line: '{topic: GetMode, type: Response, id: 3, data: {mode: CONFIG}}'}
     good:
@@ -473,8 +490,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: GetMode, id: 3}'}
       - {dir: controller, line: '{topic: GetMode, type: Response, id: 3, data: {mode: OPERATION}}'}
   - code: RP304
@@ -490,8 +506,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: ReleaseControl, id: 3, data: {robot_name: robot1}}'}
       - {dir: controller, line: '{topic: ReleaseControl, type: Response, id: 3}'}
       - {dir: client, line: '{topic: Move, id: 4, data: {robot_name: robot1, target: pick_1}}'}
@@ -503,8 +518,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
       - {dir: client, line: '{topic: Move, id: 4, data: {robot_name: robot1, target: pick_1}}'}
       - {dir: controller, line: '{topic: Move, type: Response, id: 4, data: {seq: 3}}'}
       - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 4, data: {seq: 3}}'}
@@ -514,27 +528,140 @@ rules:
     rationale: "ReleaseControl must be called before SetRobotPreset when the new preset changes the robot's number of axes (revision 2022/05/12)."
     section: '7.11'
     live: true
-    kind: description
-    bad: "cell: robot1 preset 'no_rail' has 6 axes, preset 'on_rail' has 7; in OPERATION the client sends SetRobotPreset {robot_name: robot1, preset_name: on_rail} while RTR holds control"
-    good: "the client sends ReleaseControl {robot_name: robot1}, then SetRobotPreset {robot_name: robot1, preset_name: on_rail}, then AcquireControl {robot_name: robot1}"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
+      - {dir: client, line: '{topic: SetRobotPreset, id: 3, data: {robot_name: robot1, preset_name: no_rail}}'}
+      - {dir: controller, line: '{topic: SetRobotPreset, type: Response, id: 3}'}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 4, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: ReleaseControl, id: 5, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: ReleaseControl, type: Response, id: 5}'}
+      - {dir: client, line: '{topic: SetRobotPreset, id: 6, data: {robot_name: robot1, preset_name: on_rail}}'}
+      - {dir: controller, line: '{topic: SetRobotPreset, type: Response, id: 6}'}
+      - {dir: client, line: '{topic: AcquireControl, id: 7, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: AcquireControl, type: Response, id: 7}'}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 8, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 8, data: {joints: [0, -20, 0, 0, 110, 0, 500]}}'}
+      - {dir: client, line: '{topic: SetRobotPreset, id: 9, data: {robot_name: robot1, preset_name: no_rail}}'}
+      - {dir: controller, line: '{topic: SetRobotPreset, type: Response, id: 9}'}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
+      - {dir: client, line: '{topic: SetRobotPreset, id: 3, data: {robot_name: robot1, preset_name: no_rail}}'}
+      - {dir: controller, line: '{topic: SetRobotPreset, type: Response, id: 3}'}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 4, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: ReleaseControl, id: 5, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: ReleaseControl, type: Response, id: 5}'}
+      - {dir: client, line: '{topic: SetRobotPreset, id: 6, data: {robot_name: robot1, preset_name: on_rail}}'}
+      - {dir: controller, line: '{topic: SetRobotPreset, type: Response, id: 6}'}
+      - {dir: client, line: '{topic: AcquireControl, id: 7, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: AcquireControl, type: Response, id: 7}'}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 8, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 8, data: {joints: [0, -20, 0, 0, 110, 0, 500]}}'}
+      - {dir: client, line: '{topic: ReleaseControl, id: 9, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: ReleaseControl, type: Response, id: 9}'}
+      - {dir: client, line: '{topic: SetRobotPreset, id: 10, data: {robot_name: robot1, preset_name: no_rail}}'}
+      - {dir: controller, line: '{topic: SetRobotPreset, type: Response, id: 10}'}
+      - {dir: client, line: '{topic: AcquireControl, id: 11, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: AcquireControl, type: Response, id: 11}'}
   - code: RP306
     symbol: setting-lost-after-reload
     severity: warning
     rationale: "SetMaxLinearSpeed, SetMaxLinearAcceleration, SetAlternateLocation, SetInterruptBehavior, SetResponseType, SetUnits and scene modeling are not persistent; they must be reissued after a reload or reconnect (section 3.5)."
     section: '3.5'
     live: true
-    kind: description
-    bad: "SetMaxLinearSpeed {robot_name: robot1, speed: 250}; UnloadProject; LoadProject {project_name: cell_a}; EnterOperationMode; Move {robot_name: robot1, pose: [...], interp: linear} without sending SetMaxLinearSpeed again"
-    good: "the same sequence with SetMaxLinearSpeed {robot_name: robot1, speed: 250} sent again after the second LoadProject"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
+      - {dir: client, line: '{topic: SetMaxLinearSpeed, id: 3, data: {robot_name: robot1, speed: 250}}'}
+      - {dir: controller, line: '{topic: SetMaxLinearSpeed, type: Response, id: 3}'}
+      - {dir: client, line: '{topic: EnterConfigurationMode, id: 4}'}
+      - {dir: controller, line: '{topic: EnterConfigurationMode, type: Response, id: 4}'}
+      - {dir: client, line: '{topic: UnloadProject, id: 5}'}
+      - {dir: controller, line: '{topic: UnloadProject, type: Response, id: 5}'}
+      - {dir: client, line: '{topic: LoadProject, id: 6, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 6, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 6, data: {seq: 2}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 7}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 7}'}
+      - {dir: client, line: '{topic: Move, id: 8, data: {robot_name: robot1, pose: [500, 0, 400, 0, 180, 0], interp: linear}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 8, data: {seq: 3}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 8, data: {seq: 3}}'}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
+      - {dir: client, line: '{topic: SetMaxLinearSpeed, id: 3, data: {robot_name: robot1, speed: 250}}'}
+      - {dir: controller, line: '{topic: SetMaxLinearSpeed, type: Response, id: 3}'}
+      - {dir: client, line: '{topic: EnterConfigurationMode, id: 4}'}
+      - {dir: controller, line: '{topic: EnterConfigurationMode, type: Response, id: 4}'}
+      - {dir: client, line: '{topic: UnloadProject, id: 5}'}
+      - {dir: controller, line: '{topic: UnloadProject, type: Response, id: 5}'}
+      - {dir: client, line: '{topic: LoadProject, id: 6, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 6, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 6, data: {seq: 2}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 7}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 7}'}
+      - {dir: client, line: '{topic: SetMaxLinearSpeed, id: 8, data: {robot_name: robot1, speed: 250}}'}
+      - {dir: controller, line: '{topic: SetMaxLinearSpeed, type: Response, id: 8}'}
+      - {dir: client, line: '{topic: Move, id: 9, data: {robot_name: robot1, pose: [500, 0, 400, 0, 180, 0], interp: linear}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 9, data: {seq: 3}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 9, data: {seq: 3}}'}
   - code: RP307
     symbol: unsynchronized-multi-source
     severity: warning
     rationale: "Commands from several sources are not ordered between each other; per-robot order is deterministic only when each response is awaited (section 3.6)."
     section: '3.6'
     live: true
-    kind: description
-    bad: "connection 1 sends Move {robot_name: robot1, target: pick_1}; before its Response arrives connection 2 sends SetRobotPreset {robot_name: robot1, preset_name: gripper_open}"
-    good: "connection 2 sends SetRobotPreset for robot1 only after connection 1 received the Move's DelayedResponse (or all commands for robot1 go through one connection)"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
+      - {event: open, conn: 2, client: '10.0.0.2:50002'}
+      - {dir: client, line: '{topic: Move, id: 3, data: {robot_name: robot1, target: pick_1}}'}
+      - {dir: client, conn: 2, line: '{topic: SetRobotPreset, id: 1, data: {robot_name: robot1, preset_name: gripper_open}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 3, data: {seq: 2}}'}
+      - {dir: controller, conn: 2, line: '{topic: SetRobotPreset, type: Response, id: 1}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 3, data: {seq: 2}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
+      - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
+      - {event: open, conn: 2, client: '10.0.0.2:50002'}
+      - {dir: client, line: '{topic: Move, id: 3, data: {robot_name: robot1, target: pick_1}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 3, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 3, data: {seq: 2}}', after: 2.0}
+      - {dir: client, conn: 2, line: '{topic: SetRobotPreset, id: 1, data: {robot_name: robot1, preset_name: gripper_open}}'}
+      - {dir: controller, conn: 2, line: '{topic: SetRobotPreset, type: Response, id: 1}'}
   - code: RP308
     symbol: command-during-fault
     severity: warning
@@ -571,8 +698,7 @@ rules:
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}'}
       - {dir: client, line: '{topic: EnterOperationMode, id: 20}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20, data: {seq: 2}}'}
-      - {dir: controller, line: '{topic: EnterOperationMode, type: DelayedResponse, id: 20, data: {seq: 2}}'}
+      - {dir: controller, line: '{topic: EnterOperationMode, type: Response, id: 20}'}
 
   # ------------------------------------------------------------ RP4xx kinematic replay (cell model)
   - code: RP401
@@ -581,90 +707,202 @@ rules:
     rationale: "A goal, reported or interpolated configuration outside the robot's joint limits cannot be executed (section 7.14)."
     section: '7.14'
     live: false
-    kind: description
-    bad: "Move {robot_name: robot1, config: [0, -30, 200, 0, 45, 0], move_type: direct} where joint 3 is limited to +/-170 deg in the cell"
-    good: "Move {robot_name: robot1, config: [0, -30, 60, 0, 45, 0], move_type: direct}, all joints within limits"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, config: [0, -20, 0, 0, 110, 380], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, config: [-24.23, 30.57, -40.72, 0, 100.15, -24.23], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
   - code: RP402
     symbol: collision
     severity: error
     rationale: "The reconstructed motion must be free of self and environment collision (cell obstacles plus boxes/objects added in the session, section 8)."
     section: '7.14'
     live: false
-    kind: description
-    bad: "AddBox {box_name: carton_1, dimensions: [400, 300, 250], pose: [600, 0, 125, 0, 0, 0]} then a direct linear Move whose path passes through the box"
-    good: "the same Move after RemoveBoxes {box_names: [carton_1]}, or a path that clears the box"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: fixture_clip, move_type: direct, interp: joint}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: RemoveBoxes, id: 2, data: {box_names: [fixture]}}'}
+      - {dir: controller, line: '{topic: RemoveBoxes, type: Response, id: 2}'}
+      - {dir: client, line: '{topic: Move, id: 3, data: {robot_name: robot1, target: fixture_clip, move_type: direct, interp: joint}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 3, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 3, data: {seq: 1}}', after: 2.0}
   - code: RP403
     symbol: clearance-below-margin
     severity: warning
     rationale: "Minimum distance to obstacles along the motion is below the configured safety margin."
     section: '7.14'
     live: false
-    kind: description
-    bad: "a Move whose interpolated path passes 3 mm from the table with a 10 mm margin configured"
-    good: "the same Move passing 25 mm from the table"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [-24.23, 30.57, -40.72, 0, 100.15, -24.23]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, config: [-24.23, 44.07, -40.72, 0, 100.15, -24.23], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [-24.23, 30.57, -40.72, 0, 100.15, -24.23]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
   - code: RP404
     symbol: tcp-pose-mismatch
     severity: error
     rationale: "GetTCPPose must agree with forward kinematics of GetJointConfiguration; a difference means the cell model or TCP differs from the controller (sections 7.24, 7.25)."
     section: '7.25'
     live: false
-    kind: description
-    bad: "GetJointConfiguration returns [0, -30, 60, 0, 45, 0], GetTCPPose returns a pose 40 mm from FK of that configuration (tolerance 1 mm)"
-    good: "GetTCPPose within 0.2 mm / 0.05 deg of FK of the reported configuration"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: GetTCPPose, id: 2, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetTCPPose, type: Response, id: 2, data: {pose: [514.401, 0, 1104.497, 180, 0, 180]}}'}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: GetTCPPose, id: 2, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetTCPPose, type: Response, id: 2, data: {pose: [474.401, 0, 1104.497, 180, 0, 180]}}'}
   - code: RP405
     symbol: goal-not-reached
     severity: error
     rationale: "After a successful Move DelayedResponse the reported configuration should be the goal (section 7.14)."
     section: '7.14'
     live: false
-    kind: description
-    bad: "Move {robot_name: robot1, target: pick_1} ends with MoveResult,0,12 but the next GetJointConfiguration is 5 deg away from pick_1"
-    good: "the next GetJointConfiguration matches pick_1 within tolerance"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick_approach, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 3, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 3, data: {joints: [-20, 30.57, -40.72, 0, 100.15, -20]}}'}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick_approach, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 3, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 3, data: {joints: [-24.23, 30.57, -40.72, 0, 100.15, -24.23]}}'}
   - code: RP406
     symbol: linear-speed-exceeded
     severity: warning
     rationale: "TCP speed between observed states exceeds the limit set by SetMaxLinearSpeed (section 7.8)."
     section: '7.8'
     live: false
-    kind: description
-    bad: "SetMaxLinearSpeed {robot_name: robot1, speed: 250}; two GetTCPPose replies 100 ms apart differ by 60 mm (600 mm/s)"
-    good: "the same replies differ by 20 mm (200 mm/s)"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: SetMaxLinearSpeed, id: 2, data: {robot_name: robot1, speed: 100}}'}
+      - {dir: controller, line: '{topic: SetMaxLinearSpeed, type: Response, id: 2}'}
+      - {dir: client, line: '{topic: Move, id: 3, data: {robot_name: robot1, target: pick_approach, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 3, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 3, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: SetMaxLinearSpeed, id: 2, data: {robot_name: robot1, speed: 1000}}'}
+      - {dir: controller, line: '{topic: SetMaxLinearSpeed, type: Response, id: 2}'}
+      - {dir: client, line: '{topic: Move, id: 3, data: {robot_name: robot1, target: pick_approach, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 3, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 3, data: {seq: 1}}', after: 2.0}
   - code: RP407
     symbol: unreachable-pose
     severity: warning
     rationale: "A pose goal with no inverse-kinematics solution within joint limits will be refused by the planner (section 7.14)."
     section: '7.14'
     live: false
-    kind: description
-    bad: "Move {robot_name: robot1, pose: [3000, 0, 400, 180, 0, 0]} for a robot with 1400 mm reach"
-    good: "Move {robot_name: robot1, pose: [600, 0, 400, 180, 0, 0]}"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, pose: [5000, 0, 400, 180, 0, 0], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, pose: [1000, -450, 950, 180, 0, 180], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
   - code: RP408
     symbol: unknown-target
     severity: warning
     rationale: "A target neither the cell nor the session (CreateTarget/RenameTarget) defines is rejected with a *_NOT_FOUND error (sections 3.3, 7.18)."
     section: '7.17'
     live: true
-    kind: description
-    bad: "Move {robot_name: robot1, target: pick_9} where the cell defines pick_1 and pick_2 and no CreateTarget made pick_9"
-    good: "CreateTarget {robot_name: robot1, target_name: pick_9, pose: [...]} earlier in the session, then Move {robot_name: robot1, target: pick_9}"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick_9, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick_approach, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
   - code: RP409
     symbol: suspicious-units
     severity: warning
     rationale: "Magnitudes suggest metres sent as millimetres, radians as degrees, or the reverse, for the units selected with SetUnits (sections 4, 6.3)."
     section: '4'
     live: true
-    kind: description
-    bad: "with the default mm/deg, Move {robot_name: robot1, pose: [0.6, 0.0, 0.4, 3.14, 0, 1.57]}"
-    good: "Move {robot_name: robot1, pose: [600, 0, 400, 180, 0, 90]}, or SetUnits {length: m, angle: rad} before the metre/radian pose"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, pose: [0.6, 0.0, 0.45, 180, 0, 0], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, pose: [1000, -450, 950, 180, 0, 180], move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
   - code: RP410
     symbol: path-not-observed
     severity: info
     rationale: "Roadmap and planning moves choose their own path; when the capture shows only endpoints, only endpoints are checked (section 7.14)."
     section: '7.14'
     live: false
-    kind: description
-    bad: "Move {robot_name: robot1, target: place_1, move_type: roadmap} with no GetJointConfiguration samples between Response and DelayedResponse"
-    good: "a direct Move (path known from the interpolation) or a roadmap Move polled with GetJointConfiguration while it runs"
+    cell: demo
+    bad:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick_approach, move_type: roadmap}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 3, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 3, data: {joints: [-24.23, 30.57, -40.72, 0, 100.15, -24.23]}}'}
+    good:
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 1, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 1, data: {joints: [0, -20, 0, 0, 110, 0]}}'}
+      - {dir: client, line: '{topic: Move, id: 2, data: {robot_name: robot1, target: pick_approach, move_type: direct}}'}
+      - {dir: controller, line: '{topic: Move, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: Move, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+      - {dir: client, line: '{topic: GetJointConfiguration, id: 3, data: {robot_name: robot1}}'}
+      - {dir: controller, line: '{topic: GetJointConfiguration, type: Response, id: 3, data: {joints: [-24.23, 30.57, -40.72, 0, 100.15, -24.23]}}'}
 
   # ------------------------------------------------------------ RP5xx transport and capture
   - code: RP501
@@ -673,24 +911,50 @@ rules:
     rationale: "A connection ended with a reset or error, or with a request still unanswered."
     section: transport
     live: true
-    kind: description
-    bad: "the client sends Move, gets its Response with seq 12, and the TCP connection is reset before MoveResult arrives"
-    good: "every request answered (DelayedResponse included) before an orderly FIN close"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {event: reset, by: controller, after: 2.0}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: LoadProject, id: 2, data: {project_name: cell_a}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}'}
+      - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}', after: 2.0}
+      - {event: close, by: client, reason: eof}
   - code: RP502
     symbol: capture-gap
     severity: error
     rationale: "The recorder marked records as lost (queue overflow); findings around the gap are unreliable."
     section: capture
     live: false
-    kind: description
-    bad: "the capture holds a gap record: 120 messages of connection 1 dropped while the writer queue was full"
-    good: "a capture without gap records"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {event: gap, dir: controller, lines: 120}
+      - {dir: client, line: '{topic: GetUnits, id: 2}'}
+      - {dir: controller, line: '{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}'}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: GetUnits, id: 2}'}
+      - {dir: controller, line: '{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}'}
   - code: RP503
     symbol: incomplete-capture
     severity: warning
     rationale: "The MCAP file was not finished cleanly (no footer) and was recovered; the tail may be missing."
     section: capture
     live: false
-    kind: description
-    bad: "the recorder was killed with SIGKILL; the file has no summary/footer and is read by recovery"
-    good: "the recorder stopped on SIGINT and finished the file"
+    bad:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {event: recorder-killed}
+      - {dir: client, line: '{topic: GetUnits, id: 2}'}
+      - {dir: controller, line: '{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}'}
+    good:
+      - {dir: client, line: '{topic: GetMode, id: 1}'}
+      - {dir: controller, line: '{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}'}
+      - {dir: client, line: '{topic: GetUnits, id: 2}'}
+      - {dir: controller, line: '{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}'}

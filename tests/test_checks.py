@@ -1,15 +1,21 @@
-"""The rule checker: registry vs catalog, every RP2xx catalog conversation, each rule and a near miss."""
+"""The rule checker: registry vs catalog, every catalog example (bad and good, through a real MCAP file), each
+rule and a near miss."""
 
 from __future__ import annotations
 
-import pytest
+from pathlib import Path
+from typing import Any
 
+import pytest
+import yaml
+
+from analyzer.capture.reader import ReadReport, read_records
 from analyzer.capture.records import Direction
 from analyzer.checks import CheckConfig, Checker, FindingGroups, registry, verify_registry
 from analyzer.checks.config import ConfigError, Thresholds, config_from_mapping
 from analyzer.checks.finding import Finding
-from analyzer.checks.script import Script
-from analyzer.protocol.spec import ApiSpec, Severity, load_spec
+from analyzer.checks.script import Script, StepError, write_capture
+from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity, load_spec
 
 
 def run(spec: ApiSpec, s: Script, config: CheckConfig | None = None) -> list[Finding]:
@@ -34,29 +40,78 @@ def test_registry_matches_catalog(spec: ApiSpec) -> None:
             assert m.symbol in impls, m.code
 
 
-_CATALOG = load_spec().catalog.rules
-RP2 = [m for m in _CATALOG if m.code.startswith("RP2") and isinstance(m.bad, list)]
+_SPEC = load_spec()
+_CATALOG = _SPEC.catalog.rules
+# The keys of a catalog entry; anything else (such as the old `kind: description`) is a mistake.
+_ENTRY_KEYS = {"code", "symbol", "severity", "rationale", "section", "live", "bad", "good", "cell"}
 
 
-@pytest.mark.parametrize("meta", RP2, ids=[m.code for m in RP2])
-def test_catalog_conversations(spec: ApiSpec, meta) -> None:  # type: ignore[no-untyped-def]
-    bad = conv(spec, meta.bad)
-    assert meta.code in codes(bad), [f.code for f in bad]
-    good = conv(spec, meta.good)
-    assert not [f for f in good if f.severity >= Severity.WARNING], good
-    assert meta.code not in codes(good)
+@pytest.fixture(scope="module")
+def cells() -> dict[str, Any]:
+    """Cell models by the name a catalog rule's `cell:` gives, loaded on first use."""
+    return {}
 
 
-RP1 = [m for m in _CATALOG if m.code.startswith("RP1")]
+def _cell(cells: dict[str, Any], name: str | None) -> Any:
+    if name is None:
+        return None
+    if name not in cells:
+        from analyzer.cell import load_cell
+
+        assert name == "demo", f"unknown cell {name!r} (only `demo`, the shipped demo cell)"
+        cells[name] = load_cell()
+    return cells[name]
 
 
-@pytest.mark.parametrize("meta", RP1, ids=[m.code for m in RP1])
-def test_catalog_request_lines(spec: ApiSpec, meta) -> None:  # type: ignore[no-untyped-def]
-    bad = str(meta.bad)
-    s = Script().open(1).client(1, bad.encode("utf-8") if bad.endswith("\n") else bad).close(1)
-    assert meta.code in codes(run(spec, s))
-    s = Script().open(1).client(1, str(meta.good)).close(1)
-    assert meta.code not in codes(run(spec, s))
+def example_script(meta: RuleMeta, example: Any) -> Script:
+    """A catalog example as records: an RP1xx request line (the capture ends right after it: only the line is
+    judged), or a conversation of steps (format: rules/catalog.yaml)."""
+    if isinstance(example, str) and meta.code.startswith("RP1"):
+        return Script().open(1).client(1, example.encode("utf-8") if example.endswith("\n") else example)
+    if not isinstance(example, list) or not example:
+        raise StepError(f"{meta.code}: an example is a list of steps, not {example!r} (a prose example?)")
+    return Script().play(example).end()
+
+
+def example_findings(spec: ApiSpec, meta: RuleMeta, example: Any, path: Path, cell: Any = None) -> list[Finding]:
+    """Play the example, write it with the real writer, read it back with the real reader, check it."""
+    s = example_script(meta, example)
+    write_capture(path, s.records, killed_at=s.killed_at)
+    report = ReadReport()
+    ch = Checker(spec, cell=cell)
+    out = [f for r in read_records([path], report) for f in ch.feed(r)]
+    return out + ch.finish(report)
+
+
+@pytest.mark.parametrize("meta", _CATALOG, ids=[m.code for m in _CATALOG])
+def test_catalog_examples(spec: ApiSpec, meta: RuleMeta, tmp_path: Path, cells: dict[str, Any]) -> None:
+    cell = _cell(cells, meta.cell)
+    bad = example_findings(spec, meta, meta.bad, tmp_path / "bad.mcap", cell)
+    assert meta.code in codes(bad), [(f.code, f.message) for f in bad]
+    good = example_findings(spec, meta, meta.good, tmp_path / "good.mcap", cell)
+    assert meta.code not in codes(good), [(f.code, f.message) for f in good]
+    assert not [f for f in good if f.severity >= Severity.WARNING], [(f.code, f.message) for f in good]
+
+
+def test_catalog_entries_have_no_prose_kind() -> None:
+    raw = yaml.load((_SPEC.source_dir / "catalog.yaml").read_text(encoding="utf-8"),
+                    Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    for e in raw["rules"]:
+        assert set(e) <= _ENTRY_KEYS, (e["code"], set(e) - _ENTRY_KEYS)
+        assert "bad" in e and "good" in e, e["code"]
+
+
+def test_a_prose_example_fails(spec: ApiSpec, tmp_path: Path) -> None:
+    prose = RuleMeta("RP501", "connection-reset", Severity.WARNING, "", "transport", True,
+                     "the client sends Move and the connection is reset", "an orderly close")
+    with pytest.raises(StepError, match="prose"):
+        example_findings(spec, prose, prose.bad, tmp_path / "p.mcap")
+    with pytest.raises(StepError, match="step 1"):
+        example_findings(spec, prose, ["the client sends Move"], tmp_path / "p.mcap")
+    with pytest.raises(StepError, match="unknown event"):
+        example_findings(spec, prose, [{"event": "explode"}], tmp_path / "p.mcap")
+    with pytest.raises(StepError, match="unknown key"):
+        example_findings(spec, prose, [{"dir": "client", "line": "{topic: GetMode}", "delay": 3}], tmp_path / "p.mcap")
 
 
 def test_slow_response_threshold(spec: ApiSpec) -> None:

@@ -30,11 +30,9 @@ def rules(
 
 def _show_example(ex: Any) -> list[str]:
     if isinstance(ex, list):
-        out = []
-        for st in ex:
-            mark = ">" if st.get("dir") == "client" else "<"
-            out.append(f"  {mark} {st.get('line')}")
-        return out
+        from analyzer.checks.script import describe_step
+
+        return [f"  {describe_step(st)}" for st in ex if isinstance(st, dict)]
     text = str(ex)
     if len(text) > 200:
         text = text[:120] + f"... ({len(text)} characters)"
@@ -59,6 +57,9 @@ def explain(code: Annotated[str, typer.Argument(help="a rule code (RP113) or sym
     typer.echo(f"{m.code} {m.symbol} ({m.severity.label}; section {m.section}; {'live' if m.live else 'offline'}; "
                f"{built})")
     typer.echo(m.rationale)
+    if isinstance(m.bad, list):
+        typer.echo("(> client line, < controller line, * connection or recorder event"
+                   + (f"; run with the {m.cell} cell model" if m.cell else "") + ")")
     typer.echo("\nbad:")
     for ln in _show_example(m.bad):
         typer.echo(ln)

@@ -226,6 +226,7 @@ class RuleMeta:
     live: bool
     bad: Any
     good: Any
+    cell: str | None = None  # the cell model the examples run with (`demo`: the shipped demo cell)
 
 
 @dataclass(frozen=True, slots=True)
@@ -581,6 +582,7 @@ def _catalog(raw: object, filename: str) -> Catalog:
                 live=bool(em.get("live", False)),
                 bad=em.get("bad"),
                 good=em.get("good"),
+                cell=r.string(em["cell"], f"{p}.cell") if em.get("cell") is not None else None,
             )
         )
     by_code = {x.code: x for x in rules}
