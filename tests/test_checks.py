@@ -112,6 +112,9 @@ def test_a_prose_example_fails(spec: ApiSpec, tmp_path: Path) -> None:
         example_findings(spec, prose, [{"event": "explode"}], tmp_path / "p.mcap")
     with pytest.raises(StepError, match="unknown key"):
         example_findings(spec, prose, [{"dir": "client", "line": "{topic: GetMode}", "delay": 3}], tmp_path / "p.mcap")
+    with pytest.raises(StepError, match="connection 1 is closed"):
+        example_findings(spec, prose, [{"event": "close"}, {"dir": "client", "line": "{topic: GetMode}"}],
+                         tmp_path / "p.mcap")
 
 
 def test_slow_response_threshold(spec: ApiSpec) -> None:

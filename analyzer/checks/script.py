@@ -58,6 +58,7 @@ class Script:
         self._framers: dict[tuple[int, Direction], LineFramer] = {}
         self._clients: dict[int, str] = {}
         self._open: set[int] = set()
+        self._closed: set[int] = set()
         self.killed_at: int | None = None  # records from here on never reached the file (recorder-killed)
 
     def wait(self, seconds: float) -> Script:
@@ -118,6 +119,10 @@ class Script:
             raise ValueError(f"unknown key(s) {', '.join(sorted(extra))}")
         conn = int(st.get("conn", default_conn))
         after = float(st["after"]) if "after" in st else None
+        if event in (None, "open") and conn in self._closed:
+            raise ValueError(f"connection {conn} is closed")
+        if event == "open" and conn in self._open:
+            raise ValueError(f"connection {conn} is already open")
         if event is None:
             if not isinstance(st.get("line"), str):
                 raise ValueError("a line step needs `line: TEXT`")
@@ -130,10 +135,10 @@ class Script:
             self.close(conn, by=str(st.get("by", "client")), reason=str(st.get("reason", "eof")), after=after)
         elif event == "reset":
             by = str(st.get("by", "controller"))
-            self.wait(after or 0).error(conn, "reset", by).close(conn, by=by, reason="reset", after=0)
+            self.error(conn, "reset", by, after).close(conn, by=by, reason="reset", after=0)
         elif event == "gap":
             d = st.get("dir")
-            self.wait(after or 0).gap(conn, Direction(d) if d is not None else None, int(st.get("lines", 10)))
+            self.gap(conn, Direction(d) if d is not None else None, int(st.get("lines", 10)), after=after)
         else:  # recorder-killed
             self.wait(after or 0)
             self.killed_at = len(self.records)
@@ -155,16 +160,18 @@ class Script:
         self.records.append(ConnectionEvent(conn, t, ConnectionEventKind.CLOSE, self._clients.get(conn, "?:0"),
                                             UPSTREAM, ClosedBy(by) if by else None, reason))
         self._open.discard(conn)
+        self._closed.add(conn)
         return self
 
-    def error(self, conn: int, reason: str = "reset", by: str = "controller") -> Script:
-        self.records.append(ConnectionEvent(conn, self._tick(None), ConnectionEventKind.ERROR,
+    def error(self, conn: int, reason: str = "reset", by: str = "controller", after: float | None = None) -> Script:
+        self.records.append(ConnectionEvent(conn, self._tick(after), ConnectionEventKind.ERROR,
                                             self._clients.get(conn, "?:0"), UPSTREAM, ClosedBy(by), reason))
         return self
 
-    def gap(self, conn: int, direction: Direction | None, lines: int = 10, nbytes: int | None = None) -> Script:
+    def gap(self, conn: int, direction: Direction | None, lines: int = 10, nbytes: int | None = None,
+            after: float | None = None) -> Script:
         nbytes = lines * 80 if nbytes is None else nbytes
-        self.records.append(GapRecord(conn, direction, self._tick(None), lines, nbytes, "recorder queue full"))
+        self.records.append(GapRecord(conn, direction, self._tick(after), lines, nbytes, "recorder queue full"))
         return self
 
 
