@@ -5,10 +5,14 @@ give no warning and no error.
 
 A conversation is one request line (the capture ends after it, so only the line is judged) or a list of lines,
 `> ` from the client and `< ` from the controller, on one connection that the client closes 10 s later.
+
+The document itself is held to account too: every seed line after the contents is cited by a row, and every
+test, row and rule it names exists.
 """
 
 from __future__ import annotations
 
+import re
 from typing import NamedTuple
 
 import pytest
@@ -17,6 +21,9 @@ from analyzer.checks import Checker
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script
 from analyzer.protocol.spec import ApiSpec, Severity
+from tests.conftest import ROOT, SHARED_SPEC
+
+SEED = SHARED_SPEC / "rapidplan-2.4-ascii-api.seed.txt"
 
 
 class Row(NamedTuple):
@@ -153,3 +160,43 @@ def test_sentence(spec: ApiSpec, row: Row) -> None:
 
 def test_rows_are_unique() -> None:
     assert len({r.row for r in ROWS}) == len(ROWS)
+
+
+def test_audit_document_names_real_tests_rows_and_rules(spec: ApiSpec) -> None:
+    """Every test, table row and rule docs/spec-audit.md names exists, and every row of this table is cited."""
+    doc = (ROOT / "docs" / "spec-audit.md").read_text(encoding="utf-8")
+    missing = [f"{f}::{name}" for f, name in re.findall(r"tests/(test_\w+\.py)::(\w+)", doc)
+               if not re.search(rf"^def {name}\(", (ROOT / "tests" / f).read_text(encoding="utf-8"), re.M)]
+    assert not missing
+    rows = {r.row for r in ROWS}
+    cited = {rid for seg in re.findall(r"test_sentence(\[[^`]+`(?:, `\[[^\]]+\]`)*)", doc)
+             for rid in re.findall(r"\[([^\]]+)\]", seg)}
+    assert cited - {"..."} <= rows and rows <= cited, (sorted(cited - rows), sorted(rows - cited))
+    pending = {"RP218"}  # ip-default-through-proxy: being added with the proxy work at the same time
+    assert set(re.findall(r"\bRP\d{3}\b", doc)) <= set(spec.catalog.by_code) | pending
+
+
+def _cited_seed_lines(doc: str) -> set[int]:
+    """The seed line numbers in the first two columns of the audit's tables ("166", "167-169", "74, 81")."""
+    out: set[int] = set()
+    for row in doc.splitlines():
+        if not row.startswith("|"):
+            continue
+        for cell in [c.strip() for c in row.strip("|").split("|")][:2]:
+            if re.fullmatch(r"\d+(-\d+)?(, \d+(-\d+)?)*", cell):
+                for part in cell.split(", "):
+                    lo, _, hi = part.partition("-")
+                    out.update(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
+@pytest.mark.skipif(not SEED.is_file(), reason=f"{SEED} not found")
+def test_audit_document_cites_every_seed_line() -> None:
+    """Every line of the seed after its table of contents is in a row (normative or background), headings
+    (the contents' titles) excepted: a sentence without a row is a bug."""
+    seed = SEED.read_text(encoding="utf-8").splitlines()
+    titles = {re.sub(r"^- [\d.]+ ", "", t).strip() for t in seed[1:71]}
+    cited = _cited_seed_lines((ROOT / "docs" / "spec-audit.md").read_text(encoding="utf-8"))
+    missing = [(i, t) for i, t in enumerate(seed, 1)
+               if i > 71 and t.strip() and i not in cited and t.strip() not in titles | {"Revisions"}]
+    assert not missing
