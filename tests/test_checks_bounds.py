@@ -21,8 +21,31 @@ def test_a_silent_controller_does_not_grow_pending_forever(spec: ApiSpec, monkey
     found = []
     for i, line in enumerate(framer.feed(b"{topic: GetMode}\r\n" * 80), 1):
         found += c.feed(LineRecord(1, Direction.CLIENT, i * 1000, line))
-    assert len(c._conns[1].pending) == 50
-    assert sum(f.rule == "missing-response" for f in found) == 30  # the dropped ones were reported first
+    assert len(c._conns[1].pending) == 51  # 50 requests and one count of the 30 folded
+    assert not found and c.unpaired == 30
+    found = c.finish()
+    assert sum(f.rule == "missing-response" for f in found) == 50  # the kept ones; the folded are not guessed
+
+
+def test_a_deep_pipeline_over_the_bound_pairs_exactly(spec: ApiSpec, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Probe 5: more requests outstanding than the bound, then every reply in order: not one finding (the old
+    bound dropped the oldest as unanswered and paired every later reply with the wrong request)."""
+    monkeypatch.setattr(checker_module, "_PENDING_MAX", 50)
+    c = Checker(spec)
+    _open(c)
+    client, controller = LineFramer(), LineFramer()
+    found = []
+    topics = ["GetMode", "GetUnits"]
+    for i in range(300):
+        (req,) = client.feed(f"{{topic: {topics[i % 2]}, id: {i}}}\r\n".encode())
+        found += c.feed(LineRecord(1, Direction.CLIENT, i, req))
+    for i in range(300):
+        data = "{mode: CONFIG}" if i % 2 == 0 else "{length: mm, angle: deg}"
+        (rep,) = controller.feed(f"{{topic: {topics[i % 2]}, type: Response, id: {i}, data: {data}}}\r\n".encode())
+        found += c.feed(LineRecord(1, Direction.CONTROLLER, 1000 + i, rep))
+    found += c.feed(ConnectionEvent(1, 5000, ConnectionEventKind.CLOSE, "10.0.0.1:5000", "10.0.0.2:9999"))
+    found += c.finish()
+    assert [f.code for f in found] == [] and c.unpaired == 250
 
 
 def test_oversize_lines_are_not_cached(spec: ApiSpec) -> None:

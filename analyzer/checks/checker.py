@@ -71,9 +71,11 @@ _LOOKAHEAD = 8  # how far a Response may skip ahead over dropped requests to res
 _CACHE_MAX = 65536
 _SETTINGS = frozenset({"SetResponseType", "SetUnits"})  # connection settings the lifecycle itself follows
 _CACHEABLE_BYTES = 4096  # longer lines are not cached (a 64 KiB piece or reply per entry adds up to GBs)
-# Bounds for days-long live runs: requests a silent controller never answers (reported, then dropped past this
-# many per connection), and how many recent seqs duplicate detection remembers.
+# Bounds for days-long live runs: requests tracked per connection (the oldest beyond this are folded into an
+# exact count, a `_Hole`, whose Responses are consumed unchecked), and how many recent seqs duplicate detection
+# remembers.
 _PENDING_MAX = 10_000
+_RESYNC_SCAN = 4096  # how far an id is looked up among the pending requests after a gap
 _SEQ_WINDOW = 1_000_000
 _NS = 1_000_000_000
 
@@ -154,19 +156,35 @@ class Context:
         )
 
 
+class _Hole:
+    """Requests in the pending FIFO that are counted, not kept: the next `count` Responses at its place answer
+    them and are consumed unchecked. Exact when the pending bound folded requests we saw; an estimate when a gap
+    record says client lines were lost (the connection is then suspended too)."""
+
+    __slots__ = ("count",)
+
+    def __init__(self, count: int) -> None:
+        self.count = count
+
+
 class _Conn:
-    __slots__ = ("closed", "fmt", "fmt_conf", "id", "ip", "oversize", "pending", "reset_reported", "resync")
+    __slots__ = ("closed", "fmt", "fmt_conf", "gapped", "id", "ip", "last_ns", "oversize", "pending",
+                 "reset_reported", "suspended")
 
     def __init__(self, cid: int, ip: str | None, fmt: ReplyFormat, fmt_conf: Confidence) -> None:
         self.id = cid
         self.ip = ip
         self.fmt = fmt
         self.fmt_conf = fmt_conf
-        self.pending: deque[PendingRequest] = deque()
+        self.pending: deque[PendingRequest | _Hole] = deque()
         self.oversize: PendingRequest | None = None
         self.closed = False
         self.reset_reported = False
-        self.resync = False  # after a gap: the next unmatched Response is not a finding
+        # After a gap (lines we did not see): no pairing finding on this connection until a Response's id matches
+        # a pending request's again, or the connection goes quiet with nothing pending.
+        self.suspended = False
+        self.gapped = False  # a gap happened on it once: a Feedback/DelayedResponse whose seq we never saw is no finding
+        self.last_ns = 0  # the last line or gap on it
 
 
 def _ip(hostport: str) -> str:
@@ -228,6 +246,9 @@ class Checker:
         self.lines = 0
         self.requests = 0
         self.connections: set[int] = set()
+        # Requests whose Response is consumed unchecked (the pending bound folded them): pairing for them is
+        # suspended, not reported. Callers may say so once (the live checker does).
+        self.unpaired = 0
 
     # ------------------------------------------------------------------------------------------ public
 
@@ -266,6 +287,9 @@ class Checker:
         """Live use: report Responses and DelayedResponses overdue at `now_ns` (each once)."""
         for c in self._conns.values():
             for p in c.pending:
+                if type(p) is _Hole:
+                    continue
+                assert isinstance(p, PendingRequest)
                 if not p.reported and now_ns - p.time_ns > self._resp_timeout_ns:
                     p.reported = True
                     self._dispatch("unanswered", UnansweredEvent(p, "timeout", now_ns))
@@ -368,21 +392,55 @@ class Checker:
         if req is None and not line.data.strip():
             return
         self.requests += 1
+        if conn.suspended and rec.time_ns - conn.last_ns >= self._resp_timeout_ns:
+            self._quiet(conn)
+        conn.last_ns = rec.time_ns
         args = checked.args  # the coerced arguments (a reference): the rules read them instead of validating again
         p = PendingRequest(rec.connection, line.index, rec.time_ns, topic, rid, text, cmd,
                            checked.rejecting if checked.violations else (), args,
                            answer_conf=Confidence.DOCUMENTED if req is not None else Confidence.ASSUMED)
         if deferred:
             p.deferred = tuple(deferred)
+        if conn.suspended:
+            p.reported = True  # its pairing may be off until resynchronised: never a missing-response
         conn.pending.append(p)
-        if len(conn.pending) > _PENDING_MAX:  # the controller stopped answering long ago: keep memory bounded
-            old = conn.pending.popleft()
+        if len(conn.pending) > _PENDING_MAX:
+            self._fold(conn)
+
+    def _quiet(self, conn: _Conn) -> None:
+        """A suspended connection was quiet for a response timeout: whatever it still holds from before will not
+        be answered now (and was never going to be reported); the conversation starts in step again."""
+        for p in conn.pending:
+            if type(p) is PendingRequest:
+                self._settle(p, False)
+                if self.observer is not None:
+                    self.observer.on_link(p, None, None, None, None)
+        conn.pending.clear()
+        conn.suspended = False
+
+    def _fold(self, conn: _Conn) -> None:
+        """Keep memory bounded (a controller that stopped answering, a deep pipeline): the oldest tracked request
+        becomes a count in the FIFO, so every later Response still pairs with its own request. Its own Response is
+        then consumed unchecked, and if none ever comes that is not reported: a missed finding, never a false one."""
+        pend = conn.pending
+        i = 1 if type(pend[0]) is _Hole else 0
+        old = pend[i]
+        del pend[i]
+        if type(old) is _Hole:  # two holes in a row: merge
+            assert isinstance(old, _Hole)
+            n = old.count
+        else:
+            assert isinstance(old, PendingRequest)
+            n = 1
             self._settle(old, False)
-            if not old.reported:
-                old.reported = True
-                self._dispatch("unanswered", UnansweredEvent(old, "timeout", rec.time_ns))
             if self.observer is not None:
                 self.observer.on_link(old, None, None, None, None)  # settled: it will never be paired
+        head = pend[0] if i == 1 else None
+        if isinstance(head, _Hole):
+            head.count += n
+        else:
+            pend.appendleft(_Hole(n))
+        self.unpaired += n
 
     def _parse(self, text: str) -> Reply | ParseError:
         if len(text) > _CACHEABLE_BYTES:  # long replies (GetTargets of a big project) are not kept
@@ -402,6 +460,7 @@ class Checker:
             return
         conn = self._conn(rec.connection)
         self.lines += 1
+        conn.last_ns = rec.time_ns
         data = line.data
         text = decode(data) if data.isascii() else data.decode("latin-1")
         if not text.strip():
@@ -431,34 +490,64 @@ class Checker:
         # reply kind; consuming it keeps pairing in step (heuristic).
         p: PendingRequest | None = None
         if conn.pending and not any(w in text for w in ("Feedback", "DelayedResponse", "Result,")):
-            p = conn.pending.popleft()
-            self._settle(p, False)
-            if self.observer is not None:
-                self.observer.on_link(p, rec.line.index, rec.time_ns, None, None)
+            head = conn.pending[0]
+            if type(head) is _Hole:
+                self._consume_hole(conn)  # the answer to a request we only counted
+            else:
+                assert isinstance(head, PendingRequest)
+                p = head
+                conn.pending.popleft()
+                self._settle(p, False)
+                if self.observer is not None:
+                    self.observer.on_link(p, rec.line.index, rec.time_ns, None, None)
+        if conn.suspended:
+            return  # next to a gap a line may be a fragment
         self._dispatch("malformed", MalformedEvent(rec.connection, rec.line.index, rec.time_ns, text, err, p))
 
-    def _response(self, conn: _Conn, rec: LineRecord, text: str, r: Reply) -> None:
+    def _consume_hole(self, conn: _Conn) -> None:
+        hole = conn.pending[0]
+        assert isinstance(hole, _Hole)
+        hole.count -= 1
+        if hole.count <= 0:
+            conn.pending.popleft()
+
+    def _resync(self, conn: _Conn, r: Reply, rec: LineRecord) -> PendingRequest | None:
+        """A Response on a suspended connection: the request it answers when its id says so for certain (the
+        requests before it lost their replies in the gap: settled quietly, and the connection is in step again);
+        else None, and the Response is consumed unchecked (by a hole, or by the head request of its topic)."""
         pend = conn.pending
-        p: PendingRequest | None = None
+        rid = _id_text(r.id)
+        low = r.topic.lower()
+        if rid is not None:
+            for i, e in enumerate(pend):
+                if i >= _RESYNC_SCAN:
+                    break
+                if type(e) is PendingRequest and e.id == rid and (e.topic is None or e.topic.lower() == low):
+                    for _ in range(i):
+                        s = pend.popleft()
+                        if type(s) is PendingRequest:
+                            self._settle(s, False)
+                            if self.observer is not None:
+                                self.observer.on_link(s, None, None, None, None)
+                    conn.suspended = False
+                    p = pend.popleft()
+                    assert isinstance(p, PendingRequest)
+                    return p
         if pend:
-            low = r.topic.lower()
             head = pend[0]
-            if head.topic is None or head.topic.lower() == low:
-                p = pend.popleft()
+            if type(head) is _Hole:
+                self._consume_hole(conn)
             else:
-                k = next((i for i in range(1, min(len(pend), _LOOKAHEAD)) if (pend[i].topic or "").lower() == low),
-                         0)
-                for _ in range(k):
-                    s = pend.popleft()
-                    self._settle(s, False)
-                    if not s.reported:
-                        self._dispatch("unanswered", UnansweredEvent(s, "skipped", rec.time_ns))
+                assert isinstance(head, PendingRequest)
+                if head.topic is None or head.topic.lower() == low:
+                    pend.popleft()
+                    self._settle(head, False)
                     if self.observer is not None:
-                        self.observer.on_link(s, None, None, None, None)
-                p = pend.popleft()
-        elif conn.resync:
-            conn.resync = False
-            return
+                        self.observer.on_link(head, rec.line.index, rec.time_ns, r.code, None)
+        return None
+
+    def _announce(self, conn: _Conn, rec: LineRecord, text: str, r: Reply, p: PendingRequest | None,
+                  quiet: bool) -> tuple[SeqStatus, SeqState | None]:
         status = SeqStatus.NONE
         state: SeqState | None = None
         if r.seq is not None and r.code == 0:
@@ -472,9 +561,52 @@ class Checker:
                     self._seen_seqs.discard(self._seen_order.popleft())
             if existing is None:  # track it, so its DelayedResponse pairs (even after a duplicate)
                 state = self._outstanding[seq] = SeqState(seq, conn.id, p, rec.line.index, rec.time_ns,
-                                                          response_text=text)
+                                                          response_text=text, reported=quiet)
             else:
                 state = existing
+        return status, state
+
+    def _response(self, conn: _Conn, rec: LineRecord, text: str, r: Reply) -> None:
+        pend = conn.pending
+        p: PendingRequest | None = None
+        if conn.suspended:
+            p = self._resync(conn, r, rec)
+            if p is None:  # not certain which request this answers: no pairing finding, but follow its seq
+                self._announce(conn, rec, text, r, None, True)
+                return
+        elif pend:
+            low = r.topic.lower()
+            head = pend[0]
+            if type(head) is _Hole:
+                self._consume_hole(conn)
+                self._announce(conn, rec, text, r, None, True)
+                return
+            assert isinstance(head, PendingRequest)
+            if head.topic is None or head.topic.lower() == low:
+                pend.popleft()
+                p = head
+            else:
+                k = 0
+                for i in range(1, min(len(pend), _LOOKAHEAD)):
+                    e = pend[i]
+                    if type(e) is _Hole:
+                        break  # never skip over requests we only counted
+                    assert isinstance(e, PendingRequest)
+                    if (e.topic or "").lower() == low:
+                        k = i
+                        break
+                for _ in range(k):
+                    s = pend.popleft()
+                    assert isinstance(s, PendingRequest)
+                    self._settle(s, False)
+                    if not s.reported:
+                        self._dispatch("unanswered", UnansweredEvent(s, "skipped", rec.time_ns))
+                    if self.observer is not None:
+                        self.observer.on_link(s, None, None, None, None)
+                q = pend.popleft()
+                assert isinstance(q, PendingRequest)
+                p = q
+        status, state = self._announce(conn, rec, text, r, p, False)
         expected: ReplyFormat | None = conn.fmt
         if p is not None and p.command is not None and p.command.name == "SetResponseType":
             expected = None  # the switch's own reply may come in either format
@@ -535,6 +667,8 @@ class Checker:
                 status = SeqStatus.AFTER_DELAYED
             else:
                 status = SeqStatus.ORPHAN
+        if status is SeqStatus.ORPHAN and conn.gapped:
+            return  # its Response may have been in the gap
         self._dispatch("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r,
                                            state.request if state is not None else None, state, status, conn.fmt,
                                            conn.fmt_conf, None))
@@ -584,7 +718,7 @@ class Checker:
                 grace = (self._slow_ns, 0)  # response time; an announced seq should have been completed
             else:
                 grace = (0, 0)
-            n_pending = sum(1 for p in c.pending if not p.reported)
+            n_pending = sum(1 for p in c.pending if type(p) is PendingRequest and not p.reported)
             n_seq = sum(1 for s in self._outstanding.values() if s.connection == c.id and not s.reported)
             self._dispatch("connection", ConnectionSeen(ev, n_pending, n_seq, c.reset_reported))
             self._close_outstanding(c, ev.time_ns, grace[0], grace[1], "closed")
@@ -606,6 +740,9 @@ class Checker:
     def _close_outstanding(self, c: _Conn, now: int, resp_grace: int, delayed_grace: int, why: str) -> None:
         """Report what `c` leaves outstanding at `now`, except what is younger than the grace periods."""
         for p in c.pending:
+            if type(p) is _Hole:
+                continue
+            assert isinstance(p, PendingRequest)
             self._settle(p, False)
             if not p.reported and now - p.time_ns >= resp_grace:
                 p.reported = True
@@ -624,13 +761,22 @@ class Checker:
         c.oversize = None
 
     def _gap(self, g: GapRecord) -> None:
+        """Lines we did not see (a recorder or live-checker overflow, a pcap's missing segments): nothing that
+        was outstanding on the connection can be called missing, and pairing findings are suspended until a
+        Response's id matches a pending request again (`_resync`) or the connection goes quiet."""
         self._dispatch("gap", g)
-        c = self._conns.get(g.connection)
-        if c is not None and g.direction is not None:
-            # lines were lost: pairing on this connection cannot be trusted; start over quietly
-            for p in c.pending:
-                self._settle(p, False)
-                if self.observer is not None:
-                    self.observer.on_link(p, None, None, None, None)
-            c.pending.clear()
-            c.resync = True
+        if g.connection not in self._conns and g.direction is None:
+            return
+        c = self._conn(g.connection)
+        for p in c.pending:
+            if type(p) is PendingRequest:
+                p.reported = True
+        for s in self._outstanding.values():
+            if s.connection == c.id:
+                s.reported = True
+        if g.direction is Direction.CLIENT and g.lines_lost > 0:
+            c.pending.append(_Hole(g.lines_lost))  # their Responses come next, in order (an estimate: lines)
+        c.suspended = True
+        c.gapped = True
+        c.last_ns = max(c.last_ns, g.time_ns)
+        c.oversize = None
