@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.checks import checker as checker_module
 from analyzer.checks.checker import Checker
 from analyzer.protocol.framer import LineFramer
@@ -23,7 +23,8 @@ def test_a_silent_controller_does_not_grow_pending_forever(spec: ApiSpec, monkey
         found += c.feed(LineRecord(1, Direction.CLIENT, i * 1000, line))
     assert len(c._conns[1].pending) == 51  # 50 requests and one count of the 30 folded
     assert not found and c.unpaired == 30
-    found = c.finish()
+    found = c.feed(ConnectionEvent(1, 10**6, ConnectionEventKind.CLOSE, "10.0.0.1:5000", "10.0.0.2:9999",
+                                   ClosedBy.CONTROLLER, "eof"))
     assert sum(f.rule == "missing-response" for f in found) == 50  # the kept ones; the folded are not guessed
 
 
