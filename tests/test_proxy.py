@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import random
 import socket
 import struct
@@ -19,7 +20,7 @@ from analyzer.capture.records import (
     Direction,
     LineRecord,
 )
-from analyzer.proxy.server import HIGH_WATER, Proxy, parse_allow, parse_hostport
+from analyzer.proxy.server import HIGH_WATER, Proxy, default_allow, loops_back, parse_allow, parse_hostport
 from analyzer.proxy.taps import Tap
 
 Handler = Callable[[asyncio.StreamReader, asyncio.StreamWriter], Awaitable[None]]
@@ -313,7 +314,7 @@ def test_hundred_concurrent_connections() -> None:
         assert proxy.stats.lines_client == 2000 and proxy.stats.lines_controller == 2000
         assert len({e.connection for e in tap.events}) == 100
 
-    run(with_proxy(echo, body), timeout=20)
+    run(with_proxy(echo, body, max_connections=100), timeout=20)
 
 
 def test_allow_list_rejects_others() -> None:
@@ -345,3 +346,91 @@ def test_stop_closes_open_connections_and_tells_taps() -> None:
         upstream.close()
 
     run(main())
+
+
+# -- admission (probe 2) ---------------------------------------------------------------------------------
+
+
+def test_connection_limit_refuses_newcomers_and_keeps_the_working_client() -> None:
+    """700 idle connections used to take every descriptor and reset the real client: now the first client keeps
+    working while the extra ones are refused at once and counted."""
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
+        w.write(b"{topic: GetMode, id: 0}\r\n")
+        assert await r.readline() == b"{topic: GetMode, id: 0}\r\n"
+        idle = [await asyncio.open_connection("127.0.0.1", proxy.port) for _ in range(3)]  # fill the limit
+        await wait_for(lambda: proxy.stats.open == 4)
+        refused = 0
+        for _ in range(50):
+            r2, w2 = await asyncio.open_connection("127.0.0.1", proxy.port)
+            try:
+                got = await asyncio.wait_for(r2.read(), 2.0)
+                refused += got == b""
+            except ConnectionResetError:
+                refused += 1
+            w2.close()
+        assert refused == 50 and proxy.stats.full == 50
+        for k in range(1, 20):  # the working client was never touched
+            w.write(b"{topic: GetMode, id: %d}\r\n" % k)
+            assert await r.readline() == b"{topic: GetMode, id: %d}\r\n" % k
+        reasons = {e.reason for e in tap.events if e.kind is ConnectionEventKind.REJECTED}
+        assert reasons == {"connection limit (4) reached; no working connection is evicted"}
+        assert len(proxy.connections()) == 4  # rejected ones are forgotten (no leak)
+        for _, wi in idle:
+            wi.close()
+        w.close()
+
+    run(with_proxy(echo, body, max_connections=4), timeout=30)
+
+
+def test_idle_timeout_closes_quiet_connections_only() -> None:
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        quiet_r, quiet_w = await asyncio.open_connection("127.0.0.1", proxy.port)
+        busy_r, busy_w = await asyncio.open_connection("127.0.0.1", proxy.port)
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 1.5:
+            busy_w.write(b"{topic: GetMode}\r\n")
+            assert await busy_r.readline() == b"{topic: GetMode}\r\n"
+            await asyncio.sleep(0.1)
+        assert await asyncio.wait_for(quiet_r.read(), 2.0) == b""  # FIN after 0.5 s of silence
+        busy_w.write(b"{topic: GetMode}\r\n")
+        assert await busy_r.readline() == b"{topic: GetMode}\r\n"
+        closes = [e for e in tap.events if e.kind is ConnectionEventKind.CLOSE]
+        assert [(e.closed_by, e.reason) for e in closes] == [(ClosedBy.PROXY, "idle timeout")]
+        assert proxy.stats.idle_closed == 1
+        busy_w.close()
+        quiet_w.close()
+
+    run(with_proxy(echo, body, idle_timeout=0.5), timeout=20)
+
+
+def test_upstream_that_is_the_proxy_itself_ends_at_the_first_turn() -> None:
+    """An --upstream pointing back at the listen address used to loop 1,012 connections."""
+    async def main() -> None:
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+        s.close()
+        tap = ListTap()
+        proxy = Proxy(("127.0.0.1", port), ("127.0.0.1", port), [tap])
+        await proxy.start()
+        r, w = await asyncio.open_connection("127.0.0.1", port)
+        with contextlib.suppress(ConnectionError):
+            assert await asyncio.wait_for(r.read(), 3.0) == b""
+        await asyncio.sleep(0.3)
+        assert proxy.stats.connections <= 3, proxy.stats
+        assert any("leads back to the listen address" in (e.reason or "") for e in tap.events)
+        w.close()
+        await proxy.stop(drain_seconds=0.1)
+
+    run(main(), timeout=20)
+
+
+def test_loops_back_and_default_allow() -> None:
+    assert loops_back(("127.0.0.1", 9999), ("localhost", 9999))
+    assert loops_back(("0.0.0.0", 9999), ("127.0.0.1", 9999))
+    assert not loops_back(("127.0.0.1", 9999), ("127.0.0.1", 9998))
+    assert not loops_back(("127.0.0.1", 0), ("127.0.0.1", 0))
+    nets = default_allow(("10.20.30.40", 9999))
+    assert [str(n) for n in nets] == ["127.0.0.0/8", "::1/128", "10.20.30.0/24"]
+    assert [str(n) for n in default_allow(("127.0.0.1", 9999))] == ["127.0.0.0/8", "::1/128"]

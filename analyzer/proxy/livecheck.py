@@ -27,10 +27,13 @@ forwarding and recording go on. Nothing here raises into the proxy.
 
 Overflow: when the child falls behind, the pipe fills, the sender blocks (itself only) and the deque reaches
 `queue_size`; further lines are skipped and counted per (connection, direction); the next line that finds room
-is preceded by a GapRecord so the checker resynchronises its pairing instead of reporting the skipped lines as
-missing replies (the checker's own gap finding is discarded: the MCAP is the record and holds every line). The
-sender says once in the console that the live check is behind, and `done` prints the total. The live view is
-advisory.
+is preceded by a GapRecord, and the checker suspends pairing findings on that connection until a Response's id
+resynchronises it, instead of reporting the skipped lines as missing replies (the checker's own gap finding is
+discarded: the MCAP is the record and holds every line). The first skipped line says at once, on the loop
+thread and so before any finding the child reports later, that the live check is behind; `done` prints the
+total. The child's timer (`tick`) runs on the sender's horizon (`H<time_ns>`: everything recorded up to then
+has been sent), never on the wall clock alone: a reply still queued behind our own backlog never makes its
+request look overdue. The live view is advisory.
 
 Thread safety of the console: `LiveView.note` appends to a deque (atomic in CPython; rich's refresh thread
 already reads it from another thread) and `PlainLog.note` prints under a lock, so the sender and reader threads
@@ -97,6 +100,7 @@ _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
 _MAX_BATCH_BYTES = 1 << 20  # encoded bytes per pipe message
 _SLICE = 64  # records encoded between voluntary GIL releases of the sender, so the event loop is never held up
+_HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
 _DONE = object()  # end marker on the queue
 _END = b""  # end of input for the child: finish() and report
 _TAG = {LineRecord: b"L", ConnectionEvent: b"E", GapRecord: b"G"}
@@ -120,6 +124,11 @@ def _encode(rec: object) -> bytes:
     if t is ConnectionEvent:
         return b"E%d %b" % (rec.time_ns, codec.encode_event(rec))  # type: ignore[attr-defined, arg-type]
     return b"G%d %b" % (rec.time_ns, codec.encode_gap(rec))  # type: ignore[attr-defined, arg-type]
+
+
+def _horizon(entry: bytes) -> int | None:
+    """`H<time_ns>`: everything recorded up to this time has been sent (the child's timer never runs ahead)."""
+    return int(entry[1:]) if entry[:1] == b"H" else None
 
 
 def _decode(entry: bytes) -> Record:
@@ -165,6 +174,7 @@ class _Session:
         self.note = note
         self.grouper = _Grouper(note)
         self.failed = checker is None
+        self.said_unpaired = False
 
     def feed(self, record: Record) -> None:
         if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
@@ -184,6 +194,10 @@ class _Session:
             return
         if report:
             self.grouper.report(findings)
+        if not self.said_unpaired and self.checker.unpaired:
+            self.said_unpaired = True
+            self.note("pairing suspended: more requests outstanding on one connection than the checker tracks; "
+                      "their replies are counted, not checked (no finding is made of them)", NoteLevel.WARNING)
 
     def finish(self) -> None:
         self.guarded(lambda c: c.finish())
@@ -223,11 +237,18 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
     monotonic = time.monotonic
     next_tick = monotonic() + tick_s
     mode: str | None = None
+    # The timer's "now" is never later than what the proxy has sent us: while we (or the sender) are behind, a
+    # request whose reply is still in the pipe must not look overdue. Our own lag is never a missing-response.
+    horizon = 0
+
+    def now() -> int:
+        return min(clock(), horizon)
+
     while True:
         wait = next_tick - monotonic()
         if wait <= 0 or not inbox.poll(wait):
             next_tick = monotonic() + tick_s
-            live.guarded(lambda c: c.tick(clock()))
+            live.guarded(lambda c: c.tick(now()))
             continue
         try:
             msg = inbox.recv_bytes()
@@ -238,11 +259,14 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
             outbox.send_bytes(dumps({"end": {"findings": live.grouper.findings}}))
             return
         for entry in msg.split(b"\n"):
-            if not live.failed:
+            h = _horizon(entry)
+            if h is not None:
+                horizon = max(horizon, h)
+            elif not live.failed:
                 live.feed(_decode(entry))
             if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
                 next_tick = monotonic() + tick_s
-                live.guarded(lambda c: c.tick(clock()))
+                live.guarded(lambda c: c.tick(now()))
         if checker is not None and not live.failed:  # the mode the RP3xx rules follow, for the console's header
             now_mode = current_mode(checker.ctx)
             if now_mode is not None and now_mode != mode:
@@ -346,6 +370,8 @@ class LiveChecker(Tap):
         q = self._q
         size = len(record.line.data) + 64
         if len(q) >= self.queue_size or self._submitted_bytes - self._consumed_bytes + size > self.queue_bytes:
+            if not self.skipped:
+                self._say_behind()  # first, before any finding the child reports later
             self.skipped += 1
             entry = self._lost.get((record.connection, record.direction))
             if entry is None:
@@ -421,6 +447,7 @@ class LiveChecker(Tap):
         popleft = q.popleft
         conn = self._inbox
         assert conn is not None
+        last_horizon = 0
         try:
             while True:
                 if len(q) < _MAX_BATCH:
@@ -442,13 +469,14 @@ class LiveChecker(Tap):
                     parts.append(part)
                     if len(parts) % _SLICE == 0:
                         time.sleep(0)  # let the event loop have the GIL
+                if not q and not end:
+                    now = self.clock()
+                    if parts or now - last_horizon >= _HORIZON_SECONDS * 1e9:
+                        parts.append(b"H%d" % now)  # all recorded up to now is in this message
+                        last_horizon = now
                 if parts:
                     conn.send_bytes(b"\n".join(parts))
                 self._consumed_bytes += taken
-                if self.skipped and not self._said_behind:
-                    self._said_behind = True
-                    self._note("live check is behind the traffic: some lines were not checked live (the capture "
-                               "holds them all; run `check` on it afterwards)", NoteLevel.WARNING)
                 if end:
                     conn.send_bytes(_END)
                     return
@@ -498,6 +526,13 @@ class LiveChecker(Tap):
         self._q.clear()
 
     # -------------------------------------------------------------------------------------------- console
+
+    def _say_behind(self) -> None:
+        if not self._said_behind:
+            self._said_behind = True
+            self._note("live check is behind the traffic: some lines are not checked live and pairing is suspended "
+                       "across them (no finding is made of our lag; the capture holds every line: run `check` on it "
+                       "afterwards)", NoteLevel.WARNING)
 
     def _say_skipped(self) -> None:
         if self.skipped:

@@ -15,6 +15,13 @@ other once its buffered bytes are out; the pair closes when both directions have
 (SO_LINGER 0 then abort). An upstream that refuses or cannot be reached makes the proxy reset the client at once
 and report `refused`; a client outside `--allow` is reset and reported `rejected`.
 
+Admission: at most `max_connections` client connections are served at once; a client beyond that is reset at
+once and counted (`rejected`, reason "connection limit"), never by evicting a connection that works. With
+`idle_timeout` a connection on which no byte moved either way for that long is closed (FIN both ways, reason
+"idle timeout"). A client whose address is one of our own upstream connections' local addresses is the proxy
+talking to itself (an `--upstream` that loops back to the listen address): it is rejected, which ends the loop
+at its first turn. `allow` (networks) limits who may connect; `default_allow` is the `record` default.
+
 Connection numbers start at 1 and count every accepted client, refused and rejected ones included.
 """
 
@@ -67,6 +74,88 @@ def parse_allow(cidrs: Sequence[str]) -> list[Network]:
     return out
 
 
+LOOPBACK: tuple[Network, ...] = (ipaddress.ip_network("127.0.0.0/8"), ipaddress.ip_network("::1/128"))
+
+
+def _resolve(host: str, port: int) -> list[ipaddress.IPv4Address | ipaddress.IPv6Address]:
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except OSError:
+        return []
+    out = []
+    for info in infos:
+        with contextlib.suppress(ValueError):
+            out.append(ipaddress.ip_address(str(info[4][0]).split("%")[0]))
+    return out
+
+
+def default_allow(upstream: tuple[str, int]) -> list[Network]:
+    """Loopback plus the upstream's own subnet (a /24 for IPv4, /64 for IPv6: the usual cell network; the
+    netmask of the interface is not known portably without another dependency). `--allow` overrides it."""
+    nets: list[Network] = list(LOOPBACK)
+    for ip in _resolve(*upstream):
+        if ip.is_loopback:
+            continue
+        net = ipaddress.ip_network(f"{ip}/{24 if ip.version == 4 else 64}", strict=False)
+        if net not in nets:
+            nets.append(net)
+    return nets
+
+
+def loops_back(listen: tuple[str, int], upstream: tuple[str, int]) -> bool:
+    """True when connecting to `upstream` would reach our own listening socket `listen`."""
+    if listen[1] != upstream[1] or listen[1] == 0:
+        return False
+    ups = set(_resolve(*upstream))
+    if not ups:
+        return False
+    wild = listen[0] in ("", "0.0.0.0", "::")
+    mine = set(_resolve(*listen))
+    for ip in ups:
+        if ip in mine:
+            return True
+        if wild and (ip.is_loopback or _is_local(ip)):
+            return True
+    return False
+
+
+def _is_local(ip: ipaddress.IPv4Address | ipaddress.IPv6Address) -> bool:
+    """An address of this machine: one we can bind to."""
+    fam = socket.AF_INET if ip.version == 4 else socket.AF_INET6
+    try:
+        with socket.socket(fam, socket.SOCK_STREAM) as s:
+            s.bind((str(ip), 0))
+        return True
+    except OSError:
+        return False
+
+
+IP_TRANSPARENT = getattr(socket, "IP_TRANSPARENT", 19)  # Linux <linux/in.h>; Python has it from 3.11 on Linux
+
+
+def per_client_source_unavailable() -> str | None:
+    """Why `--per-client-source` cannot work here (None: it can): Linux only, and needs CAP_NET_ADMIN."""
+    if not sys.platform.startswith("linux"):
+        return f"--per-client-source needs Linux (IP_TRANSPARENT); this is {sys.platform}"
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            s.setsockopt(socket.SOL_IP, IP_TRANSPARENT, 1)
+    except OSError as e:
+        return (f"--per-client-source: cannot set IP_TRANSPARENT ({e.strerror or e}); it needs root or "
+                "CAP_NET_ADMIN and a routing rule (docs/proxy.md)")
+    return None
+
+
+def _is_local_peer(host: Any) -> bool:
+    try:
+        ip = ipaddress.ip_address(str(host).split("%")[0])
+    except ValueError:
+        return False
+    if isinstance(ip, ipaddress.IPv6Address) and ip.ipv4_mapped is not None:
+        ip = ip.ipv4_mapped
+    return ip.is_loopback or _is_local(ip)
+
+
 def _fmt(addr: Any) -> str:
     if isinstance(addr, tuple) and len(addr) >= 2:
         host = addr[0]
@@ -107,6 +196,8 @@ class ProxyStats:
     lines_client: int = 0
     lines_controller: int = 0
     tap_errors: int = 0
+    full: int = 0  # clients refused because max_connections were open (also counted in `rejected`)
+    idle_closed: int = 0
 
 
 class _Side(asyncio.Protocol):
@@ -176,23 +267,30 @@ class _Pair:
         self.opened = False
         self.early: list[bytes] = []
         self.last_activity = time.monotonic()
+        self.local_addr = ""  # our upstream socket's own address
+        self.own_port = 0
 
     # -- lifecycle -------------------------------------------------------------------------------------
 
     def side_made(self, side: _Side) -> None:
         assert side.transport is not None
         if side is self.client:
-            self.client_addr = _fmt(side.transport.get_extra_info("peername"))
-            if not self.proxy.allowed(side.transport.get_extra_info("peername")):
+            peer = side.transport.get_extra_info("peername")
+            self.client_addr = _fmt(peer)
+            why = self.proxy._admit(self, peer)
+            if why is not None:
                 self.proxy.stats.rejected += 1
-                self.proxy._event(self, ConnectionEventKind.REJECTED, ClosedBy.PROXY, "address not in --allow")
+                self.proxy._event(self, ConnectionEventKind.REJECTED, ClosedBy.PROXY, why)
                 self.finished = True
+                self.proxy._forget(self)
                 _reset(side.transport)
                 return
             side.transport.pause_reading()  # until upstream is connected: the kernel holds the bytes
             self.proxy._start_upstream(self)
         else:
             self.upstream_addr = _fmt(side.transport.get_extra_info("peername"))
+            self.local_addr = _fmt(side.transport.get_extra_info("sockname"))
+            self.proxy._own.add(self.local_addr)
             if self.client.lost:  # client went away while we were connecting
                 side.transport.close()
                 return
@@ -289,6 +387,9 @@ class Proxy:
         taps: Sequence[Tap] = (),
         allow: Sequence[Network] = (),
         on_tap_error: Callable[[str], None] | None = None,
+        max_connections: int = 16,
+        idle_timeout: float | None = None,
+        per_client_source: bool = False,
     ) -> None:
         self.listen = listen
         self.upstream = upstream
@@ -304,6 +405,12 @@ class Proxy:
         self._next = 0
         self._connecting: set[asyncio.Task[Any]] = set()
         self.bound: str = ""
+        self.max_connections = max_connections
+        self.idle_timeout = idle_timeout
+        self._own: set[str] = set()  # local addresses of our upstream connections
+        self._own_ports: set[int] = set()  # their ports, known from before they connect
+        self.per_client_source = per_client_source
+        self._idle_task: asyncio.Task[None] | None = None
 
     # -- public ---------------------------------------------------------------------------------------
 
@@ -312,6 +419,8 @@ class Proxy:
         self._server = await loop.create_server(self._accept, self.listen[0], self.listen[1], reuse_address=True)
         sockets = self._server.sockets
         self.bound = _fmt(sockets[0].getsockname()) if sockets else _fmt(self.listen)
+        if self.idle_timeout:
+            self._idle_task = loop.create_task(self._idle_loop())
         info = ProxyInfo(self.bound, self.upstream_label)
         for tap, hook in hooks_of(self.taps, "running"):
             self._call(tap, hook, info)
@@ -325,6 +434,8 @@ class Proxy:
         """Stop accepting, let replies in flight drain briefly, close every connection, then tell the taps."""
         if self._server is not None:
             self._server.close()
+        if self._idle_task is not None:
+            self._idle_task.cancel()
         deadline = time.monotonic() + drain_seconds
         while self._pairs and time.monotonic() < deadline:
             quiet = all(
@@ -383,13 +494,36 @@ class Proxy:
         self._connecting.add(task)
         task.add_done_callback(self._connecting.discard)
 
+    async def _upstream_socket(self, pair: _Pair) -> socket.socket:
+        """A socket bound before connecting, so its port is known while it connects (loop detection) and, with
+        `per_client_source`, bound to the client's own address (IP_TRANSPARENT)."""
+        loop = asyncio.get_running_loop()
+        infos = await loop.getaddrinfo(self.upstream[0], self.upstream[1], type=socket.SOCK_STREAM)
+        family, _, proto, _, addr = infos[0]
+        sock = socket.socket(family, socket.SOCK_STREAM, proto)
+        try:
+            sock.setblocking(False)
+            if self.per_client_source:
+                sock.setsockopt(socket.SOL_IP, IP_TRANSPARENT, 1)
+                sock.bind((pair.client_addr.rpartition(":")[0].strip("[]"), 0))
+            else:
+                sock.bind(("::" if family == socket.AF_INET6 else "0.0.0.0", 0))
+            pair.own_port = sock.getsockname()[1]
+            self._own_ports.add(pair.own_port)
+            await loop.sock_connect(sock, addr)
+        except BaseException:
+            sock.close()
+            raise
+        return sock
+
     async def _connect(self, pair: _Pair) -> None:
         loop = asyncio.get_running_loop()
         try:
-            await asyncio.wait_for(
-                loop.create_connection(lambda: pair.upstream, self.upstream[0], self.upstream[1]),
-                CONNECT_TIMEOUT,
-            )
+            async def connect() -> None:
+                sock = await self._upstream_socket(pair)
+                await loop.create_connection(lambda: pair.upstream, sock=sock)
+
+            await asyncio.wait_for(connect(), CONNECT_TIMEOUT)
         except asyncio.CancelledError:
             pair.upstream_failed(ConnectionAbortedError("proxy shutting down"))
             self._forget(pair)
@@ -400,6 +534,37 @@ class Proxy:
 
     def _forget(self, pair: _Pair) -> None:
         self._pairs.pop(pair.number, None)
+        if pair.local_addr:
+            self._own.discard(pair.local_addr)
+        self._own_ports.discard(pair.own_port)
+
+    def _admit(self, pair: _Pair, peer: Any) -> str | None:
+        """Why this client may not be served (None: it may)."""
+        if pair.client_addr in self._own or (
+            isinstance(peer, tuple) and peer[1] in self._own_ports and _is_local_peer(peer[0])
+        ):
+            return "the proxy's own upstream connection: --upstream leads back to the listen address"
+        if not self.allowed(peer):
+            return "address not in --allow"
+        serving = sum(1 for p in self._pairs.values() if p is not pair and not p.finished)
+        if serving >= self.max_connections:
+            self.stats.full += 1
+            return f"connection limit ({self.max_connections}) reached; no working connection is evicted"
+        return None
+
+    async def _idle_loop(self) -> None:
+        assert self.idle_timeout is not None
+        period = min(1.0, self.idle_timeout / 4)
+        while True:
+            await asyncio.sleep(period)
+            now = time.monotonic()
+            for p in list(self._pairs.values()):
+                if p.opened and not p.finished and now - p.last_activity > self.idle_timeout \
+                        and p.write_buffered() == 0:
+                    self.stats.idle_closed += 1
+                    if p.closed_by is None:
+                        p.closed_by, p.reason = ClosedBy.PROXY, "idle timeout"
+                    p.close_both()
 
     def _lines(self, pair: _Pair, side: _Side, data: bytes) -> None:
         pair.last_activity = time.monotonic()
