@@ -423,6 +423,24 @@ rules:
       - {dir: client, line: '{topic: LoadProject, id: 1, data: {project_name: cell_a}}'}
       - {dir: controller, line: '{topic: LoadProject, type: Response, id: 1, data: {seq: 1}}'}
       - {dir: controller, line: '{topic: LoadProject, type: DelayedResponse, id: 1, data: {seq: 1}}'}
+  - code: RP218
+    symbol: ip-default-through-proxy
+    severity: warning
+    rationale: "set_ip_default makes a setting the default for new sockets from the same client IP (section 6.1, SetResponseType/SetUnits). Through `record` every client reaches the controller from the proxy's one address, so the default reaches clients from other addresses too. Confidence documented: the per-IP rule is documented, and the capture's metadata (client_source) and connection events say the controller saw one address for several clients."
+    section: '6.1'
+    live: true
+    bad:
+      - {dir: client, line: '{topic: SetUnits, id: 1, data: {length: m, angle: rad, set_ip_default: true}}'}
+      - {dir: controller, line: '{topic: SetUnits, type: Response, id: 1}'}
+      - {event: open, conn: 2, client: '10.0.0.7:40001'}
+      - {conn: 2, dir: client, line: '{topic: GetUnits, id: 2}'}
+      - {conn: 2, dir: controller, line: '{topic: GetUnits, type: Response, id: 2, data: {length: m, angle: rad}}'}
+    good:
+      - {dir: client, line: '{topic: SetUnits, id: 1, data: {length: m, angle: rad}}'}
+      - {dir: controller, line: '{topic: SetUnits, type: Response, id: 1}'}
+      - {event: open, conn: 2, client: '10.0.0.7:40001'}
+      - {conn: 2, dir: client, line: '{topic: GetUnits, id: 2}'}
+      - {conn: 2, dir: controller, line: '{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}'}
 
   # ------------------------------------------------------------ RP3xx modes and state
   - code: RP301

@@ -108,3 +108,48 @@ def test_quiet_connection_resynchronises_without_ids(spec: ApiSpec) -> None:
     s.client(1, req(0, False), after=10.0)  # nothing pending for longer than the response timeout
     s.close(1, by="controller")
     assert codes(run(spec, s)) == ["RP201", "RP501", "RP502"]  # the request after the quiet spell is checked again
+
+
+# ------------------------------------------------------------------------------------------------ RP218
+
+
+def _ip_default(spec: ApiSpec, meta: dict[str, str] | None, second_ip: str, set_default: bool = True,
+                reconnect_gap: bool = False) -> list[str]:
+    flag = ", set_ip_default: true" if set_default else ""
+    s = (Script().open(1, "10.0.0.5:40000")
+         .client(1, f"{{topic: SetResponseType, id: 1, data: {{response_type: csv{flag}}}}}")
+         .controller(1, "SetResponseType,0"))
+    if reconnect_gap:
+        s.close(1)
+    s.open(2, f"{second_ip}:40001").client(2, "{topic: GetMode, id: 2}").controller(2, "GetMode,0,CONFIG")
+    ch = Checker(spec)
+    if meta is not None:
+        ch.describe_capture(meta)
+    out = ch.feed_all(s.records) + ch.finish()
+    return [f.message for f in out if f.code == "RP218"]
+
+
+def test_rp218_names_the_other_client(spec: ApiSpec) -> None:
+    """Probe 1: client A's set_ip_default reaches client B through the proxy's one address."""
+    shared = {"listen": "0.0.0.0:9999", "upstream": "10.0.0.2:9999", "client_source": "shared"}
+    (msg,) = _ip_default(spec, shared, "10.0.0.9")
+    assert "10.0.0.9:40001" in msg and "10.0.0.5:40000" in msg and "--per-client-source" in msg
+    assert _ip_default(spec, shared, "10.0.0.5") == []  # the same address: what the client asked for
+    assert _ip_default(spec, shared, "10.0.0.9", set_default=False) == []
+    assert _ip_default(spec, shared, "10.0.0.9", reconnect_gap=True) == []  # every connection closed: lapsed
+    per_client = {**shared, "client_source": "per-client"}
+    assert _ip_default(spec, per_client, "10.0.0.9") == []  # the controller saw each client's own address
+    assert _ip_default(spec, {"listen": "0.0.0.0:9999", "upstream": "x:1"}, "10.0.0.9")  # older record capture
+
+
+def test_through_the_proxy_the_leaked_format_is_expected_not_blamed(spec: ApiSpec) -> None:
+    """Client B really gets CSV through the proxy after A's set_ip_default: that is no RP209 against the
+    controller (RP218 says why)."""
+    s = (Script().open(1, "10.0.0.5:40000")
+         .client(1, "{topic: SetResponseType, id: 1, data: {response_type: csv, set_ip_default: true}}")
+         .controller(1, "SetResponseType,0")
+         .open(2, "10.0.0.9:40001").client(2, "{topic: GetMode, id: 2}").controller(2, "GetMode,0,CONFIG"))
+    ch = Checker(spec)
+    ch.describe_capture({"listen": "0.0.0.0:9999", "upstream": "10.0.0.2:9999", "client_source": "shared"})
+    found = ch.feed_all(s.records) + ch.finish()
+    assert [f.code for f in found if f.severity.label != "info"] == ["RP218"]

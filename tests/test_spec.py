@@ -24,6 +24,7 @@ SEED_TOPICS = [
 CATALOG_CODES = [f"RP1{n:02d}" for n in (1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18)] + [
     f"RP2{n:02d}" for n in range(1, 18)] + [f"RP3{n:02d}" for n in range(1, 10)] + [
     f"RP4{n:02d}" for n in range(1, 11)] + ["RP501", "RP502", "RP503"]
+CATALOG_CODES += ["RP218"]  # ip-default-through-proxy
 
 
 def test_every_24_topic_is_in_the_spec(spec: ApiSpec) -> None:

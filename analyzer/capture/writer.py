@@ -14,6 +14,17 @@ record (`part` = NNN). With rotation enabled even the first file is numbered, so
 
 A write failure (disk full, I/O error) is reported once through `on_error` and the `error` property; the thread
 then keeps draining the queue, counting what it could not write, so the proxy goes on forwarding.
+
+Disk reserve: about every half second (and every 4 MiB written) the thread looks at the free space; below
+`reserve_bytes` it finishes the file cleanly (summary and footer: the reserve pays for them), says so through
+`on_error`, and from then on counts what it does not write. The disk is never filled by us.
+
+No overwrite: files are created with O_EXCL; an existing file is refused (`overwrite` replaces it). With
+`unique` (the default names) an existing name gets a `-N` suffix instead, so two runs never share a file.
+
+Close: `close()` waits as long as the thread makes progress (a slow laptop with a backlog finishes), gives up
+when it stops making progress for `stall_seconds` or when `abandon()` is called (a second Ctrl-C), and then
+says how much it wrote.
 """
 
 from __future__ import annotations
@@ -51,6 +62,9 @@ from analyzer.capture.format import (
 from analyzer.capture.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
 
 MIN_FREE_BYTES = 16 * 1024 * 1024
+RESERVE_BYTES = 64 * 1024 * 1024  # record's --disk-reserve default
+_SPACE_SECONDS = 0.5
+_SPACE_BYTES = 4 * 1024 * 1024
 _POLL_SECONDS = 0.005
 _BATCH = 256  # records written between voluntary GIL releases, so the event loop is never held up long
 
@@ -82,7 +96,18 @@ def check_writable(path: Path, min_free_bytes: int = MIN_FREE_BYTES) -> None:
     except OSError:
         return
     if free < min_free_bytes:
-        raise CaptureError(f"disk full: only {free // 1024} KiB free for {path}")
+        raise CaptureError(f"disk full: only {free // 1024} KiB free for {path} (the recorder keeps "
+                           f"{min_free_bytes // (1024 * 1024)} MiB free)")
+
+
+def unique_path(path: Path, rotating: bool = False) -> Path:
+    """`path`, or `<stem>-N<suffix>` for the first N whose file (first part, when rotating) does not exist yet.
+    Only a hint: the file is then created with O_EXCL, and a name taken in between is retried."""
+    for k in range(0, 10_000):
+        cand = path if k == 0 else path.with_name(f"{path.stem}-{k}{path.suffix}")
+        if not (part_path(cand, 1) if rotating else cand).exists():
+            return cand
+    raise CaptureError(f"no free file name like {path}")
 
 
 def part_path(path: Path, part: int) -> Path:
@@ -113,8 +138,19 @@ class CaptureWriter:
         on_error: Callable[[str], None] | None = None,
         foxglove_log: bool = True,
         chunk_size: int = 1024 * 1024,
+        reserve_bytes: int = MIN_FREE_BYTES,
+        overwrite: bool = False,
+        unique: bool = False,
+        stall_seconds: float = 30.0,
     ) -> None:
         self.path = Path(path)
+        self._reserve = max(0, reserve_bytes)
+        self._overwrite = overwrite
+        self._stall_seconds = stall_seconds
+        self._abandon = threading.Event()
+        self.reserve_reached = False
+        self.records_written = 0
+        self.bytes_written = 0
         self._metadata = {k: str(v) for k, v in metadata.items()}
         self._metadata.setdefault("tool_version", analyzer.__version__)
         self._metadata.setdefault("api_version", analyzer.API_VERSION)
@@ -143,12 +179,22 @@ class CaptureWriter:
         self._file: IO[bytes] | None = None
         self._mcap: Writer | None = None
         self._channels: dict[str, int] = {}
-        first = part_path(self.path, 1) if self._rotating else self.path
-        check_writable(first)
-        try:
-            self._open(first)  # on the caller's thread: an unwritable path fails here, at start
-        except OSError as e:
-            raise CaptureError(f"cannot write {first}: {e.strerror or e}") from None
+        for _ in range(100):
+            if unique:
+                self.path = unique_path(self.path, self._rotating)
+            first = part_path(self.path, 1) if self._rotating else self.path
+            check_writable(first, self._reserve)
+            try:
+                self._open(first)  # on the caller's thread: an unwritable path fails here, at start
+                break
+            except FileExistsError:
+                if not unique:
+                    raise CaptureError(f"{first} exists: refusing to overwrite a recording (give another --out, "
+                                       "or --overwrite to replace it)") from None
+            except OSError as e:
+                raise CaptureError(f"cannot write {first}: {e.strerror or e}") from None
+        else:
+            raise CaptureError(f"no free file name like {self.path}")
         self._thread = threading.Thread(target=self._run, name="capture-writer", daemon=True)
         self._thread.start()
 
@@ -177,16 +223,39 @@ class CaptureWriter:
         except Exception as e:  # a recorder bug must never reach the forwarding path
             self._fail(f"recorder: {e!r}")
 
-    def close(self, timeout: float = 30.0) -> None:
-        """Write everything queued (and pending gap records), finish the MCAP summary, close the file."""
+    def abandon(self) -> None:
+        """Stop waiting in `close()` (a second Ctrl-C): what is written stays readable; the rest is lost."""
+        self._abandon.set()
+
+    def close(self, timeout: float | None = None) -> None:
+        """Write everything queued (and pending gap records), finish the MCAP summary, close the file. Waits as
+        long as the writer makes progress; gives up after `stall_seconds` without progress, after `timeout`
+        in all (None: no limit), or at `abandon()`."""
         if self._closing:
             return
         self._flush_lost(force=True)
         self._closing = True
         self._q.append(None)
-        self._thread.join(timeout)
-        if self._thread.is_alive():
-            self._fail(f"recorder: still writing after {timeout:.0f} s at close; {self.path} may be incomplete")
+        start = last_change = time.monotonic()
+        seen = -1
+        while self._thread.is_alive():
+            self._thread.join(0.2)
+            now = time.monotonic()
+            progress = self.records_written + self._consumed_bytes
+            if progress != seen:
+                seen, last_change = progress, now
+            why = None
+            if self._abandon.is_set():
+                why = "gave up at a second signal"
+            elif now - last_change > self._stall_seconds:
+                why = f"no progress for {self._stall_seconds:.0f} s"
+            elif timeout is not None and now - start > timeout:
+                why = f"still writing after {timeout:.0f} s"
+            if why is not None and self._thread.is_alive():
+                self._fail(f"recorder: {why} at close, after writing {self.records_written:,} records "
+                           f"({self.bytes_written / 1e6:,.1f} MB) with {len(self._q):,} still queued; "
+                           f"{self.paths[-1] if self.paths else self.path} is readable up to its last chunk")
+                return
 
     # -- gap accounting (event loop thread) --------------------------------------------------------------
 
@@ -236,7 +305,7 @@ class CaptureWriter:
 
     def _open(self, path: Path) -> None:
         self._part += 1
-        f = open(path, "wb")  # noqa: SIM115 - lives until rotation or close
+        f = open(path, "wb" if self._overwrite else "xb")  # noqa: SIM115 - lives until rotation or close
         self._file = f
         self.paths.append(path)
         w = Writer(f, chunk_size=self._chunk_size, compression=CompressionType.ZSTD)
@@ -265,9 +334,33 @@ class CaptureWriter:
             os.fsync(f.fileno())
             f.close()
 
+    def _space_left(self, now: float) -> None:
+        """Below the reserve: finish the file while there is room for its summary, then record no more."""
+        f = self._file
+        if f is None or not self._reserve:
+            return
+        pos = f.tell()
+        if now - self._space_t < _SPACE_SECONDS and pos - self._space_pos < _SPACE_BYTES:
+            return
+        self._space_t, self._space_pos = now, pos
+        try:
+            free = shutil.disk_usage(self.paths[-1].parent).free
+        except OSError:
+            return
+        if free >= self._reserve:
+            return
+        where = self.paths[-1]
+        self.reserve_reached = True
+        self._finish()
+        self._fail(f"disk reserve reached: {free / 1e6:,.0f} MB free on the disk of {where}, the reserve is "
+                   f"{self._reserve / 1e6:,.0f} MB (--disk-reserve). {where} is finished and readable; still "
+                   "forwarding, NOT recording from now on")
+
     def _run(self) -> None:
         q = self._q
         popleft = q.popleft
+        self._space_t = 0.0
+        self._space_pos = 0
         last_flush = time.monotonic()
         dirty = False
         stop = False
@@ -294,6 +387,8 @@ class CaptureWriter:
                 if not stop and self._rotating and self._should_rotate(now):
                     self._finish()
                     self._open(part_path(self.path, self._part + 1))
+                if not stop:
+                    self._space_left(now)
             except Exception as e:
                 self._write_failed(e)
             if n >= _BATCH:
@@ -334,7 +429,9 @@ class CaptureWriter:
         try:
             t = record.time_ns
             ch = self._channels
+            self.records_written += 1
             if type(record) is LineRecord:
+                self.bytes_written += len(record.line.data) + 2
                 w.add_message(ch[TOPIC_LINES], t, codec.encode_line(record), t)
                 if self._foxglove_log:
                     w.add_message(ch[TOPIC_LOG], t, codec.log_line(record), t)

@@ -29,7 +29,7 @@ link and connection so the tables for the report are built in the same pass.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any, Protocol
 
 from mypy_extensions import mypyc_attr
@@ -233,6 +233,7 @@ class Checker:
         self._ip_open: dict[str, int] = {}
         self._ip_default: dict[str, tuple[ReplyFormat, Confidence]] = {}
         self._ip_units: dict[str, tuple[str, str]] = {}  # SetUnits with set_ip_default, per client IP
+        self._one_address = False  # describe_capture: every client reached the controller from one address
         self._outstanding: dict[int, SeqState] = {}  # seq -> state, until its DelayedResponse
         self._seen_seqs: set[int] = set()
         self._seen_order: deque[int] = deque()  # the same seqs, oldest first (for the window)
@@ -282,6 +283,13 @@ class Checker:
             if f:
                 out.extend(f)
         return out
+
+    def describe_capture(self, metadata: Mapping[str, str]) -> None:
+        """What the capture's metadata says about where it was taken (RP218 reads `client_source`)."""
+        self.ctx.state["metadata"] = dict(metadata)
+        # Through `record` (without --per-client-source) the controller saw the proxy's one address for every
+        # client: set_ip_default then applies across clients, and the expected reply format follows that.
+        self._one_address = metadata.get("client_source") == "shared"
 
     def tick(self, now_ns: int) -> list[Finding]:
         """Live use: report Responses and DelayedResponses overdue at `now_ns` (each once)."""
@@ -691,7 +699,7 @@ class Checker:
         if self.observer is not None:
             self.observer.on_connection(ev)
         if kind is ConnectionEventKind.OPEN:
-            ip = _ip(ev.client)
+            ip = "proxy" if self._one_address else _ip(ev.client)
             fmt, conf = ReplyFormat.YAML, Confidence.DOCUMENTED
             inherit_units = self._ip_units.get(ip) if self._ip_open.get(ip, 0) > 0 else None
             if self._ip_open.get(ip, 0) > 0 and ip in self._ip_default:
@@ -702,6 +710,7 @@ class Checker:
                 c.pending = old.pending
             self._conns[ev.connection] = c
             self.connections.add(ev.connection)
+            self.ctx.state.setdefault("clients", {})[ev.connection] = ev.client  # open ones, for RP218
             self._ip_open[ip] = self._ip_open.get(ip, 0) + 1
             self._dispatch("connection", ConnectionSeen(ev))
             if inherit_units is not None:  # "only new connections will be affected by set_ip_default" (6.3)
@@ -723,6 +732,10 @@ class Checker:
             self._dispatch("connection", ConnectionSeen(ev, n_pending, n_seq, c.reset_reported))
             self._close_outstanding(c, ev.time_ns, grace[0], grace[1], "closed")
             c.closed = True
+            clients = self.ctx.state.get("clients", {})
+            clients.pop(ev.connection, None)
+            if not clients:  # no connection open: a default set for the proxy's one address lapses
+                self.ctx.state["client_epoch"] = self.ctx.state.get("client_epoch", 0) + 1
             if c.ip is not None:
                 n = self._ip_open.get(c.ip, 1) - 1
                 if n <= 0:

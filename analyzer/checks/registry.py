@@ -30,7 +30,7 @@ HOOKS = ("violation", "request", "reply", "malformed", "unanswered", "undelayed"
 
 # The modules that hold rule units, in dispatch order. The RP3xx pass adds "analyzer.checks.modes" here.
 RULE_MODULES = ("analyzer.checks.formation", "analyzer.checks.pairing", "analyzer.checks.transport",
-                "analyzer.checks.kinematics", "analyzer.checks.modes")
+                "analyzer.checks.kinematics", "analyzer.checks.modes", "analyzer.checks.identity")
 
 # Catalog families this build must implement completely (RP3 and RP4 come in later passes).
 IMPLEMENTED_FAMILIES = ("RP1", "RP2", "RP3", "RP4", "RP5")  # RP4 runs only with a cell (check --cell)

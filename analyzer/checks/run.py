@@ -58,6 +58,8 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
 
         builder = SessionBuilder()
     checker = Checker(spec, config, builder, cell=cell)
+    if meta and meta[0]:
+        checker.describe_capture(meta[0])
     replay = None
     if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
         replay = checker.ctx.kinematics.replay

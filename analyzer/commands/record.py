@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import contextlib
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Annotated
@@ -16,7 +17,8 @@ def record(
     live: Annotated[bool, typer.Option("--live/--no-live", help="terminal view, or one line per event")] = True,
     check: Annotated[bool, typer.Option("--check/--no-check", help="run the rule checker live; findings in the"
                                         " view (--live) or one line each (--no-live)")] = True,
-    allow: Annotated[list[str] | None, typer.Option(help="client address or CIDR allowed to connect (repeat)")] = None,
+    allow: Annotated[list[str] | None, typer.Option(help="client address or CIDR allowed to connect (repeat); "
+                                                    "default loopback and the upstream's /24; 'any' for all")] = None,
     rotate_size: Annotated[float | None, typer.Option(help="start a new numbered file after this many MB")] = None,
     rotate_time: Annotated[float | None, typer.Option(help="start a new numbered file after this many minutes")] = None,
     observe_joints: Annotated[float | None, typer.Option("--observe-joints", metavar="HZ",
@@ -25,59 +27,121 @@ def record(
                                                          " 10-25 us of the proxy's loop per forwarded line")] = None,
     rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP +
                                                        " (for the live checks)")] = None,
+    max_connections: Annotated[int, typer.Option(help="clients served at once; more are refused at once "
+                                                 "(a working one is never evicted)")] = 16,
+    idle_timeout: Annotated[float | None, typer.Option(metavar="S", help="close a connection on which nothing "
+                                                       "moved for S seconds (default: never)")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="replace an existing --out file")] = False,
+    disk_reserve: Annotated[float, typer.Option(metavar="MB", help="stop recording (file finished, forwarding "
+                                                "goes on) when the disk has less than this free")] = 64.0,
+    per_client_source: Annotated[bool, typer.Option("--per-client-source", help="Linux, root: connect to the "
+                                                    "controller from each client's own address (IP_TRANSPARENT;"
+                                                    " see docs/proxy.md)")] = False,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.writer import CaptureError
     from analyzer.proxy.run import open_writer, run_record
-    from analyzer.proxy.server import parse_allow, parse_hostport
+    from analyzer.proxy.server import (
+        default_allow,
+        loops_back,
+        parse_allow,
+        parse_hostport,
+        per_client_source_unavailable,
+    )
 
     try:
         listen_addr = parse_hostport(listen)
         upstream_addr = parse_hostport(upstream)
-        networks = parse_allow(allow or [])
+        if allow and [a.lower() for a in allow] == ["any"]:
+            networks = []
+        else:
+            networks = parse_allow(allow) if allow else default_allow(upstream_addr)
     except ValueError as e:
         fail(str(e))
+    if loops_back(listen_addr, upstream_addr):
+        fail(f"--upstream {upstream} is the listen address {listen}: the proxy would connect to itself")
+    if max_connections < 1:
+        fail("--max-connections must be at least 1")
+    if idle_timeout is not None and idle_timeout <= 0:
+        fail("--idle-timeout must be positive")
+    if disk_reserve < 0:
+        fail("--disk-reserve must be 0 or more (MB)")
+    if per_client_source and (why := per_client_source_unavailable()) is not None:
+        fail(why)
     if (rotate_size is not None and rotate_size <= 0) or (rotate_time is not None and rotate_time <= 0):
         fail("--rotate-size and --rotate-time must be positive")
     if observe_joints is not None and not 0 < observe_joints <= 100:
         fail("--observe-joints: HZ must be in (0, 100]")
-    live_checker = _live_checker(check, rules_overlay)  # a bad overlay fails before anything is opened
-    if out is None:
-        out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ") + ".mcap")
+    live_checker = _live_checker(check, rules_overlay, per_client_source)  # a bad overlay fails first
+    unique = out is None
+    if out is None:  # microseconds, and a -N suffix if taken (O_EXCL): two runs never share a file
+        out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%S.%fZ") + ".mcap")
     try:
         writer = open_writer(
             out, listen, upstream,
             int(rotate_size * 1024 * 1024) if rotate_size else None,
             rotate_time * 60 if rotate_time else None,
+            reserve_bytes=int(disk_reserve * 1024 * 1024), overwrite=overwrite, unique=unique,
+            per_client_source=per_client_source,
         )
     except CaptureError as e:
         fail(str(e))
+    import sys
+
+    from analyzer.proxy.live import ConsoleOut
+
+    err, stdout = ConsoleOut(sys.stderr, name="stderr"), ConsoleOut(sys.stdout, name="stdout")
     try:
-        result = run_record(listen_addr, upstream_addr, writer, live, networks, live_checker=live_checker,
-                            observe_hz=observe_joints)
+        result = run_record(listen_addr, upstream_addr, writer, live, networks,
+                            live_checker=live_checker, observe_hz=observe_joints,
+                            max_connections=max_connections, idle_timeout=idle_timeout,
+                            per_client_source=per_client_source, err=err, out=stdout)
     except OSError as e:  # cannot bind
         writer.close()
         fail(f"cannot listen on {listen}: {e.strerror or e}")
     from analyzer.capture.records import Direction
 
     s = result.stats
-    typer.echo(
-        f"connections: {s.connections} (refused {s.refused}, rejected {s.rejected}, errors {s.errors})\n"
+    for text in (
+        f"connections: {s.connections} (refused {s.refused}, rejected {s.rejected}"
+        + (f", {s.full} over --max-connections" if s.full else "") + f", errors {s.errors})",
         f"lines: client→controller {result.lines[Direction.CLIENT]}, "
-        f"controller→client {result.lines[Direction.CONTROLLER]}\n"
-        f"gaps: {result.gaps} ({result.lines_lost} lines not recorded)\n"
-        + "".join(f"file: {p}\n" for p in result.files),
-        nl=False,
-    )
+        f"controller→client {result.lines[Direction.CONTROLLER]}",
+        f"gaps: {result.gaps} ({result.lines_lost} lines not recorded)",
+        *(f"file: {p}" for p in result.files),
+    ):
+        stdout.write(text)
     if result.error:
-        typer.echo(f"rapidplan-analyzer: RECORDING FAILED during the run: {result.error}", err=True)
+        err.write(f"rapidplan-analyzer: RECORDING FAILED during the run: {result.error}")
+    if result.console_dropped:
+        err.write(f"rapidplan-analyzer: {result.console_dropped} lines of console output were dropped (the "
+                  "terminal was blocked or closed); forwarding was not affected")
+    _exit_quietly(stdout, err)
 
 
-def _live_checker(enabled: bool, overlay: Path | None = None):  # type: ignore[no-untyped-def]
+def _exit_quietly(*outs: object) -> None:
+    """Let the last lines out (2 s at most on a blocked terminal); a broken one must not end in a traceback."""
+    import os
+
+    from analyzer.proxy.live import ConsoleOut
+
+    broken = False
+    for o in outs:
+        assert isinstance(o, ConsoleOut)
+        broken = not o.flush(2.0) or o.broken or broken
+    if broken:  # interpreter shutdown would flush into the dead stream and print "Exception ignored"
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        for fd in (1, 2):
+            with contextlib.suppress(OSError):
+                os.dup2(devnull, fd)
+
+
+def _live_checker(enabled: bool, overlay: Path | None = None, per_client_source: bool = False):  # type: ignore[no-untyped-def]
     """The live checking tap factory for the proxy run (the proxy itself knows no rule)."""
     if not enabled:
         return None
     from analyzer.proxy.livecheck import LiveChecker
 
     spec = load_rules(overlay)
-    return lambda console: LiveChecker(console, spec)
+    meta = {"listen": "", "client_source": "per-client" if per_client_source else "shared"}
+    return lambda console: LiveChecker(console, spec, metadata=meta)

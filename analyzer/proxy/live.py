@@ -5,8 +5,12 @@ implement `Console.note()`, through which other taps (the live checker, later) a
 and trouble. The live view redraws at most four times a second from those counters (rich's own refresh thread
 calls `_render`), so the per-line cost on the event loop is a few integer updates.
 
-"Parse failures" is, until the protocol parser lands, a placeholder structural test (`looks_well_formed`):
-a request must be a `{...}` inline mapping, a reply a `{...}` mapping or a CSV record.
+Console output never blocks forwarding: every line of text a `record` run prints (events, notes, its own
+messages) goes through a `ConsoleOut`, a bounded queue that a thread of its own writes to the stream. A stream
+that blocks (a paused terminal, a pipe nobody reads) fills the queue and further lines are dropped and counted;
+a stream that breaks (closed terminal, closed pipe) drops everything from then on, counted. `Repeats` says an
+identical message once, then at most once per window with the count (an attacker's 10,000 refused connections
+are one line every ten seconds, not 10,000).
 """
 
 from __future__ import annotations
@@ -20,6 +24,84 @@ from typing import Any, TextIO
 
 from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.proxy.taps import NoteLevel, ProxyInfo, Tap
+
+
+class ConsoleOut:
+    """Lines of text to a stream from a thread of its own; `write` never blocks and never raises."""
+
+    def __init__(self, stream: TextIO | None, max_queued: int = 2000, name: str = "console") -> None:
+        self.stream = stream
+        self.max_queued = max_queued
+        self.dropped = 0
+        self.broken = stream is None
+        self._q: deque[str] = deque()
+        self._wake = threading.Event()
+        self._idle = threading.Event()
+        self._idle.set()
+        self._thread = threading.Thread(target=self._run, name=f"{name}-out", daemon=True)
+        self._thread.start()
+
+    def write(self, text: str) -> None:
+        if self.broken or len(self._q) >= self.max_queued:
+            self.dropped += 1
+            return
+        self._idle.clear()
+        self._q.append(text)
+        self._wake.set()
+
+    def flush(self, timeout: float) -> bool:
+        """Wait up to `timeout` s for the queue to be written; False if the stream is still blocked."""
+        return self._idle.wait(timeout)
+
+    def _run(self) -> None:
+        q = self._q
+        while True:
+            self._wake.wait()
+            self._wake.clear()
+            while q:
+                text = q.popleft()
+                try:
+                    assert self.stream is not None
+                    self.stream.write(text + "\n")
+                    self.stream.flush()
+                except Exception:  # closed terminal or pipe (EIO, EPIPE), or a closed file object
+                    self.broken = True
+                    self.dropped += 1 + len(q)
+                    q.clear()
+            if not q:
+                self._idle.set()
+
+
+class Repeats:
+    """`say(key, text)`: the first message of a key is said; repeats within `window` s are counted and said as
+    one line with the count when the window has passed (and by `flush`)."""
+
+    def __init__(self, out: Any, window: float = 10.0, max_keys: int = 1000) -> None:
+        self.out = out
+        self.window = window
+        self.max_keys = max_keys
+        self._seen: dict[object, list[Any]] = {}  # key -> [window start, repeats, last text]
+
+    def say(self, key: object, text: str) -> None:
+        now = time.monotonic()
+        st = self._seen.get(key)
+        if st is None:
+            if len(self._seen) >= self.max_keys:
+                self.flush()
+            self._seen[key] = [now, 0, text]
+            self.out(text)
+            return
+        st[1] += 1
+        st[2] = text
+        if now - st[0] >= self.window:
+            self.out(f"{text} (x{st[1]} in the last {now - st[0]:.0f} s)")
+            st[0], st[1] = now, 0
+
+    def flush(self) -> None:
+        for st in self._seen.values():
+            if st[1]:
+                self.out(f"{st[2]} (x{st[1]} more)")
+        self._seen.clear()
 
 
 @dataclass(slots=True)
@@ -98,14 +180,18 @@ def describe(event: ConnectionEvent) -> str:
 class PlainLog(_Counting):
     """--no-live: one line per connection event and per note."""
 
-    def __init__(self, out: TextIO | None = None) -> None:
+    def __init__(self, out: TextIO | ConsoleOut | None = None) -> None:
         super().__init__()
-        self.out = out or sys.stdout
-        self._lock = threading.Lock()
+        self.out = out if isinstance(out, ConsoleOut) else ConsoleOut(out or sys.stdout, name="plain-log")
+        self._lock = threading.RLock()
+        self._repeats = Repeats(self._print)
 
     def connection(self, event: ConnectionEvent) -> None:
         self._track(event)
-        self._print(describe(event))
+        if event.kind is ConnectionEventKind.OPEN or event.kind is ConnectionEventKind.CLOSE:
+            self._print(describe(event))
+        else:  # refused, rejected, error: an attacker or a dead controller repeats them by the thousand
+            self._repeats.say((event.kind, event.reason), describe(event))
 
     def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None:
         self._print(text if level is NoteLevel.INFO else f"{level.value.upper()}: {text}")
@@ -114,9 +200,14 @@ class PlainLog(_Counting):
         super().set_mode(mode)
         self._print(f"controller mode: {mode}")
 
+    def done(self) -> None:
+        with self._lock:
+            self._repeats.flush()
+        self.out.flush(2.0)  # at stop: a blocked stream delays the exit this long at most, never forwarding
+
     def _print(self, text: str) -> None:
         with self._lock:
-            print(text, file=self.out, flush=True)
+            self.out.write(text)
 
 
 class LiveView(_Counting):

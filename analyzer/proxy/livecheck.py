@@ -217,10 +217,14 @@ def _lowest_priority() -> None:
 
 
 def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
-                clock: Callable[[], int], checker_class: type[Checker]) -> None:
+                clock: Callable[[], int], checker_class: type[Checker],
+                metadata: dict[str, str] | None = None) -> None:
     """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
     marker (after finish) or when the proxy process is gone (its end of the pipe closes)."""
-    for sig in (signal.SIGINT, signal.SIGTERM):  # Ctrl-C reaches the whole process group: the proxy stops us
+    for n in ("SIGINT", "SIGTERM", "SIGHUP"):  # Ctrl-C (a closed terminal) reaches the whole group: the proxy stops us
+        sig = getattr(signal, n, None)
+        if sig is None:
+            continue
         with contextlib.suppress(ValueError, OSError, AttributeError):
             signal.signal(sig, signal.SIG_IGN)
     _lowest_priority()
@@ -230,6 +234,8 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
     checker: Checker | None = None
     try:
         checker = checker_class(spec, config)
+        if metadata:
+            checker.describe_capture(metadata)
     except Exception as e:
         note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
     live = _Session(checker, note)
@@ -280,8 +286,9 @@ class LiveChecker(Tap):
     def __init__(self, console: Console, spec: ApiSpec, config: CheckConfig | None = None, tick_s: float = 1.0,
                  clock: Callable[[], int] = time.time_ns, queue_size: int = 100_000,
                  queue_bytes: int = 32 * 1024 * 1024,
-                 checker_class: type[Checker] = Checker) -> None:
+                 checker_class: type[Checker] = Checker, metadata: dict[str, str] | None = None) -> None:
         self.console = console
+        self.metadata = metadata  # what the capture's metadata will say (e.g. client_source, for RP218)
         self.spec = spec
         self.config = config
         self.tick_s = tick_s
@@ -322,7 +329,10 @@ class LiveChecker(Tap):
 
     def _session(self) -> _Session:
         if self._inline is None:
-            self._inline = _Session(self.checker_class(self.spec, self.config), self._note)
+            checker = self.checker_class(self.spec, self.config)
+            if self.metadata:
+                checker.describe_capture(self.metadata)
+            self._inline = _Session(checker, self._note)
         return self._inline
 
     def _report(self, findings: list[Finding]) -> None:
@@ -342,7 +352,8 @@ class LiveChecker(Tap):
             self._outbox, child_out = ctx.Pipe(duplex=False)
             self._proc = ctx.Process(
                 target=_child_main, name="rapidplan-live-check", daemon=True,
-                args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class),
+                args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class,
+                      self.metadata),
             )
             self._proc.start()
             child_in.close()  # the child holds its own copies; ours would hide its death from us

@@ -1,4 +1,10 @@
-"""Running a `record` session: writer + taps + proxy on one event loop, until SIGINT/SIGTERM."""
+"""Running a `record` session: writer + taps + proxy on one event loop, until SIGINT, SIGTERM or SIGHUP.
+
+SIGHUP (the terminal closed) is a clean stop like Ctrl-C: the file is finished. A second signal during the
+stop tells the writer to give up waiting (what is written stays readable). Everything the run prints goes
+through `ConsoleOut` queues (analyzer/proxy/live.py), so a closed or blocked terminal never holds up the loop;
+errors the event loop itself reports (accept failures, transport errors) are one line each, rate-limited.
+"""
 
 from __future__ import annotations
 
@@ -9,10 +15,11 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from analyzer.capture.records import Direction
 from analyzer.capture.writer import CaptureWriter, metadata_for
-from analyzer.proxy.live import LiveView, PlainLog
+from analyzer.proxy.live import ConsoleOut, LiveView, PlainLog, Repeats
 from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Network, Proxy, ProxyStats
 from analyzer.proxy.taps import Console, NoteLevel, Tap, build_taps
@@ -26,15 +33,40 @@ class RecordResult:
     lines_lost: int
     files: list[Path]
     error: str | None
+    console_dropped: int = 0  # lines of console output dropped because the terminal blocked or broke
+
+
+STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n))
 
 
 def _install_signals(loop: asyncio.AbstractEventLoop, stop: asyncio.Event) -> None:
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in STOP_SIGNALS:
         try:
             loop.add_signal_handler(sig, stop.set)
         except (NotImplementedError, RuntimeError, ValueError):  # Windows, or not the main thread
             with contextlib.suppress(ValueError, OSError):
                 signal.signal(sig, lambda *_: loop.call_soon_threadsafe(stop.set))
+
+
+def _second_signal_abandons(loop: asyncio.AbstractEventLoop, writer: CaptureWriter) -> None:
+    """During the stop the loop is busy closing the file: a plain handler runs even then."""
+    for sig in STOP_SIGNALS:
+        with contextlib.suppress(NotImplementedError, RuntimeError, ValueError, OSError):
+            loop.remove_signal_handler(sig)
+            signal.signal(sig, lambda *_: writer.abandon())
+
+
+def _loop_errors(say: Callable[[str], None]) -> Callable[[asyncio.AbstractEventLoop, dict[str, Any]], None]:
+    """asyncio's own error reports (e.g. accept() out of descriptors): one line, never a traceback each."""
+    repeats = Repeats(say)
+
+    def handler(loop: asyncio.AbstractEventLoop, context: dict[str, Any]) -> None:
+        exc = context.get("exception")
+        msg = str(context.get("message", "event loop error"))
+        detail = f": {type(exc).__name__}: {exc}" if exc is not None else ""
+        repeats.say((msg, type(exc).__name__), f"rapidplan-analyzer: {msg}{detail}")
+
+    return handler
 
 
 async def record_session(
@@ -46,13 +78,21 @@ async def record_session(
     stop: asyncio.Event | None = None,
     live_checker: Callable[[Console], Tap] | None = None,
     observe_hz: float | None = None,
+    max_connections: int = 16,
+    idle_timeout: float | None = None,
+    per_client_source: bool = False,
+    err: ConsoleOut | None = None,
+    out: ConsoleOut | None = None,
 ) -> RecordResult:
     """`live_checker`: builds the live checking tap on the run's console (made by the command layer).
-    `observe_hz`: also poll the moving robots' joints on a connection of our own (analyzer.proxy.observer)."""
-    console: LiveView | PlainLog = LiveView() if live else PlainLog()
+    `observe_hz`: also poll the moving robots' joints on a connection of our own (analyzer.proxy.observer).
+    `err`/`out`: the run's non-blocking stderr/stdout (made here when not given)."""
+    err = err or ConsoleOut(sys.stderr, name="stderr")
+    out = out or ConsoleOut(sys.stdout, name="stdout")
+    console: LiveView | PlainLog = LiveView() if live else PlainLog(out)
 
     def loud(message: str) -> None:
-        print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
+        err.write(f"rapidplan-analyzer: RECORDING FAILED: {message}")
         console.note(f"RECORDING FAILED: {message}", NoteLevel.ERROR)
 
     writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
@@ -66,8 +106,11 @@ async def record_session(
         observer = JointObserver(upstream, observe_hz, writer.submit, lambda: proxy.reserve_connection_number(),
                                  load_spec())
         taps.insert(1, observer)
-    proxy = Proxy(listen, upstream, taps, allow=allow)
+    proxy = Proxy(listen, upstream, taps, allow=allow, max_connections=max_connections, idle_timeout=idle_timeout,
+                  per_client_source=per_client_source,
+                  on_tap_error=lambda m: err.write(f"rapidplan-analyzer: {m}"))
     loop = asyncio.get_running_loop()
+    loop.set_exception_handler(_loop_errors(err.write))
     stop = stop or asyncio.Event()
     _install_signals(loop, stop)
     start_checker = getattr(checker_tap, "start", None)
@@ -79,28 +122,38 @@ async def record_session(
         if checker_tap is not None:
             checker_tap.done()  # e.g. cannot bind: stop the checker process too
         raise
-    print(
+    err.write(
         f"rapidplan-analyzer: listening on {proxy.bound}, forwarding to {proxy.upstream_label}, "
-        f"recording to {writer.paths[0]}",
-        file=sys.stderr,
-        flush=True,
+        f"recording to {writer.paths[0]}"
     )
+    allowed = ", ".join(str(n) for n in allow) if allow else "any address"
+    err.write(f"rapidplan-analyzer: clients allowed from {allowed} (--allow), at most {max_connections} at once "
+              f"(--max-connections)")
     await stop.wait()
+    _second_signal_abandons(loop, writer)
     if observer is not None:
         await observer.stop()  # before the proxy tells the recorder to close the file
     await proxy.stop()
     return RecordResult(
         proxy.stats, dict(writer.stats.lines), writer.stats.gaps, writer.stats.lines_lost, list(writer.paths),
-        writer.error,
+        writer.error, out.dropped + err.dropped,
     )
 
 
 def open_writer(
-    out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None
+    out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None,
+    reserve_bytes: int | None = None, overwrite: bool = False, unique: bool = False,
+    per_client_source: bool = False,
 ) -> CaptureWriter:
     """Raises CaptureError (one line) when the output cannot be written: checked before anything listens."""
+    from analyzer.capture.writer import RESERVE_BYTES
+
+    # client_source: whether the controller saw each client's own address (RP218 reads it)
+    meta = metadata_for(listen, upstream, client_source="per-client" if per_client_source else "shared")
     return CaptureWriter(
-        out, metadata_for(listen, upstream), rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds
+        out, meta, rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds,
+        reserve_bytes=RESERVE_BYTES if reserve_bytes is None else reserve_bytes, overwrite=overwrite,
+        unique=unique,
     )
 
 
@@ -112,8 +165,10 @@ def run_record(
     allow: list[Network],
     live_checker: Callable[[Console], Tap] | None = None,
     observe_hz: float | None = None,
+    **options: Any,
 ) -> RecordResult:
+    """`options`: record_session's admission and console options."""
     # The writer thread must not hold the GIL for the default 5 ms while a reply waits to be forwarded.
     sys.setswitchinterval(0.0005)
     return asyncio.run(record_session(listen, upstream, writer, live, allow, live_checker=live_checker,
-                                      observe_hz=observe_hz))
+                                      observe_hz=observe_hz, **options))
