@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import os
 import signal
 import sys
 from collections.abc import Callable
@@ -170,5 +171,19 @@ def run_record(
     """`options`: record_session's admission and console options."""
     # The writer thread must not hold the GIL for the default 5 ms while a reply waits to be forwarded.
     sys.setswitchinterval(0.0005)
-    return asyncio.run(record_session(listen, upstream, writer, live, allow, live_checker=live_checker,
-                                      observe_hz=observe_hz, **options))
+    session = record_session(listen, upstream, writer, live, allow, live_checker=live_checker,
+                             observe_hz=observe_hz, **options)
+    with asyncio.Runner(loop_factory=event_loop_factory()) as runner:
+        return runner.run(session)
+
+
+def event_loop_factory() -> Callable[[], asyncio.AbstractEventLoop] | None:
+    """uvloop where it is installed (Linux, macOS: libuv's loop forwards with fewer Python calls per chunk),
+    else asyncio's own. RAPIDPLAN_ASYNCIO=1 forces asyncio's (to compare, or to rule uvloop out)."""
+    if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or sys.platform == "win32":
+        return None
+    try:
+        import uvloop
+    except ImportError:
+        return None
+    return uvloop.new_event_loop

@@ -172,14 +172,15 @@ def _nodelay(transport: asyncio.BaseTransport) -> None:
 
 def _reset(transport: asyncio.BaseTransport | None) -> None:
     """Close with RST (SO_LINGER 0), as a peer's reset or a refused connection looks on the wire."""
-    if transport is None or (transport.is_closing() and not isinstance(transport, asyncio.Transport)):
+    abortable = hasattr(transport, "abort")  # uvloop's transports are not asyncio.Transport subclasses
+    if transport is None or (transport.is_closing() and not abortable):
         return
     sock = transport.get_extra_info("socket")
     if sock is not None:
         with contextlib.suppress(OSError):
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
-    if isinstance(transport, asyncio.Transport):
-        transport.abort()
+    if abortable:
+        transport.abort()  # type: ignore[attr-defined]
     else:
         transport.close()
 
@@ -216,8 +217,7 @@ class _Side(asyncio.Protocol):
         self.lost = False
 
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        assert isinstance(transport, asyncio.Transport)
-        self.transport = transport
+        self.transport = transport  # type: ignore[assignment]  # asyncio's or uvloop's (duck-typed alike)
         _nodelay(transport)
         transport.set_write_buffer_limits(HIGH_WATER, LOW_WATER)
         self.pair.side_made(self)
