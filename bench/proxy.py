@@ -12,7 +12,13 @@ are interleaved and the medians over rounds reported (the machine is small and n
 Throughput: lines are sent in 5 ms batches at a target rate for a few seconds and echoed back; "lines/s" counts
 lines through the proxy in both directions (each is a recorded line). A rate counts as sustained when every
 byte comes back, the capture read back holds every line of both directions, there is no gap record, and the
-recorder finishes within 3 s of SIGTERM (no backlog hidden in the queue). The highest sustained rate is reported.
+recorder finishes within 3 s of SIGTERM (no backlog hidden in the queue). The rate search starts at 25,000
+lines/s, goes down (halving, to 500) until a rate is sustained and up (doubling, to 400,000) while it is, so a
+slow machine reports its real figure instead of 0; the highest sustained rate is reported.
+
+The last line is JSON: p50/p99 added (proxy and socat), `socat_ratio` (p50 added / socat's), `p99_socat_ratio`
+(p99 added / socat's p99 added), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
+`loop` (uvloop or asyncio, as `record` ran).
 """
 
 from __future__ import annotations
@@ -224,26 +230,54 @@ def main() -> None:
     print("\nrecorded throughput (lines/s through the proxy, both directions, recording on)")
     best = 0.0
     lost_at_best = 0
+    lost_first = None
     seconds = 2.0 if quick else 4.0
-    for rate in (25_000, 50_000, 75_000, 100_000, 150_000, 200_000):
+
+    def trial(rate: int) -> bool:
+        nonlocal best, lost_at_best, lost_first
         ok, achieved, lost, note = throughput_trial(echo_port, rate, seconds, tmp)
         print(f"  target {rate:>7,}  achieved {achieved:>9,.0f}  lost {lost:>6}  {'OK' if ok else 'FAIL'}  {note}")
-        if not ok:
-            break
-        best, lost_at_best = achieved, lost
+        if lost_first is None:
+            lost_first = lost
+        if ok and achieved > best:
+            best, lost_at_best = achieved, lost
+        return ok
+
+    rate = 25_000
+    if trial(rate):
+        while rate < 400_000:
+            rate *= 2
+            if not trial(rate):
+                break
+    else:
+        while rate > 500:
+            rate //= 2
+            if trial(rate):
+                break
     echo.terminate()
     shutil.rmtree(tmp, ignore_errors=True)
     p50, p99 = added["proxy"]
-    s50 = added["socat"][0]
+    s50, s99 = added["socat"]
     print(json.dumps({
         "bench": "proxy",
         "p50_added_ms": round(p50, 4),
         "p99_added_ms": round(p99, 4),
         "socat_p50_added_ms": round(s50, 4),
+        "socat_p99_added_ms": round(s99, 4),
         "socat_ratio": round(p50 / s50, 3) if s50 > 0 else None,
+        "p99_socat_ratio": round(p99 / s99, 3) if s99 > 0 else None,
         "lines_per_s": round(best),
-        "lost": lost_at_best,
+        "lost": lost_at_best if best else (lost_first or 0),
+        "loop": "asyncio" if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or not _has_uvloop() else "uvloop",
     }))
+
+
+def _has_uvloop() -> bool:
+    try:
+        import uvloop  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 if __name__ == "__main__":

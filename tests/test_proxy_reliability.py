@@ -346,3 +346,40 @@ def test_unique_names_in_the_same_microsecond(tmp_path: Path) -> None:
     w1.close()
     w2.close()
     assert w1.paths != w2.paths and all(p.exists() for p in w1.paths + w2.paths)
+
+
+# ------------------------------------------------------------------------------------------------ close
+
+
+def _backlog_writer(path: Path, n: int, **kw: object) -> object:
+    from analyzer.capture.writer import CaptureWriter
+    from analyzer.protocol.framer import LineFramer
+
+    messages: list[str] = []
+    w = CaptureWriter(path, {"listen": "x", "upstream": "y"}, on_error=messages.append, queue_size=10 ** 7,
+                      queue_bytes=1 << 40, **kw)  # type: ignore[arg-type]
+    (line,) = LineFramer().feed(b"{topic: GetRobotPose, id: 12345, data: {robot_name: robot1}}\r\n")
+    for i in range(n):
+        w.submit(LineRecord(1, Direction.CLIENT, i, line))
+    w.messages = messages  # type: ignore[attr-defined]
+    return w
+
+
+def test_close_waits_while_the_writer_makes_progress(tmp_path: Path) -> None:
+    """The old close gave up after 30 s whatever the backlog; now only a writer that stops moving is given up
+    on. A backlog that takes longer than the stall limit still finishes."""
+    w = _backlog_writer(tmp_path / "big.mcap", 150_000, stall_seconds=0.5)
+    t0 = time.monotonic()
+    w.close()  # type: ignore[attr-defined]
+    assert time.monotonic() - t0 > 0.5  # took longer than the stall limit, and was not cut short
+    assert w.messages == [] and w.records_written == 150_000  # type: ignore[attr-defined]
+    records, report = capture_records(tmp_path / "big.mcap")
+    assert len(records) == 150_000 and not report.incomplete
+
+
+def test_close_gives_up_at_a_second_signal_saying_how_much_was_written(tmp_path: Path) -> None:
+    w = _backlog_writer(tmp_path / "cut.mcap", 300_000)
+    threading.Timer(0.3, w.abandon).start()  # type: ignore[attr-defined]
+    w.close()  # type: ignore[attr-defined]
+    (msg,) = w.messages  # type: ignore[attr-defined]
+    assert "gave up at a second signal" in msg and "records" in msg and "still queued" in msg
