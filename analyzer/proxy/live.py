@@ -180,6 +180,8 @@ def describe(event: ConnectionEvent) -> str:
 class PlainLog(_Counting):
     """--no-live: one line per connection event and per note."""
 
+    line = Tap.line  # it shows no line counts: no call per forwarded line (the proxy skips base hooks)
+
     def __init__(self, out: TextIO | ConsoleOut | None = None) -> None:
         super().__init__()
         self.out = out if isinstance(out, ConsoleOut) else ConsoleOut(out or sys.stdout, name="plain-log")

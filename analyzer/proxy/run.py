@@ -169,8 +169,9 @@ def run_record(
     **options: Any,
 ) -> RecordResult:
     """`options`: record_session's admission and console options."""
-    # The writer thread must not hold the GIL for the default 5 ms while a reply waits to be forwarded.
-    sys.setswitchinterval(0.0005)
+    # The writer and sender threads must not hold the GIL for the default 5 ms while a reply waits to be
+    # forwarded: at 100 us the loop thread gets it back within that when it wakes with bytes to forward.
+    sys.setswitchinterval(0.0001)
     session = record_session(listen, upstream, writer, live, allow, live_checker=live_checker,
                              observe_hz=observe_hz, **options)
     with asyncio.Runner(loop_factory=event_loop_factory()) as runner:
