@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from analyzer.capture import ReadReport, read_records
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.capture.records import Direction, LineRecord
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -148,7 +148,7 @@ def test_set_ip_default_with_two_client_addresses_warns_live_naming_the_other(tm
         assert roundtrip(port, [b"{topic: SetUnits, id: 2, data: {length: m, angle: rad, set_ip_default: true}}"
                                 b"\r\n"])[0].startswith(b"{topic: SetUnits")
         time.sleep(1.0)
-    out, err = stop(proc)
+    out, _err = stop(proc)
     warn = [ln for ln in out.splitlines() if "RP218" in ln]
     assert warn and "127.0.0.2:" in warn[0] and warn[0].startswith("WARNING"), out
     res = cli("check", str(out_file), "--format", "json", cwd=tmp_path)
@@ -210,8 +210,7 @@ def test_flood_of_refused_connections_is_one_line_not_a_traceback_each(tmp_path:
     proc, port = start_record(tmp_path, dead)
     for _ in range(300):
         with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), timeout=2) as s:
-            with contextlib.suppress(OSError):
-                s.recv(10)
+            s.recv(10)
     out, err = stop(proc)
     assert "Traceback" not in err
     refused = [ln for ln in out.splitlines() if " refused " in ln]
@@ -233,7 +232,7 @@ def test_sighup_finishes_the_file(tmp_path: Path, sim_port: int) -> None:
     out_file = tmp_path / "hup.mcap"
     proc, port = start_record(tmp_path, sim_port, "--out", str(out_file))
     assert roundtrip(port, [b"{topic: GetMode, id: 1}\r\n"])[0].startswith(b"{topic: GetMode")
-    out, err = stop(proc, signal.SIGHUP)
+    _out, err = stop(proc, signal.SIGHUP)
     assert proc.returncode == 0, err
     records, report = capture_records(out_file)
     assert not report.incomplete  # the summary and footer were written

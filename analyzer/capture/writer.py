@@ -151,6 +151,8 @@ class CaptureWriter:
         self.reserve_reached = False
         self.records_written = 0
         self.bytes_written = 0
+        self._space_t = 0.0  # when the free space was last looked at (writer thread)
+        self._space_pos = 0
         self._metadata = {k: str(v) for k, v in metadata.items()}
         self._metadata.setdefault("tool_version", analyzer.__version__)
         self._metadata.setdefault("api_version", analyzer.API_VERSION)
@@ -359,8 +361,6 @@ class CaptureWriter:
     def _run(self) -> None:
         q = self._q
         popleft = q.popleft
-        self._space_t = 0.0
-        self._space_pos = 0
         last_flush = time.monotonic()
         dirty = False
         stop = False

@@ -217,9 +217,10 @@ class _Side(asyncio.Protocol):
         self.lost = False
 
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        self.transport = transport  # type: ignore[assignment]  # asyncio's or uvloop's (duck-typed alike)
-        _nodelay(transport)
-        transport.set_write_buffer_limits(HIGH_WATER, LOW_WATER)
+        t: asyncio.Transport = transport  # type: ignore[assignment]  # asyncio's or uvloop's (duck-typed alike)
+        self.transport = t
+        _nodelay(t)
+        t.set_write_buffer_limits(HIGH_WATER, LOW_WATER)
         self.pair.side_made(self)
 
     def data_received(self, data: bytes) -> None:
