@@ -153,3 +153,26 @@ def test_through_the_proxy_the_leaked_format_is_expected_not_blamed(spec: ApiSpe
     ch.describe_capture({"listen": "0.0.0.0:9999", "upstream": "10.0.0.2:9999", "client_source": "shared"})
     found = ch.feed_all(s.records) + ch.finish()
     assert [f.code for f in found if f.severity.label != "info"] == ["RP218"]
+
+
+def test_both_directions_lost_in_a_pipeline(spec: ApiSpec) -> None:
+    """The live checker skips lines of both directions at once when behind: a hole's count of lost requests is
+    then no count of the replies to come. Pairing waits for an id instead (the 60,000-request probe)."""
+    s = Script().open(1)
+    for i in range(1, 11):
+        s.client(1, req(i))
+    for i in range(1, 4):
+        s.controller(1, rep(i))
+    s.gap(1, Direction.CLIENT, lines=5)  # requests 11..15 not seen
+    s.gap(1, Direction.CONTROLLER, lines=4)  # replies 4..7 not seen
+    for i in range(16, 31):
+        s.client(1, req(i))
+    for i in list(range(8, 16)) + list(range(16, 31)):
+        s.controller(1, rep(i))
+    s.gap(1, Direction.CLIENT, lines=3)  # a second gap later on: 31..33
+    for i in range(34, 40):
+        s.client(1, req(i))
+    for i in range(31, 40):
+        s.controller(1, rep(i))
+    s.close(1)
+    assert codes(run(spec, s)) == ["RP502", "RP502", "RP502"]

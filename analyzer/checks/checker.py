@@ -159,12 +159,14 @@ class Context:
 class _Hole:
     """Requests in the pending FIFO that are counted, not kept: the next `count` Responses at its place answer
     them and are consumed unchecked. Exact when the pending bound folded requests we saw; an estimate when a gap
-    record says client lines were lost (the connection is then suspended too)."""
+    record says client lines were lost: such a hole is trusted only as a place (the connection is suspended when
+    it reaches the head of the FIFO, until an id resynchronises it), never as a count of replies to skip."""
 
-    __slots__ = ("count",)
+    __slots__ = ("count", "exact")
 
-    def __init__(self, count: int) -> None:
+    def __init__(self, count: int, exact: bool = True) -> None:
         self.count = count
+        self.exact = exact
 
 
 class _Conn:
@@ -415,6 +417,15 @@ class Checker:
         if len(conn.pending) > _PENDING_MAX:
             self._fold(conn)
 
+    def _suspend(self, conn: _Conn) -> None:
+        for p in conn.pending:
+            if type(p) is PendingRequest:
+                p.reported = True
+        for s in self._outstanding.values():
+            if s.connection == conn.id:
+                s.reported = True
+        conn.suspended = True
+
     def _quiet(self, conn: _Conn) -> None:
         """A suspended connection was quiet for a response timeout: whatever it still holds from before will not
         be answered now (and was never going to be reported); the conversation starts in step again."""
@@ -434,9 +445,11 @@ class Checker:
         i = 1 if type(pend[0]) is _Hole else 0
         old = pend[i]
         del pend[i]
+        exact = True
         if type(old) is _Hole:  # two holes in a row: merge
             assert isinstance(old, _Hole)
             n = old.count
+            exact = old.exact
         else:
             assert isinstance(old, PendingRequest)
             n = 1
@@ -446,8 +459,9 @@ class Checker:
         head = pend[0] if i == 1 else None
         if isinstance(head, _Hole):
             head.count += n
+            head.exact = head.exact and exact
         else:
-            pend.appendleft(_Hole(n))
+            pend.appendleft(_Hole(n, exact))
         self.unpaired += n
 
     def _parse(self, text: str) -> Reply | ParseError:
@@ -541,6 +555,8 @@ class Checker:
                     p = pend.popleft()
                     assert isinstance(p, PendingRequest)
                     return p
+        if rid is not None:  # it answers a request we did not see (in a gap), or one dropped in the gap's wake
+            return None
         if pend:
             head = pend[0]
             if type(head) is _Hole:
@@ -577,6 +593,8 @@ class Checker:
     def _response(self, conn: _Conn, rec: LineRecord, text: str, r: Reply) -> None:
         pend = conn.pending
         p: PendingRequest | None = None
+        if not conn.suspended and pend and type(pend[0]) is _Hole and not pend[0].exact:  # type: ignore[union-attr]
+            self._suspend(conn)  # the replies to a gap's lost requests come now: how many is not known
         if conn.suspended:
             p = self._resync(conn, r, rec)
             if p is None:  # not certain which request this answers: no pairing finding, but follow its seq
@@ -781,15 +799,9 @@ class Checker:
         if g.connection not in self._conns and g.direction is None:
             return
         c = self._conn(g.connection)
-        for p in c.pending:
-            if type(p) is PendingRequest:
-                p.reported = True
-        for s in self._outstanding.values():
-            if s.connection == c.id:
-                s.reported = True
+        self._suspend(c)
         if g.direction is Direction.CLIENT and g.lines_lost > 0:
-            c.pending.append(_Hole(g.lines_lost))  # their Responses come next, in order (an estimate: lines)
-        c.suspended = True
+            c.pending.append(_Hole(g.lines_lost, exact=False))  # their Responses come here, in order
         c.gapped = True
         c.last_ns = max(c.last_ns, g.time_ns)
         c.oversize = None
