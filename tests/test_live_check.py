@@ -307,3 +307,62 @@ def test_the_console_follows_the_controller_mode() -> None:
     con = Console(file=io.StringIO(), width=140, force_terminal=False)
     con.print(view._render())
     assert "mode OPERATION" in con.file.getvalue()  # type: ignore[attr-defined]
+
+
+class _LaggingChecker(Checker):
+    """A checker slower than the wire (1 ms per record): the live queue overflows, lines of both directions are
+    skipped, and the checker must see gaps, not a misbehaving controller."""
+
+    def feed(self, record: Any) -> list[Any]:
+        time.sleep(0.001)
+        return super().feed(record)
+
+
+def test_lag_with_lines_skipped_both_ways_is_never_an_error() -> None:
+    async def run() -> list[tuple[str, NoteLevel]]:
+        sim = await start_sim(speedup=50.0)
+        notes = Notes()
+        live = LiveChecker(notes, SPEC, queue_size=300, checker_class=_LaggingChecker)
+        proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(None, notes, live))  # type: ignore[arg-type]
+        await proxy.start()
+        r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
+        n = 4000
+        topics = ("GetMode", "GetUnits")
+        w.write(b"".join(b"{topic: %s, id: %d}\r\n" % (topics[i % 2].encode(), i) for i in range(n)))
+        await w.drain()
+        for _ in range(n):
+            await asyncio.wait_for(r.readline(), 20)
+        w.close()
+        await asyncio.sleep(0.2)
+        await proxy.stop(drain_seconds=0.2)
+        live.done(timeout=20)
+        await sim.close()
+        return notes.notes
+
+    notes = asyncio.run(run())
+    texts = [t for t, _ in notes]
+    behind = [i for i, t in enumerate(texts) if "live check is behind" in t]
+    assert behind, texts[:5]
+    assert not [t for t, lv in notes if lv is NoteLevel.ERROR], [t for t, lv in notes if lv is NoteLevel.ERROR][:5]
+
+
+def test_lines_skipped_just_before_a_close_are_a_gap_before_the_close() -> None:
+    """The skipped lines' gap record used to wait for the next line that found room: a close in between made
+    the checker report every request still pending as missing its Response."""
+    from analyzer.checks.script import Script
+
+    notes = Notes()
+    live = LiveChecker(notes, SPEC, queue_size=3, checker_class=_SlowChecker)
+    live.running(None)  # type: ignore[arg-type]
+    s = Script().open(1)
+    for i in range(20):
+        s.client(1, f"{{topic: GetMode, id: {i}}}")
+    for i in range(20):
+        s.controller(1, f"{{topic: GetMode, type: Response, id: {i}, data: {{mode: CONFIG}}}}")
+    s.close(1, after=5.0)  # requests older than the slow-response grace when the client closes
+    for rec in s.records:
+        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    live.done(timeout=20)
+    texts = [t for t, _ in notes.notes]
+    assert live.skipped > 0
+    assert not any(t.startswith(("RP201", "RP501")) for t in texts), texts

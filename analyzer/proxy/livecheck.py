@@ -401,6 +401,8 @@ class LiveChecker(Tap):
             self._session().feed(event)
             return
         if not (self._off or self._stopped):
+            if self._lost:  # lines skipped before this event: the checker must see the gap before, e.g., a close
+                self._flush_lost()
             self._q.append(event)  # rare; always kept so connection state stays right (bounded by connections)
 
     def done(self, timeout: float = 5.0) -> None:
