@@ -27,10 +27,13 @@ forwarding and recording go on. Nothing here raises into the proxy.
 
 Overflow: when the child falls behind, the pipe fills, the sender blocks (itself only) and the deque reaches
 `queue_size`; further lines are skipped and counted per (connection, direction); the next line that finds room
-is preceded by a GapRecord so the checker resynchronises its pairing instead of reporting the skipped lines as
-missing replies (the checker's own gap finding is discarded: the MCAP is the record and holds every line). The
-sender says once in the console that the live check is behind, and `done` prints the total. The live view is
-advisory.
+is preceded by a GapRecord, and the checker suspends pairing findings on that connection until a Response's id
+resynchronises it, instead of reporting the skipped lines as missing replies (the checker's own gap finding is
+discarded: the MCAP is the record and holds every line). The first skipped line says at once, on the loop
+thread and so before any finding the child reports later, that the live check is behind; `done` prints the
+total. The child's timer (`tick`) runs on the sender's horizon (`H<time_ns>`: everything recorded up to then
+has been sent), never on the wall clock alone: a reply still queued behind our own backlog never makes its
+request look overdue. The live view is advisory.
 
 Thread safety of the console: `LiveView.note` appends to a deque (atomic in CPython; rich's refresh thread
 already reads it from another thread) and `PlainLog.note` prints under a lock, so the sender and reader threads
@@ -97,6 +100,7 @@ _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
 _MAX_BATCH_BYTES = 1 << 20  # encoded bytes per pipe message
 _SLICE = 64  # records encoded between voluntary GIL releases of the sender, so the event loop is never held up
+_HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
 _DONE = object()  # end marker on the queue
 _END = b""  # end of input for the child: finish() and report
 _TAG = {LineRecord: b"L", ConnectionEvent: b"E", GapRecord: b"G"}
@@ -120,6 +124,11 @@ def _encode(rec: object) -> bytes:
     if t is ConnectionEvent:
         return b"E%d %b" % (rec.time_ns, codec.encode_event(rec))  # type: ignore[attr-defined, arg-type]
     return b"G%d %b" % (rec.time_ns, codec.encode_gap(rec))  # type: ignore[attr-defined, arg-type]
+
+
+def _horizon(entry: bytes) -> int | None:
+    """`H<time_ns>`: everything recorded up to this time has been sent (the child's timer never runs ahead)."""
+    return int(entry[1:]) if entry[:1] == b"H" else None
 
 
 def _decode(entry: bytes) -> Record:
@@ -165,6 +174,7 @@ class _Session:
         self.note = note
         self.grouper = _Grouper(note)
         self.failed = checker is None
+        self.said_unpaired = False
 
     def feed(self, record: Record) -> None:
         if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
@@ -184,6 +194,10 @@ class _Session:
             return
         if report:
             self.grouper.report(findings)
+        if not self.said_unpaired and self.checker.unpaired:
+            self.said_unpaired = True
+            self.note("pairing suspended: more requests outstanding on one connection than the checker tracks; "
+                      "their replies are counted, not checked (no finding is made of them)", NoteLevel.WARNING)
 
     def finish(self) -> None:
         self.guarded(lambda c: c.finish())
@@ -203,10 +217,14 @@ def _lowest_priority() -> None:
 
 
 def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
-                clock: Callable[[], int], checker_class: type[Checker]) -> None:
+                clock: Callable[[], int], checker_class: type[Checker],
+                metadata: dict[str, str] | None = None) -> None:
     """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
     marker (after finish) or when the proxy process is gone (its end of the pipe closes)."""
-    for sig in (signal.SIGINT, signal.SIGTERM):  # Ctrl-C reaches the whole process group: the proxy stops us
+    for n in ("SIGINT", "SIGTERM", "SIGHUP"):  # Ctrl-C (a closed terminal) reaches the whole group: the proxy stops us
+        sig = getattr(signal, n, None)
+        if sig is None:
+            continue
         with contextlib.suppress(ValueError, OSError, AttributeError):
             signal.signal(sig, signal.SIG_IGN)
     _lowest_priority()
@@ -216,6 +234,8 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
     checker: Checker | None = None
     try:
         checker = checker_class(spec, config)
+        if metadata:
+            checker.describe_capture(metadata)
     except Exception as e:
         note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
     live = _Session(checker, note)
@@ -223,11 +243,18 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
     monotonic = time.monotonic
     next_tick = monotonic() + tick_s
     mode: str | None = None
+    # The timer's "now" is never later than what the proxy has sent us: while we (or the sender) are behind, a
+    # request whose reply is still in the pipe must not look overdue. Our own lag is never a missing-response.
+    horizon = 0
+
+    def now() -> int:
+        return min(clock(), horizon)
+
     while True:
         wait = next_tick - monotonic()
         if wait <= 0 or not inbox.poll(wait):
             next_tick = monotonic() + tick_s
-            live.guarded(lambda c: c.tick(clock()))
+            live.guarded(lambda c: c.tick(now()))
             continue
         try:
             msg = inbox.recv_bytes()
@@ -238,11 +265,14 @@ def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Ch
             outbox.send_bytes(dumps({"end": {"findings": live.grouper.findings}}))
             return
         for entry in msg.split(b"\n"):
-            if not live.failed:
+            h = _horizon(entry)
+            if h is not None:
+                horizon = max(horizon, h)
+            elif not live.failed:
                 live.feed(_decode(entry))
             if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
                 next_tick = monotonic() + tick_s
-                live.guarded(lambda c: c.tick(clock()))
+                live.guarded(lambda c: c.tick(now()))
         if checker is not None and not live.failed:  # the mode the RP3xx rules follow, for the console's header
             now_mode = current_mode(checker.ctx)
             if now_mode is not None and now_mode != mode:
@@ -256,8 +286,9 @@ class LiveChecker(Tap):
     def __init__(self, console: Console, spec: ApiSpec, config: CheckConfig | None = None, tick_s: float = 1.0,
                  clock: Callable[[], int] = time.time_ns, queue_size: int = 100_000,
                  queue_bytes: int = 32 * 1024 * 1024,
-                 checker_class: type[Checker] = Checker) -> None:
+                 checker_class: type[Checker] = Checker, metadata: dict[str, str] | None = None) -> None:
         self.console = console
+        self.metadata = metadata  # what the capture's metadata will say (e.g. client_source, for RP218)
         self.spec = spec
         self.config = config
         self.tick_s = tick_s
@@ -298,7 +329,10 @@ class LiveChecker(Tap):
 
     def _session(self) -> _Session:
         if self._inline is None:
-            self._inline = _Session(self.checker_class(self.spec, self.config), self._note)
+            checker = self.checker_class(self.spec, self.config)
+            if self.metadata:
+                checker.describe_capture(self.metadata)
+            self._inline = _Session(checker, self._note)
         return self._inline
 
     def _report(self, findings: list[Finding]) -> None:
@@ -318,7 +352,8 @@ class LiveChecker(Tap):
             self._outbox, child_out = ctx.Pipe(duplex=False)
             self._proc = ctx.Process(
                 target=_child_main, name="rapidplan-live-check", daemon=True,
-                args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class),
+                args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class,
+                      self.metadata),
             )
             self._proc.start()
             child_in.close()  # the child holds its own copies; ours would hide its death from us
@@ -346,6 +381,8 @@ class LiveChecker(Tap):
         q = self._q
         size = len(record.line.data) + 64
         if len(q) >= self.queue_size or self._submitted_bytes - self._consumed_bytes + size > self.queue_bytes:
+            if not self.skipped:
+                self._say_behind()  # first, before any finding the child reports later
             self.skipped += 1
             entry = self._lost.get((record.connection, record.direction))
             if entry is None:
@@ -364,6 +401,8 @@ class LiveChecker(Tap):
             self._session().feed(event)
             return
         if not (self._off or self._stopped):
+            if self._lost:  # lines skipped before this event: the checker must see the gap before, e.g., a close
+                self._flush_lost()
             self._q.append(event)  # rare; always kept so connection state stays right (bounded by connections)
 
     def done(self, timeout: float = 5.0) -> None:
@@ -421,6 +460,7 @@ class LiveChecker(Tap):
         popleft = q.popleft
         conn = self._inbox
         assert conn is not None
+        last_horizon = 0
         try:
             while True:
                 if len(q) < _MAX_BATCH:
@@ -442,13 +482,14 @@ class LiveChecker(Tap):
                     parts.append(part)
                     if len(parts) % _SLICE == 0:
                         time.sleep(0)  # let the event loop have the GIL
+                if not q and not end:
+                    now = self.clock()
+                    if parts or now - last_horizon >= _HORIZON_SECONDS * 1e9:
+                        parts.append(b"H%d" % now)  # all recorded up to now is in this message
+                        last_horizon = now
                 if parts:
                     conn.send_bytes(b"\n".join(parts))
                 self._consumed_bytes += taken
-                if self.skipped and not self._said_behind:
-                    self._said_behind = True
-                    self._note("live check is behind the traffic: some lines were not checked live (the capture "
-                               "holds them all; run `check` on it afterwards)", NoteLevel.WARNING)
                 if end:
                     conn.send_bytes(_END)
                     return
@@ -498,6 +539,13 @@ class LiveChecker(Tap):
         self._q.clear()
 
     # -------------------------------------------------------------------------------------------- console
+
+    def _say_behind(self) -> None:
+        if not self._said_behind:
+            self._said_behind = True
+            self._note("live check is behind the traffic: some lines are not checked live and pairing is suspended "
+                       "across them (no finding is made of our lag; the capture holds every line: run `check` on it "
+                       "afterwards)", NoteLevel.WARNING)
 
     def _say_skipped(self) -> None:
         if self.skipped:
