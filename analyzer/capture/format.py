@@ -7,6 +7,7 @@ file captures/formats/v<N>.mcap that tests/test_capture_formats.py keeps loading
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 FORMAT_VERSION = "1"
@@ -25,8 +26,22 @@ SCHEMA_CONNECTION = "rapidplan.ConnectionEvent"
 SCHEMA_GAP = "rapidplan.Gap"
 SCHEMA_LOG = "foxglove.Log"
 
-# Metadata keys (all values are strings, as MCAP requires).
-META_KEYS = ("tool_version", "api_version", "format_version", "listen", "upstream", "start_time", "part")
+# Metadata keys (all values are strings, as MCAP requires). `site` and `cell_id` are optional (absent in older
+# captures and when not given): readers treat a missing key as unknown, so adding them kept format version 1.
+META_KEYS = ("tool_version", "api_version", "format_version", "listen", "upstream", "start_time", "part", "site",
+             "cell_id")
+META_SITE = "site"
+META_CELL_ID = "cell_id"
+# What a site or cell id may be: it names a directory of the fleet's Parquet dataset (Windows too) and a URL part.
+LABEL_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+
+
+def check_label(value: str, what: str) -> str:
+    """`value` if it is a valid site or cell id, else ValueError with one line naming `what`."""
+    if not LABEL_PATTERN.fullmatch(value):
+        raise ValueError(f"{what} {value!r}: expected 1-64 letters, digits, '.', '_' or '-', starting with a letter "
+                         "or digit")
+    return value
 
 _INT = {"type": "integer"}
 _STR = {"type": "string"}

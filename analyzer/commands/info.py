@@ -74,6 +74,7 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
         f"format: v{m.get('format_version', '?')}  tool: {m.get('tool_version', '?')}  "
         f"api: {m.get('api_version', '?')}  listen: {m.get('listen', '?')}  upstream: {m.get('upstream', '?')}"
     )
+    typer.echo(f"site: {m.get('site', '-')}  cell id: {m.get('cell_id', '-')}")
     typer.echo(f"start: {m.get('start_time', '?')}  duration: {duration:.3f} s")
     typer.echo(f"connections: {len(conns)}  " + "  ".join(f"{k}: {v}" for k, v in sorted(kinds.items())))
     typer.echo(

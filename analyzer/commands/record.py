@@ -25,8 +25,11 @@ def record(
                                                          " 10-25 us of the proxy's loop per forwarded line")] = None,
     rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP +
                                                        " (for the live checks)")] = None,
+    site: Annotated[str | None, typer.Option(help="site name, stored in the capture's metadata (fleet batch)")] = None,
+    cell_id: Annotated[str | None, typer.Option(help="cell id, stored in the capture's metadata (fleet batch)")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
+    from analyzer.capture.format import check_label
     from analyzer.capture.writer import CaptureError
     from analyzer.proxy.run import open_writer, run_record
     from analyzer.proxy.server import parse_allow, parse_hostport
@@ -42,13 +45,18 @@ def record(
     if observe_joints is not None and not 0 < observe_joints <= 100:
         fail("--observe-joints: HZ must be in (0, 100]")
     live_checker = _live_checker(check, rules_overlay)  # a bad overlay fails before anything is opened
+    try:  # who recorded what: the fleet's `batch` groups by these
+        labels = {k: check_label(v, f"--{k.replace('_', '-')}") for k, v in (("site", site), ("cell_id", cell_id))
+                  if v is not None}
+    except ValueError as e:
+        fail(str(e))
     if out is None:
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ") + ".mcap")
     try:
         writer = open_writer(
             out, listen, upstream,
             int(rotate_size * 1024 * 1024) if rotate_size else None,
-            rotate_time * 60 if rotate_time else None,
+            rotate_time * 60 if rotate_time else None, labels,
         )
     except CaptureError as e:
         fail(str(e))

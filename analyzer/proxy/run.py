@@ -6,7 +6,7 @@ import asyncio
 import contextlib
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -96,11 +96,13 @@ async def record_session(
 
 
 def open_writer(
-    out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None
+    out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None,
+    extra_metadata: Mapping[str, str] | None = None,
 ) -> CaptureWriter:
     """Raises CaptureError (one line) when the output cannot be written: checked before anything listens."""
     return CaptureWriter(
-        out, metadata_for(listen, upstream), rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds
+        out, metadata_for(listen, upstream, **(extra_metadata or {})), rotate_bytes=rotate_bytes,
+        rotate_seconds=rotate_seconds,
     )
 
 
