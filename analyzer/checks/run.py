@@ -15,6 +15,7 @@ from analyzer.protocol.spec import ApiSpec, Severity
 
 if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) never imports: 0.5 s of its start
     from analyzer.capture.session import Session
+    from analyzer.checks.specdiff import SpecDiff
 
 
 def tune_gc_for_batch() -> None:
@@ -39,6 +40,10 @@ class CheckResult:
     connections: int
     session: Session | None
     replay: Any = None  # the kinematic replay with per-move traces (analyzer.kinematics), when a cell was given
+    first_ns: int | None = None  # time of the first and last record read (None: nothing readable)
+    last_ns: int | None = None
+    problems: tuple[str, ...] = ()  # one line per damaged file (RP503 says the same as a finding)
+    spec_diff: SpecDiff | None = None  # with check_capture(spec_diff=True): the same pass's spec-diff
 
     def counts(self) -> dict[Severity, int]:
         return self.groups.counts()
@@ -49,15 +54,27 @@ class CheckResult:
 
 
 def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | None = None, capture: str = "",
-                  session: bool = True, cell: Any = None) -> CheckResult:
-    """Check the files of one capture; CaptureError propagates for files that cannot be read at all."""
+                  session: bool = True, cell: Any = None, spec_diff: bool = False) -> CheckResult:
+    """Check the files of one capture; CaptureError propagates for files that cannot be read at all.
+
+    `spec_diff` (the fleet batch) also collects spec-diff's rows in the same pass, through the checker's observer
+    slot, which the Session tables need otherwise: it requires `session=False` and every RP3xx rule enabled."""
     meta = read_metadata(paths)
     builder = None
     if session:
         from analyzer.capture.session import SessionBuilder
 
         builder = SessionBuilder()
-    checker = Checker(spec, config, builder, cell=cell)
+    collector = None
+    if spec_diff:
+        if builder is not None:
+            raise ValueError("check_capture: spec_diff needs session=False")
+        from analyzer.checks.specdiff import SpecDiffCollector
+
+        collector = SpecDiffCollector(spec)
+    checker = Checker(spec, config, builder if builder is not None else collector, cell=cell)
+    if collector is not None:
+        collector.checker = checker
     replay = None
     if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
         replay = checker.ctx.kinematics.replay
@@ -66,11 +83,20 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     report = ReadReport()
     feed = checker.feed
     add = groups.add
-    for r in read_records(paths, report):
+    records = read_records(paths, report)
+    first_ns = None
+    for r in records:  # the first record alone, for its time; the loop below stays as lean as it was
+        first_ns = r.time_ns
+        for f in feed(r):
+            add(f)
+        break
+    for r in records:
         for f in feed(r):
             add(f)
     for f in checker.finish(report):
         add(f)
     sess = builder.build(paths, report, meta) if builder is not None else None
-    return CheckResult(capture or ", ".join(str(p) for p in paths), spec, groups, checker.lines, checker.requests,
-                       len(checker.connections), sess, replay)
+    name = capture or ", ".join(str(p) for p in paths)
+    return CheckResult(name, spec, groups, checker.lines, checker.requests, len(checker.connections), sess, replay,
+                       first_ns, checker.last_time_ns if first_ns is not None else None, tuple(report.problems),
+                       collector.result(name, report) if collector is not None else None)

@@ -128,6 +128,18 @@ class _Collector:
             t = self.topics[name] = _Topic()
         return t
 
+    def result(self, capture: str, report: ReadReport) -> SpecDiff:
+        """The rows, once the checker has seen the whole capture (and `finish`ed)."""
+        spec = self.spec
+        rows: list[Row] = []
+        for name in sorted(self.topics):
+            rows.extend(_topic_rows(name, spec.command(name), self.topics[name]))
+        rows.extend(_error_rows(spec, self.errors))
+        rows.extend(_mode_rows(spec, self.wire_modes))
+        formation, facts = _formation_rows(spec, self, capture)
+        rows.extend(formation)
+        return SpecDiff(capture, rows, report, facts)
+
     def _mode_now(self) -> str | None:
         assert self.checker is not None
         return current_mode(self.checker.ctx)
@@ -388,15 +400,7 @@ def spec_diff(paths: Sequence[Path], spec: ApiSpec, capture: str = "") -> SpecDi
     for r in read_records(paths, report):
         feed(r)
     checker.finish(report)
-    rows: list[Row] = []
-    for name in sorted(collector.topics):
-        rows.extend(_topic_rows(name, spec.command(name), collector.topics[name]))
-    rows.extend(_error_rows(spec, collector.errors))
-    rows.extend(_mode_rows(spec, collector.wire_modes))
-    name = capture or ", ".join(str(p) for p in paths)
-    formation, facts = _formation_rows(spec, collector, name)
-    rows.extend(formation)
-    return SpecDiff(name, rows, report, facts)
+    return collector.result(capture or ", ".join(str(p) for p in paths), report)
 
 
 def overlay_document(diff: SpecDiff, spec: ApiSpec, tool_version: str) -> dict[str, Any]:
@@ -447,4 +451,8 @@ def write(diff: SpecDiff, fmt: str, out: TextIO, color: bool = False) -> None:
     console.print(table)
 
 
-__all__ = ["FORMATS", "NO", "UNOBSERVED", "YES", "Row", "SpecDiff", "overlay_document", "spec_diff", "write"]
+# The collector for a caller that runs the checker itself (check_capture(spec_diff=True), in the fleet batch).
+SpecDiffCollector = _Collector
+
+__all__ = ["FORMATS", "NO", "UNOBSERVED", "YES", "Row", "SpecDiff", "SpecDiffCollector", "overlay_document",
+           "spec_diff", "write"]
