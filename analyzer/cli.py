@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from analyzer.commands import check, demo, diff, export, info, record, replay, report, rules, sim
+from analyzer.commands import batch, check, demo, diff, export, info, record, replay, report, rules, sim
 
 app = typer.Typer(
     name="rapidplan-analyzer",
@@ -30,6 +30,7 @@ app.command("explain")(rules.explain)
 app.command("spec-diff")(check.spec_diff)
 app.command("replay")(replay.replay)
 app.command("diff")(diff.diff)
+app.command("batch")(batch.batch)
 
 
 def main() -> None:
