@@ -255,7 +255,7 @@ def test_local_cluster_default_and_a_moved_capture_is_not_checked_again(tmp_path
     shutil.copy(GOLDEN / "drop-delayed.mcap", tmp_path / "x.mcap")
     res = _batch(str(tmp_path / "x.mcap"), "--out", str(tmp_path / "out"), "--workers", "1", cwd=tmp_path)
     assert res.returncode == 1, res.stderr
-    assert "local cluster, 1 worker processes" in res.stderr and "dashboard: http://127.0.0.1:" in res.stderr
+    assert "local cluster of 1 worker process, one thread each" in res.stderr and "dashboard: http://127.0.0.1:" in res.stderr
     (tmp_path / "moved").mkdir()
     shutil.move(tmp_path / "x.mcap", tmp_path / "moved" / "x.mcap")
     res = _batch(str(tmp_path / "moved"), "--out", str(tmp_path / "out"), "--workers", "1", cwd=tmp_path)

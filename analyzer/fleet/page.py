@@ -87,7 +87,7 @@ def render(captures: pd.DataFrame, findings: pd.DataFrame, batch_id: str) -> str
         g = findings.groupby(["code", "rule", "severity"], observed=True).agg(
             occurrences=("count", "sum"), captures=("capture", "nunique"), sites=("site", "nunique")).reset_index()
         g = g.sort_values(["occurrences", "captures"], ascending=False).head(_TOP)
-        top = list(g["code"])
+        top = list(dict.fromkeys(g["code"]))  # one column per code (a rule can be capped at warning)
         parts.append(_table(["code", "rule", "severity", "occurrences", "captures", "sites"],
                             [[_e(r["code"]), _e(r["rule"]), _e(r["severity"]), _n(r["occurrences"]),
                               _n(r["captures"]), _n(r["sites"])] for r in g.to_dict("records")], {3, 4, 5}))

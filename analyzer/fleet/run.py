@@ -72,7 +72,7 @@ def report_command(name: str, cell: str | None, out_dir: Path) -> str:
     parts = ["rapidplan-analyzer", "report", name]
     if cell:
         parts += ["--cell", cell]
-    parts += ["-o", str(out_dir / "reports" / f"{capture_id(name)}.html")]
+    parts += ["-o", str(out_dir.resolve() / "reports" / f"{capture_id(name)}.html")]
     return shlex.join(parts)
 
 
@@ -137,7 +137,8 @@ def run_batch(
 
     say(f"batch: {len(plan)} captures, {summary.reused} already checked, {len(todo)} to check")
     if todo:
-        _run_tasks(todo, store, rows, prev, summary, batch_id, now, out_dir, overlay, workers, scheduler, say)
+        _run_tasks(todo, store, rows, prev, summary, batch_id, now, out_dir, overlay, workers, scheduler, say,
+                   tool, rules)
     for r in rows.values():
         if r.get("seen_in_batch") != batch_id:
             continue
@@ -174,7 +175,8 @@ def _capture_row(p: _Planned, out: Outcome, batch_id: str, now: datetime, out_di
         "spec_diff_disagree": sd.get("disagree"), "spec_diff_agree": sd.get("agree"),
         "spec_diff_unobserved": sd.get("unobserved"),
         "read_error": out.error, "read_problems": list(out.problems), "files": list(c.paths), "file_stat": c.stat,
-        "content_hash": p.content, "key": p.key, "cell": cell, "tool_version": out.tool_version or None,
+        "content_hash": p.content, "key": None if out.retry else result_key(
+            p.content, out.tool_version, out.rules_version, overlay, p.cell_fp), "cell": cell, "tool_version": out.tool_version or None,
         "rules_version": out.rules_version or None, "overlay": overlay or None,
         "session_start": c.meta.get("session_start"), "checked_at": now, "checked_by_batch": batch_id,
         "seen_in_batch": batch_id, "check_seconds": out.seconds, "worker": out.worker,
@@ -203,23 +205,29 @@ def _copy(store: Store, src: dict[str, Any], p: _Planned, rows: dict[str, dict[s
 
 def _run_tasks(todo: dict[str, list[_Planned]], store: Store, rows: dict[str, dict[str, Any]],
                prev: dict[str, dict[str, Any]], summary: BatchSummary, batch_id: str, now: datetime, out_dir: Path,
-               overlay: str, workers: int | None, scheduler: str | None, say: Echo) -> None:
+               overlay: str, workers: int | None, scheduler: str | None, say: Echo, tool: str, rules: str) -> None:
     from distributed import Client, as_completed
 
     cluster = None
     if scheduler is None:
+        import dask
         from distributed import LocalCluster
 
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, silence_logs=logging.ERROR,
-                               dashboard_address="127.0.0.1:0", scheduler_port=0, host="127.0.0.1")
+        # The worker's sampling profiler takes the GIL from the checking thread every 10 ms; a check is all
+        # Python, so on a loaded laptop each of those hand-overs waits for the OS. The dashboard loses its
+        # profile page, nothing else. (A cluster's workers: DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False.)
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, silence_logs=logging.ERROR,
+                                   dashboard_address="127.0.0.1:0", scheduler_port=0, host="127.0.0.1")
         client = Client(cluster)
     else:
         client = Client(scheduler, timeout="30s")
     try:
         info = client.scheduler_info()
         summary.workers = len(info.get("workers", {}))
-        where = scheduler or f"local cluster, {summary.workers} worker processes"
+        n = summary.workers
+        where = scheduler or f"local cluster of {n} worker process{'es' if n != 1 else ''}, one thread each"
         say(f"dask: {where}")
         if "dashboard" in info.get("services", {}):
             summary.dashboard = client.dashboard_link
@@ -230,16 +238,22 @@ def _run_tasks(todo: dict[str, list[_Planned]], store: Store, rows: dict[str, di
             job = Job(p.capture.name, p.capture.paths, str(p.cell) if p.cell is not None else None)
             futures[client.submit(run_task, job, key=f"check-{key}", pure=False)] = key
         progress = _Progress(len(futures), say)
+        warned = False
         for fut in as_completed(futures):
             key = futures[fut]
             planned = todo[key]
             try:
                 out: Outcome = fut.result()
             except Exception as e:  # the worker died (KilledWorker) or the task could not run there
-                out = Outcome(planned[0].capture.name, None, error=f"task failed: {type(e).__name__}: {e}")
+                out = Outcome(planned[0].capture.name, None, error=f"task failed: {type(e).__name__}: {e}",
+                              retry=True)
             fut.release()
             summary.checked += 1
             summary.outcomes.append(out)
+            if out.doc is not None and (out.tool_version, out.rules_version) != (tool, rules) and not warned:
+                warned = True
+                say(f"WARNING: a worker ran rapidplan-analyzer {out.tool_version} with rules {out.rules_version}, "
+                    f"this machine has {tool} with {rules}: its rows say what ran, and are checked again next time")
             for p in planned:
                 _store_outcome(store, rows, prev, p, out, batch_id, now, out_dir, overlay)
             lines = out.doc["summary"]["lines"] if out.doc is not None else 0

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import functools
 import os
-import resource
 import sys
 import time
 from dataclasses import dataclass, field
@@ -43,6 +42,7 @@ class Outcome:
     seconds: float = 0.0
     worker: str = ""
     peak_rss: int = 0  # bytes, of the worker process so far
+    retry: bool = False  # our failure, not the capture's: not kept as a result, the next batch tries again
 
 
 @functools.lru_cache(maxsize=1)
@@ -63,6 +63,12 @@ def _cell(path: str, mtime_ns: int) -> Any:
 
 
 def _peak_rss() -> int:
+    try:
+        import resource
+    except ImportError:  # Windows: the peak working set
+        import psutil  # a dependency of distributed
+
+        return int(getattr(psutil.Process().memory_info(), "peak_wset", 0))
     kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return kb if sys.platform == "darwin" else kb * 1024
 
@@ -88,6 +94,7 @@ def run(job: Job) -> Outcome:
     except Exception as e:  # a bug must cost one capture, not the batch; the row says what happened
         out.doc = None
         out.error = f"internal error: {type(e).__name__}: {e}"
+        out.retry = True
     out.seconds = time.perf_counter() - t0
     out.peak_rss = _peak_rss()
     return out
@@ -110,6 +117,7 @@ def _check(job: Job, out: Outcome) -> Outcome:
             cell = _cell(job.cell, Path(job.cell).stat().st_mtime_ns)
         except (CellError, OSError) as e:
             out.error = f"cell {job.cell}: {e}"
+            out.retry = True  # the cell map's file, not the capture: fixed, it is checked again
             return out
     cfg = load_config(None).with_options(None, None, False)  # what `check` runs with no option given
     try:
