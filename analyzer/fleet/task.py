@@ -40,6 +40,7 @@ class Outcome:
     tool_version: str = ""
     rules_version: str = ""
     seconds: float = 0.0
+    cpu_seconds: float = 0.0  # of the checking thread: what the check cost, however loaded the machine was
     worker: str = ""
     peak_rss: int = 0  # bytes, of the worker process so far
     retry: bool = False  # our failure, not the capture's: not kept as a result, the next batch tries again
@@ -88,6 +89,7 @@ def run(job: Job) -> Outcome:
 
     tune_gc_for_batch()
     t0 = time.perf_counter()
+    c0 = time.thread_time()
     out = Outcome(job.name, None, tool_version=analyzer.__version__, worker=_worker())
     try:
         out = _check(job, out)
@@ -96,6 +98,7 @@ def run(job: Job) -> Outcome:
         out.error = f"internal error: {type(e).__name__}: {e}"
         out.retry = True
     out.seconds = time.perf_counter() - t0
+    out.cpu_seconds = time.thread_time() - c0
     out.peak_rss = _peak_rss()
     return out
 
