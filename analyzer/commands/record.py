@@ -37,8 +37,11 @@ def record(
     per_client_source: Annotated[bool, typer.Option("--per-client-source", help="Linux, root: connect to the "
                                                     "controller from each client's own address (IP_TRANSPARENT;"
                                                     " see docs/proxy.md)")] = False,
+    site: Annotated[str | None, typer.Option(help="site name, stored in the capture's metadata (fleet batch)")] = None,
+    cell_id: Annotated[str | None, typer.Option(help="cell id, stored in the capture's metadata (fleet batch)")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
+    from analyzer.capture.format import check_label
     from analyzer.capture.writer import CaptureError
     from analyzer.proxy.run import open_writer, run_record
     from analyzer.proxy.server import (
@@ -73,6 +76,11 @@ def record(
     if observe_joints is not None and not 0 < observe_joints <= 100:
         fail("--observe-joints: HZ must be in (0, 100]")
     live_checker = _live_checker(check, rules_overlay, per_client_source)  # a bad overlay fails first
+    try:  # who recorded what: the fleet's `batch` groups by these
+        labels = {k: check_label(v, f"--{k.replace('_', '-')}") for k, v in (("site", site), ("cell_id", cell_id))
+                  if v is not None}
+    except ValueError as e:
+        fail(str(e))
     unique = out is None
     if out is None:  # microseconds, and a -N suffix if taken (O_EXCL): two runs never share a file
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%S.%fZ") + ".mcap")
@@ -82,7 +90,7 @@ def record(
             int(rotate_size * 1024 * 1024) if rotate_size else None,
             rotate_time * 60 if rotate_time else None,
             reserve_bytes=int(disk_reserve * 1024 * 1024), overwrite=overwrite, unique=unique,
-            per_client_source=per_client_source,
+            per_client_source=per_client_source, extra_metadata=labels,
         )
     except CaptureError as e:
         fail(str(e))

@@ -13,7 +13,7 @@ import contextlib
 import os
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -144,13 +144,14 @@ async def record_session(
 def open_writer(
     out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None,
     reserve_bytes: int | None = None, overwrite: bool = False, unique: bool = False,
-    per_client_source: bool = False,
+    per_client_source: bool = False, extra_metadata: Mapping[str, str] | None = None,
 ) -> CaptureWriter:
     """Raises CaptureError (one line) when the output cannot be written: checked before anything listens."""
     from analyzer.capture.writer import RESERVE_BYTES
 
     # client_source: whether the controller saw each client's own address (RP218 reads it)
-    meta = metadata_for(listen, upstream, client_source="per-client" if per_client_source else "shared")
+    meta = metadata_for(listen, upstream, client_source="per-client" if per_client_source else "shared",
+                        **(extra_metadata or {}))
     return CaptureWriter(
         out, meta, rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds,
         reserve_bytes=RESERVE_BYTES if reserve_bytes is None else reserve_bytes, overwrite=overwrite,
