@@ -26,6 +26,21 @@
 # Conversations that need OPERATION mode start with the same setup: GetMode -> CONFIG, LoadProject (seq 1, its
 # DelayedResponse), EnterOperationMode (a plain code-0 Response: connects the robots; RTR holds control).
 
+# Who must act on a finding: each rule family has a responsibility, a rule may name its own (`responsibility:`).
+# The report's "who must fix what" summary, each finding and the JSON findings (`responsibility`) read it here.
+responsibilities:
+  client: {label: the PLC / robot program, text: "the client sent something the API does not accept, or in the wrong order"}
+  controller: {label: the controller, text: "the controller (its firmware or configuration) answered against the API"}
+  cell-model: {label: the cell model, text: "the cell model (cell.yaml, URDF, targets) does not match the real cell"}
+  capture: {label: the capture, text: "the recording itself is damaged or incomplete: record again"}
+  spec-drift: {label: the API spec (spec drift), text: "the controller behaves differently from rules/; check the firmware version or run spec-diff"}
+families:
+  RP1: client
+  RP2: controller
+  RP3: client
+  RP4: client
+  RP5: capture
+
 rules:
   # ------------------------------------------------------------ RP1xx request formation
   - code: RP101
@@ -330,6 +345,7 @@ rules:
   - code: RP211
     symbol: accepted-invalid-request
     severity: warning
+    responsibility: spec-drift
     rationale: "A documented formation rule says the request must be rejected; a code 0 reply means a controller bug or spec drift (section 3.2.1). Against a fact we only inferred or assumed the controller is the better witness: the formation finding becomes one warning instead, and spec-diff lists it."
     section: '3.2.1'
     live: true
@@ -342,6 +358,7 @@ rules:
   - code: RP212
     symbol: request-failed
     severity: info
+    responsibility: client
     rationale: "A Response or DelayedResponse with a non-zero code reports a failed request; the code's name is shown (section 3.3)."
     section: '3.3'
     live: true
@@ -359,6 +376,7 @@ rules:
   - code: RP213
     symbol: oversize-not-closed
     severity: warning
+    responsibility: spec-drift
     rationale: "The controller must close the connection after a 2 KB+ request (section 3.1); keeping it open means the limit differs."
     section: '3.1'
     live: true
@@ -384,6 +402,7 @@ rules:
   - code: RP215
     symbol: csv-field-count
     severity: warning
+    responsibility: spec-drift
     rationale: "CSV replies have a fixed field order with no optional fields; a count that differs from the spec breaks positional parsers (section 3.3)."
     section: '3.3'
     live: true
@@ -467,6 +486,7 @@ rules:
   - code: RP302
     symbol: accepted-in-wrong-mode
     severity: error
+    responsibility: controller
     rationale: "The controller answered code 0 to a command its current mode must refuse (mode table of rapidplan-2.4.yaml)."
     section: '6.4'
     live: true
@@ -488,6 +508,7 @@ rules:
   - code: RP303
     symbol: mode-mismatch
     severity: warning
+    responsibility: controller
     rationale: "GetMode should report the mode the session's successful mode changes imply (sections 6.4, 6.10, 6.11)."
     section: '6.4'
     live: true
@@ -781,6 +802,7 @@ rules:
   - code: RP404
     symbol: tcp-pose-mismatch
     severity: error
+    responsibility: cell-model
     rationale: "GetTCPPose must agree with forward kinematics of GetJointConfiguration; a difference means the cell model or TCP differs from the controller (sections 7.24, 7.25)."
     section: '7.25'
     live: false
@@ -798,6 +820,7 @@ rules:
   - code: RP405
     symbol: goal-not-reached
     severity: error
+    responsibility: controller
     rationale: "After a successful Move DelayedResponse the reported configuration should be the goal (section 7.14)."
     section: '7.14'
     live: false
@@ -821,6 +844,7 @@ rules:
   - code: RP406
     symbol: linear-speed-exceeded
     severity: warning
+    responsibility: controller
     rationale: "TCP speed between observed states exceeds the limit set by SetMaxLinearSpeed (section 7.8)."
     section: '7.8'
     live: false
@@ -863,6 +887,7 @@ rules:
   - code: RP408
     symbol: unknown-target
     severity: warning
+    responsibility: cell-model
     rationale: "A target neither the cell nor the session (CreateTarget/RenameTarget) defines is rejected with a *_NOT_FOUND error (sections 3.3, 7.18)."
     section: '7.17'
     live: true
@@ -901,6 +926,7 @@ rules:
   - code: RP410
     symbol: path-not-observed
     severity: info
+    responsibility: capture
     rationale: "Roadmap and planning moves choose their own path; when the capture shows only endpoints, only endpoints are checked (section 7.14)."
     section: '7.14'
     live: false
@@ -926,6 +952,7 @@ rules:
   - code: RP501
     symbol: connection-reset
     severity: warning
+    responsibility: client
     rationale: "A connection ended with a reset or error, or with a request still unanswered."
     section: transport
     live: true

@@ -15,6 +15,9 @@ Tables (one row per ...):
   response_code, seq, delayed_line, delayed_code, feedback_lines (list)
 - `connections`: connection — client, client_ip, upstream, opened_ns, closed_ns, closed_by, reason, errors
 - `settings`: per-connection change of response type or units — connection, time_ns, line, name, value
+
+Derived: `Session.replies()` — one row per immediate Response and per DelayedResponse the lifecycle paired
+with its request (the latency table of the report and of `export --table replies`).
 """
 
 from __future__ import annotations
@@ -172,6 +175,35 @@ class Session:
             checker.feed(r)
         checker.finish(report)
         return builder.build(paths, report, meta)
+
+    def replies(self) -> pd.DataFrame:
+        """Request -> reply pairs from `links`: connection, topic, id, kind (Response | DelayedResponse), code,
+        seq, request_line, reply_line, request_time, reply_time (UTC timestamps), latency_ms (reply time minus
+        request time), in reply order. Requests never answered have no row."""
+        cols = ["connection", "topic", "id", "kind", "code", "seq", "request_line", "reply_line", "request_time",
+                "reply_time", "latency_ms"]
+        lk = self.links
+        if not len(lk):
+            return pd.DataFrame({c: [] for c in cols})
+        base = lk[["connection", "topic", "id", "seq", "request_line", "request_ns"]]
+        resp = lk[lk["response_line"].notna()]
+        first = base.loc[resp.index].assign(kind="Response", code=resp["response_code"],
+                                             reply_line=resp["response_line"], reply_ns=resp["response_ns"])
+        done = lk[lk["delayed_line"].notna()]
+        ctl = self.lines.loc[self.lines["direction"] == "controller", ["connection", "index", "time_ns"]]
+        at = done[["connection", "delayed_line"]].merge(
+            ctl, how="left", left_on=["connection", "delayed_line"], right_on=["connection", "index"])
+        later = base.loc[done.index].assign(kind="DelayedResponse", code=done["delayed_code"],
+                                            reply_line=done["delayed_line"], reply_ns=at["time_ns"].to_numpy())
+        out = pd.concat([first, later], ignore_index=True)
+        out = out[out["reply_ns"].notna()].sort_values(["reply_ns", "connection"], kind="stable", ignore_index=True)
+        req_ns = out["request_ns"].astype("int64")
+        rep_ns = out["reply_ns"].astype("int64")
+        out["request_time"] = pd.to_datetime(req_ns, unit="ns", utc=True)
+        out["reply_time"] = pd.to_datetime(rep_ns, unit="ns", utc=True)
+        out["latency_ms"] = (rep_ns - req_ns) / 1e6
+        out["kind"] = out["kind"].astype(pd.StringDtype("pyarrow"))
+        return out[cols]
 
     @property
     def api_version(self) -> str | None:

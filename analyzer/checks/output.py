@@ -10,7 +10,7 @@ from xml.etree import ElementTree as ET
 import analyzer
 from analyzer.checks.finding import Finding, FindingGroup
 from analyzer.checks.run import CheckResult
-from analyzer.protocol.spec import RuleMeta, Severity
+from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity
 
 FORMATS = ("text", "json", "junit", "sarif")
 _SARIF_LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
@@ -28,10 +28,18 @@ def to_json(result: CheckResult) -> dict[str, Any]:
         "api_version": result.spec.version,
         "tool_version": analyzer.__version__,
         "summary": summary(result),
-        "findings": [g.to_json() for g in result.groups.sorted()],
+        "findings": [finding_json(g, result.spec) for g in result.groups.sorted()],
     }
     if result.spec.overlay is not None:  # an added field: which site overlay the findings were judged with
         out["rules_overlay"] = result.spec.overlay
+    return out
+
+
+def finding_json(g: FindingGroup, spec: ApiSpec) -> dict[str, Any]:
+    """A group as the JSON contract has it, plus who must act on it (the catalog's `responsibility`)."""
+    out: dict[str, Any] = g.to_json()
+    meta = spec.catalog.by_code.get(g.first.code)
+    out["responsibility"] = meta.responsibility if meta is not None else None
     return out
 
 

@@ -227,6 +227,16 @@ class RuleMeta:
     bad: Any
     good: Any
     cell: str | None = None  # the cell model the examples run with (`demo`: the shipped demo cell)
+    responsibility: str = "client"  # a key of Catalog.responsibilities: who must act on its findings
+
+
+@dataclass(frozen=True, slots=True)
+class Responsibility:
+    """Who must act on a finding (catalog.yaml `responsibilities`): `client`, `controller`, `cell-model`, ..."""
+
+    name: str
+    label: str  # "the PLC / robot program"
+    text: str  # one sentence: what it means that a finding is theirs
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,6 +244,7 @@ class Catalog:
     rules: tuple[RuleMeta, ...]
     by_code: Mapping[str, RuleMeta]
     by_symbol: Mapping[str, RuleMeta]
+    responsibilities: Mapping[str, Responsibility] = field(default_factory=dict)
 
     def get(self, code_or_symbol: str) -> RuleMeta | None:
         return self.by_code.get(code_or_symbol.upper()) or self.by_symbol.get(code_or_symbol.lower())
@@ -562,9 +573,28 @@ def _formation(r: _Reader, raw: object) -> Formation:
     )
 
 
+def _responsibilities(r: _Reader, m: dict[str, Any]) -> tuple[dict[str, Responsibility], dict[str, str]]:
+    """The `responsibilities` block and the family defaults (`families: {RP1: client}`)."""
+    out: dict[str, Responsibility] = {}
+    for name, v in r.mapping(m.get("responsibilities") or {}, "responsibilities").items():
+        p = f"responsibilities.{name}"
+        vm = r.mapping(v, p)
+        out[str(name)] = Responsibility(str(name), r.string(r.req(vm, "label", p), f"{p}.label"),
+                                        r.string(vm.get("text", ""), f"{p}.text"))
+    families: dict[str, str] = {}
+    for fam, who in r.mapping(m.get("families") or {}, "families").items():
+        if not re.fullmatch(r"RP\d", str(fam)):
+            raise r.fail(f"families.{fam}", "a family is RPn (the code's first digit)")
+        if str(who) not in out:
+            raise r.fail(f"families.{fam}", f"{who!r} is not one of responsibilities: {', '.join(out)}")
+        families[str(fam)] = str(who)
+    return out, families
+
+
 def _catalog(raw: object, filename: str) -> Catalog:
     r = _Reader(filename)
     m = r.mapping(raw, "(top)")
+    responsibilities, families = _responsibilities(r, m)
     rules = []
     for i, e in enumerate(r.seq(r.req(m, "rules", ""), "rules")):
         p = f"rules[{i}]"
@@ -583,13 +613,28 @@ def _catalog(raw: object, filename: str) -> Catalog:
                 bad=em.get("bad"),
                 good=em.get("good"),
                 cell=r.string(em["cell"], f"{p}.cell") if em.get("cell") is not None else None,
+                responsibility=_rule_responsibility(r, em, p, code, responsibilities, families),
             )
         )
     by_code = {x.code: x for x in rules}
     by_symbol = {x.symbol: x for x in rules}
     if len(by_code) != len(rules) or len(by_symbol) != len(rules):
         raise r.fail("rules", "duplicate code or symbol")
-    return Catalog(tuple(rules), by_code, by_symbol)
+    return Catalog(tuple(rules), by_code, by_symbol, responsibilities)
+
+
+def _rule_responsibility(r: _Reader, em: dict[str, Any], path: str, code: str,
+                         known: Mapping[str, Responsibility], families: Mapping[str, str]) -> str:
+    who = em.get("responsibility")
+    if who is None:
+        if not known:  # a catalog without the block (an old overlay): everything is the client's
+            return "client"
+        who = families.get(code[:3])
+        if who is None:
+            raise r.fail(f"{path}.responsibility", f"missing, and families has no {code[:3]}")
+    if known and str(who) not in known:
+        raise r.fail(f"{path}.responsibility", f"{who!r} is not one of responsibilities: {', '.join(known)}")
+    return str(who)
 
 
 def _read_yaml(path: Path) -> object:
