@@ -8,12 +8,18 @@ import typer
 from analyzer.commands import fail
 
 
+_TABLES = ("lines", "connections", "gaps", "replies")
+
+
 def export(
     capture: Annotated[list[str], typer.Argument(help="capture file(s), directory or glob: one session")],
     raw: Annotated[bool, typer.Option(help="write one direction of one connection as the exact bytes")] = False,
     connection: Annotated[int | None, typer.Option(help="connection number (with --raw)")] = None,
     direction: Annotated[str, typer.Option(help="client (client→controller) or controller")] = "client",
     output: Annotated[Path | None, typer.Option("-o", "--output", help="output file (raw) or .csv/.parquet base")] = None,
+    table: Annotated[list[str] | None, typer.Option(
+        "--table", help="only these tables (repeat): lines, connections, gaps, or replies (each request's "
+                        "Response and DelayedResponse with its latency)")] = None,
 ) -> None:
     """Export a capture as tables (lines, connections; CSV or Parquet), or with --raw one byte stream exactly."""
     import sys
@@ -70,8 +76,12 @@ def export(
     else:
         import pandas as pd
 
+        wanted = list(dict.fromkeys(table or ("lines", "connections", "gaps")))
+        unknown = [t for t in wanted if t not in _TABLES]
+        if unknown:
+            fail(f"--table {unknown[0]}: expected one of {', '.join(_TABLES)}")
         lines, conns, gaps_rows = [], [], []
-        for r in read_records(paths, report):
+        for r in read_records(paths, report) if set(wanted) - {"replies"} else ():
             if type(r) is LineRecord:
                 ln = r.line
                 lines.append((r.connection, r.direction.value, ln.index, r.time_ns, ln.data.decode("latin-1"),
@@ -90,6 +100,14 @@ def export(
             "gaps": pd.DataFrame(gaps_rows, columns=["connection", "direction", "time_ns", "lines_lost",
                                                      "bytes_lost", "reason"]),
         }
+        tables = {k: v for k, v in tables.items() if k in wanted}
+        if "replies" in wanted:  # the checker's reply lifecycle pairs them (Session), as for the report
+            from analyzer.capture.session import Session
+
+            session = Session.load(paths)
+            tables["replies"] = session.replies()
+            if not set(wanted) - {"replies"}:
+                report = session.report
         base = output or Path(paths[0]).with_suffix(".csv")
         fmt = "parquet" if base.suffix == ".parquet" else "csv"
         for name, df in tables.items():
