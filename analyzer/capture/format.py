@@ -10,7 +10,7 @@ import json
 import re
 from typing import Any
 
-FORMAT_VERSION = "1"
+FORMAT_VERSION = "2"  # 2: MCAP attachments (the cell model, `record --cell`)
 PROFILE = "rapidplan-analyzer"
 METADATA_NAME = "rapidplan-analyzer"
 MESSAGE_ENCODING = "json"
@@ -25,6 +25,10 @@ SCHEMA_LINE = "rapidplan.Line"
 SCHEMA_CONNECTION = "rapidplan.ConnectionEvent"
 SCHEMA_GAP = "rapidplan.Gap"
 SCHEMA_LOG = "foxglove.Log"
+
+# Attachments (format 2): the cell model's files under this prefix; the cell.yaml itself has MEDIA_CELL.
+CELL_PREFIX = "cell/"
+MEDIA_CELL = "application/x-rapidplan-cell+yaml"
 
 # Metadata keys (all values are strings, as MCAP requires). `site` and `cell_id` are optional (absent in older
 # captures and when not given): readers treat a missing key as unknown, so adding them kept format version 1.

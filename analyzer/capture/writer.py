@@ -168,7 +168,7 @@ class CaptureWriter:
         self._foxglove_log = foxglove_log
         self._chunk_size = chunk_size
 
-        self._q: deque[Record | None] = deque()
+        self._q: deque[Record | _AttachmentMark | None] = deque()
         self._submitted_bytes = 0  # written only by submit()
         self._consumed_bytes = 0  # written only by the writer thread
         self._lost: dict[tuple[int, Direction | None], list[int]] = {}  # key -> [lines, bytes, first time]
@@ -176,6 +176,8 @@ class CaptureWriter:
         self._error: str | None = None
         self.stats = WriterStats()
         self.paths: list[Path] = []
+        self._attachments: list[tuple[str, str, bytes]] = []
+        self._attached: set[int] = set()  # indexes of _attachments written to the current file
 
         self._part = 0
         self._file: IO[bytes] | None = None
@@ -224,6 +226,12 @@ class CaptureWriter:
             self._q.append(record)
         except Exception as e:  # a recorder bug must never reach the forwarding path
             self._fail(f"recorder: {e!r}")
+
+    def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
+        """Store a file in the capture (an MCAP attachment), in this file and in every later rotated one.
+        Called before traffic starts (record --cell); written by the writer thread like everything else."""
+        self._attachments.append((name, media_type, bytes(data)))
+        self._q.append(_AttachmentMark(len(self._attachments) - 1))
 
     def abandon(self) -> None:
         """Stop waiting in `close()` (a second Ctrl-C): what is written stays readable; the rest is lost."""
@@ -322,9 +330,20 @@ class CaptureWriter:
                 continue
             sid = w.register_schema(schema_name, SCHEMA_ENCODING, schema_bytes(schema))
             self._channels[topic] = w.register_channel(topic, MESSAGE_ENCODING, sid)
+        self._attached = set()
+        for i in range(len(self._attachments)):  # a rotated file carries the cell model too
+            self._attach(w, i)
         w.flush()
         self._mcap = w
         self._opened_at = time.monotonic()
+
+    def _attach(self, w: Writer, i: int) -> None:
+        if i in self._attached:
+            return
+        name, media, data = self._attachments[i]
+        now = time.time_ns()
+        w.add_attachment(now, now, name, media, data)
+        self._attached.add(i)
 
     def _finish(self) -> None:
         w, f = self._mcap, self._file
@@ -414,7 +433,14 @@ class CaptureWriter:
                 self._file.close()
             self._file = None
 
-    def _write(self, record: Record) -> None:
+    def _write(self, record: Record | _AttachmentMark) -> None:
+        if type(record) is _AttachmentMark:  # not counted in the queue's byte budget: submit() never saw it
+            if self._mcap is not None:
+                try:
+                    self._attach(self._mcap, record.index)
+                except Exception as e:
+                    self._write_failed(e)
+            return
         stats = self.stats
         if type(record) is LineRecord:
             self._consumed_bytes += len(record.line.data) + 64
@@ -450,6 +476,16 @@ class CaptureWriter:
                 stats.bytes_lost += record.bytes_lost
         except Exception as e:
             self._write_failed(e)
+
+
+class _AttachmentMark:
+    """In the queue: write attachment `index` now (the writer thread owns the file)."""
+
+    __slots__ = ("index", "time_ns")
+
+    def __init__(self, index: int) -> None:
+        self.index = index
+        self.time_ns = 0
 
 
 def _utc_now() -> str:

@@ -47,6 +47,7 @@ class Cell:
     obstacles: tuple[Obstacle, ...]
     safety: SafetySettings
     units: str = UNITS_NOTE
+    files: tuple[Path, ...] = ()  # every file the model was read from: cell.yaml first, URDFs, meshes
 
     def robot(self, name: str) -> RobotModel:
         try:
@@ -88,6 +89,7 @@ class _Loader:
     def __init__(self, path: Path) -> None:
         self.path = path
         self.file = path.name
+        self.files: list[Path] = [path.resolve()]
         self.dir = path.parent
 
     def err(self, key: str, problem: str) -> CellError:
@@ -127,6 +129,7 @@ class _Loader:
         f = (base / v).resolve()
         if not f.is_file():
             raise self.err(key, f"file not found: {v} (looked in {base})")
+        self.files.append(f)
         return f
 
     # document --------------------------------------------------------------------------------------------
@@ -149,7 +152,7 @@ class _Loader:
         if not robots_doc:
             raise self.err("robots", "at least one robot is required")
         robots = {name: self.robot(name, v, safety) for name, v in robots_doc.items()}
-        return Cell(self.path, robots, obstacles, safety)
+        return Cell(self.path, robots, obstacles, safety, files=tuple(dict.fromkeys(self.files)))
 
     def units(self, v: Any) -> None:
         if v is None:
@@ -337,8 +340,10 @@ class _Loader:
             raise self.err(key, f"{urdf.name} is not valid XML: {e}") from None
         for mesh in root.iterfind("./link/collision/geometry/mesh"):
             fn = mesh.get("filename", "")
-            if _resolve_mesh(fn, urdf.parent, pkg_dirs) is None:
+            found = _resolve_mesh(fn, urdf.parent, pkg_dirs)
+            if found is None:
                 raise self.err(key, f"{urdf.name}: mesh {fn!r} not found")
+            self.files.append(found.resolve())
         return {j.get("name", ""): j.get("type", "") for j in root.iterfind("./joint")}
 
 

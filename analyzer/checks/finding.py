@@ -67,11 +67,16 @@ class Occurrence:
 
 @dataclass(slots=True)
 class FindingGroup:
-    """Repeated identical findings: the first one in full, how many, and where the last one was."""
+    """Repeated identical findings: the first one in full, how many, and where the last one was.
+
+    `every`: each occurrence (connection, line, time_ns), only when the groups were made with `every=True`
+    (the HTML report's timeline); a check keeps memory bounded by the number of distinct mistakes.
+    """
 
     first: Finding
     count: int
     last: Occurrence
+    every: list[Occurrence] | None = None
 
     def to_json(self) -> dict[str, object]:
         out = self.first.to_json()
@@ -84,11 +89,12 @@ class FindingGroup:
 class FindingGroups:
     """Accumulates findings as they come (offline or live) and groups them."""
 
-    __slots__ = ("_groups", "total")
+    __slots__ = ("_every", "_groups", "total")
 
-    def __init__(self) -> None:
+    def __init__(self, every: bool = False) -> None:
         self._groups: dict[tuple[str, str | None, str], FindingGroup] = {}
         self.total = 0
+        self._every = every  # keep each occurrence (FindingGroup.every)
 
     def add(self, finding: Finding) -> None:
         self.total += 1
@@ -96,10 +102,12 @@ class FindingGroups:
         g = self._groups.get(k)
         occ = Occurrence(finding.connection, finding.line, finding.time_ns)
         if g is None:
-            self._groups[k] = FindingGroup(finding, 1, occ)
+            self._groups[k] = FindingGroup(finding, 1, occ, [occ] if self._every else None)
         else:
             g.count += 1
             g.last = occ
+            if g.every is not None:
+                g.every.append(occ)
 
     def extend(self, findings: Iterable[Finding]) -> None:
         for f in findings:

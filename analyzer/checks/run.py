@@ -54,11 +54,13 @@ class CheckResult:
 
 
 def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | None = None, capture: str = "",
-                  session: bool = True, cell: Any = None, spec_diff: bool = False) -> CheckResult:
+                  session: bool = True, cell: Any = None, spec_diff: bool = False,
+                  every: bool = False) -> CheckResult:
     """Check the files of one capture; CaptureError propagates for files that cannot be read at all.
 
     `spec_diff` (the fleet batch) also collects spec-diff's rows in the same pass, through the checker's observer
-    slot, which the Session tables need otherwise: it requires `session=False` and every RP3xx rule enabled."""
+    slot, which the Session tables need otherwise: it requires `session=False` and every RP3xx rule enabled.
+    `every`: keep each occurrence of a grouped finding (FindingGroup.every), for the report's timeline."""
     meta = read_metadata(paths)
     builder = None
     if session:
@@ -81,7 +83,7 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
         replay = checker.ctx.kinematics.replay
         replay.trace = []
-    groups = FindingGroups()
+    groups = FindingGroups(every)
     report = ReadReport()
     feed = checker.feed
     add = groups.add

@@ -10,7 +10,8 @@ from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
 
 def check(
     capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
-    cell: Annotated[Path | None, typer.Option("--cell", help="cell model (RP4xx kinematic rules)")] = None,
+    cell: Annotated[Path | None, typer.Option("--cell", help="cell model (RP4xx kinematic rules); default: the"
+                                              " one stored in the capture, if any")] = None,
     fmt: Annotated[str, typer.Option("--format", help="text | json | junit | sarif")] = "text",
     output: Annotated[Path | None, typer.Option("--output", "-o", help="write the report here (default stdout)")] = None,
     config: Annotated[Path | None, typer.Option("--config", help="YAML: select, ignore, severity, thresholds")] = None,
@@ -42,23 +43,18 @@ def check(
         paths = resolve_capture_paths(capture)
     except (CaptureError, ConfigError, SpecError, RegistryError) as e:
         fail(str(e))
-    cell_model = None
-    if cell is not None:  # RP4xx runs only with a cell; a bad cell file is one line naming file and key
-        from analyzer.cell import CellError, load_cell
+    from analyzer.commands.cellarg import choose_cell
 
-        if not cell.is_file():
-            fail(f"--cell {cell}: no such file")
+    # RP4xx runs only with a cell: --cell, or the one the capture carries (record --cell); a bad cell file is
+    # one line naming file and key
+    with choose_cell(cell, paths) as chosen:
         try:
-            cell_model = load_cell(cell)
-        except CellError as e:
+            # Only the text format shows each finding's counterpart line; CI formats skip the Session tables.
+            result = check_capture(paths, spec, cfg, capture, session=fmt == "text", cell=chosen.cell)
+        except (CaptureError, ConfigError, SpecError, RegistryError) as e:
             fail(str(e))
-    try:
-        # Only the text format shows each finding's counterpart line; CI formats skip the Session tables.
-        result = check_capture(paths, spec, cfg, capture, session=fmt == "text", cell=cell_model)
-    except (CaptureError, ConfigError, SpecError, RegistryError) as e:
-        fail(str(e))
-    except OSError as e:
-        fail(f"{capture}: cannot read ({e.strerror or e})")
+        except OSError as e:
+            fail(f"{capture}: cannot read ({e.strerror or e})")
     try:
         if output is None:
             write(result, fmt, sys.stdout, color=sys.stdout.isatty())

@@ -39,6 +39,8 @@ def record(
                                                     " see docs/proxy.md)")] = False,
     site: Annotated[str | None, typer.Option(help="site name, stored in the capture's metadata (fleet batch)")] = None,
     cell_id: Annotated[str | None, typer.Option(help="cell id, stored in the capture's metadata (fleet batch)")] = None,
+    cell: Annotated[Path | None, typer.Option("--cell", help="store this cell model (cell.yaml, its URDF and"
+                                              " meshes) in the capture; check and report then use it")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.format import check_label
@@ -81,6 +83,11 @@ def record(
                   if v is not None}
     except ValueError as e:
         fail(str(e))
+    bundle = None
+    if cell is not None:  # checked before anything is written
+        from analyzer.commands.cellarg import read_bundle
+
+        bundle = read_bundle(cell)
     unique = out is None
     if out is None:  # microseconds, and a -N suffix if taken (O_EXCL): two runs never share a file
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%S.%fZ") + ".mcap")
@@ -94,6 +101,10 @@ def record(
         )
     except CaptureError as e:
         fail(str(e))
+    if bundle is not None:
+        from analyzer.commands.cellarg import attach_cell
+
+        attach_cell(writer, bundle)
     import sys
 
     from analyzer.proxy.live import ConsoleOut

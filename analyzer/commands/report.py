@@ -17,7 +17,8 @@ def _default_out(capture: str) -> Path:
 
 def report(
     capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
-    cell: Annotated[str | None, typer.Option("--cell", help="cell.yaml for the kinematics panel")] = None,
+    cell: Annotated[str | None, typer.Option("--cell", help="cell.yaml for the kinematics panel (default: the one"
+                                             " stored in the capture, if any)")] = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", help="HTML file (default reports/<capture>.html)")] = None,
     findings: Annotated[Path | None, typer.Option(
         "--findings", help="show these findings (`check --format json` output) instead of checking again")] = None,
@@ -40,21 +41,22 @@ def report(
         except (OSError, ValueError) as e:
             fail(f"{findings}: cannot read findings JSON: {e}")
         given = doc.get("findings", []) if isinstance(doc, dict) else list(doc)
-    cell_model = None
-    if cell is not None:  # the same replay `check --cell` runs gives the kinematic panels
-        from analyzer.cell import CellError, load_cell
+    from analyzer.capture import resolve_capture_paths
+    from analyzer.commands.cellarg import choose_cell
 
-        if not Path(cell).is_file():
-            fail(f"--cell {cell}: no such file")
-        try:
-            cell_model = load_cell(cell)
-        except CellError as e:
-            fail(str(e))
     try:
-        data = build_report_data(capture, given, cell=cell_model, cell_arg=cell,
-                                 spec=load_rules(rules_overlay) if rules_overlay is not None else None)
+        paths = resolve_capture_paths(capture)
     except CaptureError as e:
         fail(str(e))
+    # the same replay `check --cell` runs gives the kinematic panels; without --cell, the capture's own cell
+    with choose_cell(cell, paths) as chosen:
+        info = {"name": chosen.name, "digest": chosen.digest, "attached": chosen.attached,
+                "path": str(chosen.path) if chosen.path else None} if chosen.cell is not None else None
+        try:
+            data = build_report_data(capture, given, cell=chosen.cell, cell_arg=cell, cell_info=info,
+                                     spec=load_rules(rules_overlay) if rules_overlay is not None else None)
+        except CaptureError as e:
+            fail(str(e))
     if baseline is not None:
         from analyzer.protocol.spec import SpecError
         from analyzer.report.diffsection import compare_captures
@@ -77,3 +79,8 @@ def report(
         diffed = f"; replay diff: {n} difference(s)" if n else "; replay diff: no differences"
     typer.echo(f"report: {out}  {verdict}  ({counts['error']} errors, {counts['warning']} warnings, "
                f"{counts['info']} info; {len(data.lines):,} lines{diffed})")
+    from analyzer.report.static import who_sentence, who_summary
+
+    who = who_sentence(who_summary(data.findings, data.responsibilities))
+    if who:
+        typer.echo(f"who must fix what: {who}")

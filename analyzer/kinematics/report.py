@@ -3,8 +3,9 @@
     replay = replay_capture(paths, spec, cell)         # one offline pass with tracing on
     kin = to_report(replay, cell, cell_name="cell.yaml")   # analyzer.report.data.Kinematics
 
-Snapshots are the robot's joint origins (base -> ... -> TCP) and the scene boxes projected to the cell's XZ plane
-(mm), with the contact point at the TCP-nearest link end when a collision was found.
+Snapshots are the robot's joint origins (base -> ... -> TCP) and the scene boxes (named) projected to the cell's XZ
+plane (side view) and XY plane (top view), mm, with the contact point at the TCP-nearest link end and the obstacle
+hit named when a collision was found.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import pinocchio as pin
 
 from analyzer.capture.reader import ReadReport, read_records
 from analyzer.cell import Cell, RobotModel
+from analyzer.cell.robot import JointKind
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.kinematics.replay import KinematicReplay, MoveTrace
@@ -58,10 +60,15 @@ def _chain_points(robot: RobotModel, config: np.ndarray) -> list[np.ndarray]:
     return pts
 
 
-def _box_xz(size: np.ndarray, pose: np.ndarray) -> tuple[float, float, float, float]:
+VIEWS = {"XZ": (0, 2), "XY": (0, 1)}  # side view (x right, z up) and top view (x right, y up)
+
+
+def _box_2d(size: np.ndarray, pose: np.ndarray, axes: tuple[int, int]) -> tuple[float, float, float, float]:
+    """The box's axis-aligned bounding rectangle in the view plane (x, y, width, height), mm."""
     half = np.abs(pose[:3, :3]) @ (np.asarray(size, dtype=float) / 2.0)
     c = pose[:3, 3]
-    return (float(c[0] - half[0]), float(c[2] - half[2]), float(2 * half[0]), float(2 * half[2]))
+    a, b = axes
+    return (float(c[a] - half[a]), float(c[b] - half[b]), float(2 * half[a]), float(2 * half[b]))
 
 
 def to_report(replay: KinematicReplay, cell: Cell, cell_name: str | None = None) -> Kinematics:
@@ -71,24 +78,30 @@ def to_report(replay: KinematicReplay, cell: Cell, cell_name: str | None = None)
     moves = []
     for tr in replay.trace or []:
         robot = cell.robot(tr.robot)
-        joints = [JointSeries(n, float(robot.lower[i]), float(robot.upper[i]), [float(v) for v in tr.configs[:, i]])
+        joints = [JointSeries(n, float(robot.lower[i]), float(robot.upper[i]), [float(v) for v in tr.configs[:, i]],
+                              "mm" if robot.kinds[i] is JointKind.PRISMATIC else "deg")
                   for i, n in enumerate(robot.joint_names)]
         snaps: list[CollisionSnapshot] = []
         if tr.collision is not None:
-            snaps.append(_snapshot(tr, robot))
+            snaps.extend(_snapshot(tr, robot, view) for view in VIEWS)
         moves.append(MoveKinematics(tr.robot, tr.seq, tr.connection, list(tr.times_ns), joints,
                                     list(tr.clearance_mm), tr.margin_mm, snaps, tr.label))
     return Kinematics(cell_name or cell.path.name, moves)
 
 
-def _snapshot(tr: MoveTrace, robot: RobotModel) -> CollisionSnapshot:
+def _snapshot(tr: MoveTrace, robot: RobotModel, view: str) -> CollisionSnapshot:
+    """The robot's joint chain and the scene boxes at the collision, projected to `view` (XZ or XY), with the
+    obstacle hit named (None: the robot hit itself)."""
     from analyzer.report.data import CollisionSnapshot
 
     assert tr.collision is not None
     t, q, pair = tr.collision
+    a, b = VIEWS[view]
     pts = _chain_points(robot, q)
-    segs = [(float(a[0]), float(a[2]), float(b[0]), float(b[2])) for a, b in itertools.pairwise(pts)]
-    boxes = [_box_xz(size, pose) for _, size, pose in tr.scene]
+    segs = [(float(p[a]), float(p[b]), float(r[a]), float(r[b])) for p, r in itertools.pairwise(pts)]
+    names = [name for name, _, _ in tr.scene]
+    boxes = [_box_2d(size, pose, (a, b)) for _, size, pose in tr.scene]
+    hit = next((n for n in (pair or ()) if n in names), None)
     tcp = pts[-1]
     label = f"{tr.label}: {pair[0]} / {pair[1]}" if pair else tr.label
-    return CollisionSnapshot(t, label, segs, boxes, (float(tcp[0]), float(tcp[2])), "XZ")
+    return CollisionSnapshot(t, label, segs, boxes, (float(tcp[a]), float(tcp[b])), view, names, hit)

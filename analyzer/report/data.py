@@ -103,6 +103,7 @@ class JointSeries:
     lower: float
     upper: float
     values: Sequence[float]  # one per MoveKinematics.times_ns entry
+    unit: str = "deg"  # deg (revolute) or mm (prismatic), as the API and cell.yaml write them
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,7 +119,9 @@ class CollisionSnapshot:
     segments: Sequence[tuple[float, float, float, float]]
     boxes: Sequence[tuple[float, float, float, float]]
     contact: tuple[float, float] | None = None
-    view: str = "XZ"
+    view: str = "XZ"  # XZ: side view (x right, z up); XY: top view (x right, y up)
+    names: Sequence[str] = ()  # the obstacle name of each box
+    obstacle: str | None = None  # the obstacle hit (one of names); None: self collision or not known
 
 
 @dataclass(frozen=True, slots=True)
@@ -159,6 +162,11 @@ class ReportData:
     cell_note: str = "no cell model given (use --cell)"
     cell_arg: str | None = None  # the --cell the kinematic findings need in their reproduce command
     diff: dict[str, Any] | None = None  # "Replay diff" section: `diffsection.diff_section()` of OLD -> this capture
+    latency: list[dict[str, Any]] = field(default_factory=list)  # per topic and reply kind (`latency_table`)
+    slowest: list[dict[str, Any]] = field(default_factory=list)  # the slowest requests (`latency_table`)
+    responsibilities: Mapping[str, Mapping[str, str]] = field(default_factory=dict)  # catalog: name -> label, text
+    cell: dict[str, Any] | None = None  # the cell model used: name, digest, attached, ref (as --cell from the
+    #                                     capture's directory; None when attached)
 
 
 # ------------------------------------------------------------------------------------------------ building
@@ -170,8 +178,14 @@ def rules_table() -> dict[str, dict[str, str]]:
     out: dict[str, dict[str, str]] = {}
     for r in load_spec().catalog.rules:
         out[r.code] = {"symbol": r.symbol, "severity": r.severity.label, "rationale": r.rationale,
-                       "section": r.section}
+                       "section": r.section, "responsibility": r.responsibility}
     return out
+
+
+def responsibilities_table() -> dict[str, dict[str, str]]:
+    from analyzer.protocol.spec import load_spec
+
+    return {k: {"label": v.label, "text": v.text} for k, v in load_spec().catalog.responsibilities.items()}
 
 
 _ROBOT = re.compile(r"robot_name\s*:\s*'?([^,}'\s]+)")
@@ -195,29 +209,60 @@ def build_report_data(
     cell: Any = None,
     cell_arg: str | None = None,
     spec: Any = None,
+    cell_info: Mapping[str, Any] | None = None,
 ) -> ReportData:
     """Check a capture (file, directory or glob) and assemble the report's data: one pass of the checker gives
-    the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own."""
+    the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own.
+    `cell_info`: how the cell model is named (`name`, `digest`, `attached`, `path` of the --cell file)."""
     from analyzer.capture import resolve_capture_paths
+    from analyzer.checks.output import finding_json
     from analyzer.checks.run import check_capture
     from analyzer.protocol.spec import load_spec
 
     paths = resolve_capture_paths(capture)
     spec = spec or load_spec()
-    result = check_capture(paths, spec, config, capture=capture, cell=cell)
+    result = check_capture(paths, spec, config, capture=capture, cell=cell, every=findings is None)
+    info = dict(cell_info or {})
     if cell is not None and kinematics is None and result.replay is not None:
         from analyzer.kinematics.report import to_report
 
-        kinematics = to_report(result.replay, cell, cell_arg)
+        kinematics = to_report(result.replay, cell, info.get("name") or cell_arg)
     if findings is None:
-        found = [g.to_json() for g in result.groups.sorted()]
+        found = []
+        for g in result.groups.sorted():
+            f = finding_json(g, spec)
+            if g.every is not None and g.count > 1:
+                f["every"] = [(o.connection, o.line, o.time_ns) for o in g.every]
+            found.append(f)
     else:
         found = [dict(f) for f in findings]
     assert result.session is not None
     data = from_session(result.session, capture, found, kinematics=kinematics, cell_note=cell_note,
                         problems=problems, n_paths=len(paths))
     data.cell_arg = cell_arg
+    if cell is not None or info:
+        data.cell = cell_reference(capture, info, cell_arg)
+        data.cell_arg = data.cell.get("ref")
     return data
+
+
+def cell_reference(capture: str, info: Mapping[str, Any], cell_arg: str | None) -> dict[str, Any]:
+    """How the report names the cell model: by file name and hash, and as the `--cell` a reproduce command run
+    in the capture's own directory needs (none when the capture carries the cell)."""
+    import os
+
+    name = str(info.get("name") or (Path(cell_arg).name if cell_arg else "cell.yaml"))
+    attached = bool(info.get("attached"))
+    ref: str | None = None
+    if not attached:
+        given = info.get("path") or cell_arg
+        ref = name
+        if given:
+            home = Path(capture).resolve().parent if not any(c in capture for c in "*?[") else None
+            p = Path(str(given)).resolve()
+            if home is not None and home in p.parents:
+                ref = Path(os.path.relpath(p, home)).as_posix()
+    return {"name": name, "digest": str(info.get("digest") or ""), "attached": attached, "ref": ref}
 
 
 def from_session(
@@ -314,11 +359,45 @@ def from_session(
         kinematics=kinematics,
         rules=rules_table(),
         problems=[*session.report.problems, *problems],
+        responsibilities=responsibilities_table(),
     )
     if cell_note is not None:
         data.cell_note = cell_note
+    for f in findings:  # saved findings from before the field existed: the catalog says
+        if not f.get("responsibility"):
+            f["responsibility"] = data.rules.get(str(f.get("code")), {}).get("responsibility")
     attach_rows(data, row_of, ctl_row)
+    data.latency, data.slowest = latency_table(session, row_of)
     return data
+
+
+def latency_table(session: Session, client_rows: Mapping[tuple[int, int], int], slowest: int = 5
+                  ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Per topic and reply kind: count, p50 / p95 / max latency (ms) and the slowest request's row; and the
+    `slowest` requests overall per kind. From `Session.replies()`: the checker's own pairing."""
+    rep = session.replies()
+    if not len(rep):
+        return [], []
+    rep = rep.assign(row=[client_rows.get((int(c), int(i)), -1)
+                          for c, i in zip(rep["connection"], rep["request_line"], strict=True)])
+    rows: list[dict[str, Any]] = []
+    for (topic, kind), g in rep.groupby(["topic", "kind"], sort=True, observed=True):
+        ms = g["latency_ms"]
+        worst = g.loc[ms.idxmax()]
+        rows.append({"topic": str(topic), "kind": str(kind), "count": len(g), "p50": float(ms.quantile(0.5)),
+                     "p95": float(ms.quantile(0.95)), "max": float(ms.max()), "row": int(worst["row"]),
+                     "failed": int((g["code"].fillna(0) != 0).sum())})
+    rank = {"Response": 0, "DelayedResponse": 1}
+    rows.sort(key=lambda r: (rank.get(r["kind"], 2), -r["p95"], r["topic"]))
+    top: list[dict[str, Any]] = []
+    for kind in ("Response", "DelayedResponse"):
+        mine = rep[rep["kind"] == kind].nlargest(slowest, "latency_ms")
+        for rec in mine.to_dict("records"):
+            top.append({"topic": str(rec["topic"]), "kind": kind, "ms": float(rec["latency_ms"]),
+                        "connection": int(rec["connection"]), "line": int(rec["request_line"]),
+                        "row": int(rec["row"]), "time_ns": int(rec["request_time"].value),
+                        "code": None if rec["code"] is pd.NA else int(rec["code"])})
+    return rows, top
 
 
 def mode_intervals(points: Sequence[tuple[int, str]], start: int, stop: int) -> list[ModeInterval]:
@@ -347,6 +426,10 @@ def attach_rows(data: ReportData, client_rows: Mapping[tuple[int, int], int],
         rows = client_rows if d == "client" else controller_rows
         r = rows.get((c, i), -1) if isinstance(c, int) and isinstance(i, int) and d else -1
         f["row"] = r
+        every = f.pop("every", None)
+        if every:  # each occurrence of a group: (time, row) for the timeline
+            f["occ"] = [(t, rows.get((oc, ol), -1) if isinstance(oc, int) and isinstance(ol, int) and d else -1)
+                        for oc, ol, t in every if isinstance(t, int)]
         if f.get("robot") or r < 0:
             continue
         req = r if L.kind[r] == KIND_REQUEST else L.related[r]

@@ -23,8 +23,11 @@ from typing import Any
 
 import analyzer
 from analyzer.report.data import Kinematics, Lines, ReportData
+from analyzer.report.static import commands, render_static
 
-MAX_PER_RULE = 500  # findings listed one by one per rule; the rest are counted (and summarised by the checker)
+MAX_PER_RULE = 100  # findings listed one by one per rule; the rest are counted (and summarised by the checker)
+OCC_LIMIT = 2000  # occurrences of one group embedded one by one for the timeline; above: OCC_BINS counts
+OCC_BINS = 1000
 PLAIN_LINES_LIMIT = 512 * 1024  # bytes of lines JSON embedded as plain JSON; above this: gzip + base64
 _MARK = re.compile(r"@@([A-Z]+)@@")
 _JSON_ESCAPES = {ord("<"): "\\u003c", ord(">"): "\\u003e", ord("&"): "\\u0026",
@@ -44,9 +47,25 @@ def _rel(t: int | None, t0: int) -> int | None:
     return None if t is None else t - t0
 
 
-def _finding(f: Mapping[str, Any], t0: int) -> dict[str, Any]:
-    out = {k: v for k, v in f.items() if k not in ("time_ns", "first", "last")}
-    for k in ("rule", "code", "severity", "message", "evidence", "topic", "id", "confidence", "direction", "robot"):
+def _occurrences(occ: list[Any], t0: int, duration: int) -> dict[str, Any]:
+    """Each occurrence of a group for the timeline: times (delta-coded, ns from t0) and rows when there are at
+    most OCC_LIMIT, else counts in OCC_BINS equal bins over the capture (drawn as a density band)."""
+    if len(occ) <= OCC_LIMIT:
+        ts = [int(t) - t0 for t, _ in occ]
+        return {"t": [ts[0]] + [ts[i] - ts[i - 1] for i in range(1, len(ts))] if ts else [], "r": [r for _, r in occ]}
+    width = max(1, -(-max(1, duration) // OCC_BINS))
+    bins = [0] * OCC_BINS
+    for t, _ in occ:
+        bins[min(OCC_BINS - 1, max(0, (int(t) - t0) // width))] += 1
+    return {"bin_ns": width, "bins": bins}
+
+
+def _finding(f: Mapping[str, Any], t0: int, duration: int = 0) -> dict[str, Any]:
+    out = {k: v for k, v in f.items() if k not in ("time_ns", "first", "last", "occ")}
+    if f.get("occ"):
+        out["occ"] = _occurrences(list(f["occ"]), t0, duration)
+    for k in ("rule", "code", "severity", "message", "evidence", "topic", "id", "confidence", "direction", "robot",
+              "responsibility"):
         v = out.get(k)
         if v is not None and not isinstance(v, str):
             out[k] = str(v)
@@ -70,14 +89,15 @@ def _kinematics(k: Kinematics | None, t0: int) -> dict[str, Any] | None:
         moves.append({
             "robot": m.robot, "seq": m.seq, "connection": m.connection, "label": m.label,
             "t": [t - t0 for t in m.times_ns],
-            "joints": [{"name": j.name, "lower": j.lower, "upper": j.upper, "values": [float(v) for v in j.values]}
-                       for j in m.joints],
+            "joints": [{"name": j.name, "lower": j.lower, "upper": j.upper, "unit": j.unit,
+                        "values": [float(v) for v in j.values]} for j in m.joints],
             "clearance": None if m.clearance is None else [float(v) for v in m.clearance],
             "margin": m.margin,
             "collisions": [{"t": c.time_ns - t0, "label": c.label, "view": c.view,
                             "segments": [list(map(float, q)) for q in c.segments],
                             "boxes": [list(map(float, b)) for b in c.boxes],
-                            "contact": list(c.contact) if c.contact else None} for c in m.collisions],
+                            "contact": list(c.contact) if c.contact else None, "names": list(c.names),
+                            "obstacle": c.obstacle} for c in m.collisions],
         })
     return {"cell": k.cell, "moves": moves}
 
@@ -128,7 +148,7 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
             omitted[code] = omitted.get(code, 0) + int(f.get("count") or 1)
             continue
         per_rule[code] = n + 1
-        listed.append(_finding(f, t0))
+        listed.append(_finding(f, t0, duration))
 
     robots = sorted({m.robot for m in data.moves} | {str(f["robot"]) for f in data.findings if f.get("robot")})
     payload: dict[str, Any] = {
@@ -160,6 +180,11 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
         "problems": list(data.problems),
         "gaps": [{**{k: v for k, v in g.items() if k != "time_ns"}, "t": g["time_ns"] - t0} for g in data.gaps],
         "diff": _diff_payload(data.diff, L),
+        "responsibilities": {k: dict(v) for k, v in data.responsibilities.items()},
+        "latency": list(data.latency),
+        "slowest": [{**{k: v for k, v in x.items() if k != "time_ns"}, "t": x["time_ns"] - t0} for x in data.slowest],
+        "cell": data.cell,
+        "commands": commands(data),
         "lines": None,
         "lines_note": "",
     }
@@ -178,6 +203,7 @@ def render_report(data: ReportData, out: Path | str | None = None, *, max_per_ru
     """Render `data` as one self-contained HTML document; write it to `out` when given. Returns the HTML."""
     payload, packed = build_payload(data, max_per_rule)
     parts = {
+        "STATIC": render_static(data, payload),
         "TITLE": html.escape(data.capture),
         "GENERATOR": html.escape(analyzer.__version__),
         "CSS": _template("report.css"),

@@ -113,7 +113,9 @@
     return [req].concat(childrenOf(req));
   }
 
-  // ------------------------------------------------------------------ verdict
+  // ------------------------------------------------------------------ verdict and findings
+  // The verdict, "who must fix what" and every finding card are in the page already (analyzer/report/static.py),
+  // readable without scripts; here they get filters, paging and links into the conversation.
   function counts() {
     var c = { error: 0, warning: 0, info: 0 };
     D.findings.forEach(function (f) { c[f.severity] = (c[f.severity] || 0) + (f.count || 1); });
@@ -122,178 +124,84 @@
     });
     return c;
   }
-  function verdict() {
-    var c = counts();
-    var state = !D.checked ? "unchecked" : c.error > 0 ? "fail" : "pass";
-    var label = state === "fail" ? "FAIL" : state === "pass" ? "PASS" : "NOT CHECKED";
-    var sub = state === "fail" ? plural(c.error, "error") + " found: the session broke rules the controller enforces."
-      : state === "pass" ? (c.warning ? "No errors; " + plural(c.warning, "warning") + " worth a look." : "No errors and no warnings.")
-      : "Findings were not computed for this report (" + (D.checker_note || "checker not available") + ").";
-    var cs = h("div", { class: "v-counts", id: "counts" }, SEVS.map(function (sv) {
-      return h("span", { class: "count " + sv + (c[sv] ? "" : " zero"), "data-sev": sv }, nf(c[sv]) + " " + sv + (c[sv] === 1 ? "" : "s"));
-    }));
-    var robots = D.robots.length ? D.robots.join(", ") : "—";
-    var clients = uniq(D.connections.map(function (x) { return x.client; }));
-    var uplinks = uniq(D.connections.map(function (x) { return x.upstream; }).concat(D.meta.upstream ? [D.meta.upstream] : []));
-    var facts = [
-      ["Duration", fmtDur(D.duration_ns)],
-      ["Started (UTC)", D.t0 !== "0" ? absTime(0) : "—"],
-      ["Lines", nf(D.nlines)],
-      ["Connections", String(D.connections.length)],
-      ["Robots", robots],
-      ["Controller", uplinks.join(", ") || "—"],
-      ["Client(s)", clients.slice(0, 4).join(", ") + (clients.length > 4 ? " … (+" + (clients.length - 4) + ")" : "") || "—"],
-      ["Proxy listened on", D.meta.listen || "—"],
-      ["API version", D.meta.api_version || D.api_version],
-      ["Recorded with", "rapidplan-analyzer " + (D.meta.tool_version || "?") + " (format " + (D.meta.format_version || "?") + ")"],
-      ["Report by", "rapidplan-analyzer " + D.tool_version + " at " + D.generated],
-    ];
-    var probs = (D.problems || []).concat((D.gaps || []).map(function (g) {
-      return "recorder lost " + plural(g.lines_lost, "line") + " on connection #" + g.connection +
-        (g.direction ? " (" + g.direction + ")" : "") + " at " + fmtRel(g.t) + ": " + g.reason;
-    }));
-    return h("header", { class: "verdict", id: "verdict" }, h("div", { class: "wrap" },
-      h("div", { class: "v-top" }, h("span", { class: "v-badge " + state, id: "verdict-badge" }, label), h("h1", { text: D.capture }), cs),
-      h("p", { class: "v-sub" }, sub),
-      h("dl", { class: "facts" }, facts.map(function (f) { return h("div", null, h("dt", { text: f[0] }), h("dd", { text: f[1] })); })),
-      probs.length ? h("ul", { class: "problems" }, probs.map(function (p) { return h("li", { text: p }); })) : null));
-  }
   function uniq(a) { var seen = {}, out = []; a.forEach(function (x) { if (x && !seen[x]) { seen[x] = 1; out.push(x); } }); return out; }
-
-  // ------------------------------------------------------------------ findings
-  var F = { sev: "all", rule: "", conn: "", robot: "" };
-  var findingsBox, findingsShown;
-  function findingsPanel() {
+  var F = { sev: "all", rule: "", conn: "", robot: "", resp: "" };
+  var PAGE = 20;
+  function enhanceFindings() {
+    var sec = document.getElementById("findings"), box = document.getElementById("finding-groups");
+    if (!sec || !box) return;
     var c = counts();
     var seg = h("div", { class: "seg", role: "group", "aria-label": "severity", id: "sev-filter" },
       ["all"].concat(SEVS).map(function (sv) {
         var n = sv === "all" ? c.error + c.warning + c.info : c[sv];
         return h("button", { "data-sev": sv, "aria-pressed": sv === F.sev ? "true" : "false", onclick: function () {
           F.sev = sv; seg.querySelectorAll("button").forEach(function (b) { b.setAttribute("aria-pressed", b.getAttribute("data-sev") === sv ? "true" : "false"); });
-          drawFindings();
+          applyFilters();
         } }, (sv === "all" ? "All" : sv[0].toUpperCase() + sv.slice(1) + "s") + " (" + nf(n) + ")");
       }));
     var codes = uniq(D.findings.map(function (f) { return f.code; }).concat(Object.keys(D.omitted || {}))).sort();
     var conns = uniq(D.findings.map(function (f) { return f.connection == null ? "" : String(f.connection); })).sort(function (a, b) { return a - b; });
     var robots = uniq(D.findings.map(function (f) { return f.robot || ""; })).sort();
+    var resps = uniq(D.findings.map(function (f) { return f.responsibility || ""; })).sort();
     function sel(id, label, opts, key, fmt) {
-      var el = h("select", { id: id, onchange: function () { F[key] = el.value; drawFindings(); } },
+      var el = h("select", { id: id, onchange: function () { F[key] = el.value; applyFilters(); } },
         h("option", { value: "" }, "all"), opts.map(function (o) { return h("option", { value: o }, fmt ? fmt(o) : o); }));
       return h("label", null, label, el);
     }
-    findingsBox = h("div", { id: "finding-groups" });
-    var shown = findingsShown = h("span", { class: "shown", id: "findings-shown" });
-    var body = !D.checked && !D.findings.length
-      ? h("p", { class: "empty" }, "No findings in this report: " + (D.checker_note || "the checker did not run") + ". Run ",
-        h("code", { text: "rapidplan-analyzer check " + shellQuote(D.capture_arg) }), " for the verdict.")
-      : [h("div", { class: "filters" }, seg,
-          sel("rule-filter", "Rule", codes, "rule", function (x) { return x + " " + ((D.rules[x] || {}).symbol || ""); }),
-          sel("conn-filter", "Connection", conns, "conn", function (x) { return "#" + x; }),
-          sel("robot-filter", "Robot", robots, "robot"), shown),
-        findingsBox];
-    var sec = h("section", { class: "panel", id: "findings" }, h("h2", null, "Findings", h("small", { text: "grouped by rule; each links to its line in the conversation" })), body);
-    drawFindings();
-    return sec;
-  }
-  function matches(f) {
-    return (F.sev === "all" || f.severity === F.sev) && (!F.rule || f.code === F.rule) &&
-      (!F.conn || String(f.connection) === F.conn) && (!F.robot || (f.robot || "") === F.robot);
-  }
-  function drawFindings() {
-    if (!findingsBox) return;
-    findingsBox.textContent = "";
-    var groups = new Map(), total = 0;
-    D.findings.forEach(function (f) {
-      if (!matches(f)) return;
-      var g = groups.get(f.code); if (!g) groups.set(f.code, g = []); g.push(f); total += f.count || 1;
+    var shown = h("span", { class: "shown", id: "findings-shown" });
+    var bar = h("div", { class: "filters" }, seg,
+      sel("resp-filter", "For", resps, "resp", function (x) { return ((D.responsibilities || {})[x] || {}).label || x; }),
+      sel("rule-filter", "Rule", codes, "rule", function (x) { return x + " " + ((D.rules[x] || {}).symbol || ""); }),
+      sel("conn-filter", "Connection", conns, "conn", function (x) { return "#" + x; }),
+      sel("robot-filter", "Robot", robots, "robot"), shown);
+    if (D.findings.length || Object.keys(D.omitted || {}).length) sec.insertBefore(bar, box);
+    box.querySelectorAll(".finding").forEach(function (card) {
+      var row = Number(card.getAttribute("data-row"));
+      var slot = card.querySelector(".goto-slot");
+      if (row >= 0 && slot) slot.appendChild(h("button", { class: "btn goto", onclick: function () { jumpTo(row); } }, "Show in conversation →"));
     });
-    if (!F.conn && !F.robot) Object.keys(D.omitted || {}).forEach(function (code) {
-      var sev = (D.rules[code] || {}).severity;
-      if ((F.sev === "all" || sev === F.sev) && (!F.rule || F.rule === code) && !groups.has(code)) groups.set(code, []);
-    });
-    var rank = { error: 0, warning: 1, info: 2 };
-    var order = Array.from(groups.keys()).sort(function (a, b) {
-      var ga = groups.get(a), gb = groups.get(b);
-      var sa = ga.length ? ga[0].severity : (D.rules[a] || {}).severity, sb = gb.length ? gb[0].severity : (D.rules[b] || {}).severity;
-      return (rank[sa] - rank[sb]) || (a < b ? -1 : 1);
-    });
-    if (findingsShown) findingsShown.textContent = nf(total) + " shown";
-    if (!order.length) {
-      findingsBox.appendChild(h("p", { class: "empty" }, D.findings.length || Object.keys(D.omitted || {}).length
-        ? "No finding matches these filters." : "No findings: the checker found nothing wrong in this capture."));
-      return;
-    }
-    order.forEach(function (code, gi) { findingsBox.appendChild(ruleGroup(code, groups.get(code), gi < 6)); });
+    applyFilters();
   }
-  function ruleGroup(code, fs, open) {
-    var meta = D.rules[code] || {};
-    var sev = fs.length ? fs[0].severity : meta.severity || "info";
-    var n = fs.reduce(function (a, f) { return a + (f.count || 1); }, 0) + (!F.conn && !F.robot ? (D.omitted || {})[code] || 0 : 0);
-    var list = h("div", { class: "flist" });
-    var det = h("details", { class: "rule", "data-code": code, open: open },
-      h("summary", null, h("span", { class: "sev " + sev, text: sev }), h("span", { class: "r-code", text: code }),
-        h("span", { class: "r-sym", text: meta.symbol || (fs[0] && fs[0].rule) || "" }),
-        h("span", { class: "r-n", text: plural(n, "finding") }),
-        meta.rationale ? h("span", { class: "r-why", text: meta.rationale }) : null),
-      list);
-    var page = 0, PAGE = 20;
-    function more() {
-      var start = page * PAGE, end = Math.min(fs.length, start + PAGE);
+  function cardMatches(el) {
+    var d = el.dataset;
+    return (F.sev === "all" || d.sev === F.sev) && (!F.rule || d.code === F.rule) && (!F.conn || d.conn === F.conn) &&
+      (!F.robot || d.robot === F.robot) && (!F.resp || d.resp === F.resp);
+  }
+  function applyFilters() {
+    var box = document.getElementById("finding-groups"), total = 0, any = false;
+    if (!box) return;
+    box.querySelectorAll("details.rule").forEach(function (det) {
+      var list = det.querySelector(".flist"), cards = list.querySelectorAll(".finding"), visible = [];
+      cards.forEach(function (card) { card.hidden = true; if (cardMatches(card)) visible.push(card); });
+      visible.forEach(function (card) { total += (D.findings[Number(card.getAttribute("data-i"))] || {}).count || 1; });
       var old = list.querySelector(".more"); if (old) old.remove();
-      for (var i = start; i < end; i++) list.appendChild(findingCard(fs[i]));
-      page++;
-      if (end < fs.length) list.appendChild(h("button", { class: "btn more", onclick: more }, "Show " + Math.min(PAGE, fs.length - end) + " more (" + nf(fs.length - end) + " left)"));
-    }
-    more();
-    var om = (D.omitted || {})[code];
-    if (om && !F.conn && !F.robot) list.appendChild(h("div", { class: "summary-row" }, nf(om) + " more " + code +
-      " findings are not listed one by one in this report (the first " + nf(D.max_per_rule) + " are). Run the reproduce command for all of them."));
-    return det;
-  }
-  function findingCard(f) {
-    var dirWord = f.direction === "client" ? "client line" : f.direction === "controller" ? "controller line" : "line";
-    var meta = [];
-    if (f.connection != null) meta.push(h("span", null, "connection ", h("b", { text: "#" + f.connection })));
-    if (f.line != null) meta.push(h("span", null, dirWord + " ", h("b", { text: String(f.line) })));
-    if (f.t != null) meta.push(h("span", { title: absTime(f.t) }, h("b", { text: fmtRel(f.t) })));
-    if (f.topic) meta.push(h("span", null, "topic ", h("b", { text: String(f.topic) })));
-    if (f.id != null && f.id !== "") meta.push(h("span", null, "id ", h("b", { text: String(f.id) })));
-    if (f.robot) meta.push(h("span", null, "robot ", h("b", { text: String(f.robot) })));
-    if (f.confidence) meta.push(h("span", null, "confidence ", h("b", { text: String(f.confidence) })));
-    if (f.count > 1) meta.push(h("span", null, h("b", { text: "×" + nf(f.count) }), " from " + fmtRel(f.first_t) + " to " + fmtRel(f.last_t)));
-    var ctx = h("div", { class: "ctx" });
-    var card = h("div", { class: "finding", "data-row": f.row, "data-sev": f.severity, "data-code": f.code },
-      h("div", { class: "f-msg", text: f.message || f.rule }),
-      h("div", { class: "f-meta" }, meta),
-      f.evidence ? h("pre", { class: "evidence", text: f.evidence }) : null,
-      f.row >= 0 ? ctx : null,
-      h("div", { class: "f-actions" },
-        f.row >= 0 ? h("button", { class: "btn goto", onclick: function () { jumpTo(f.row); } }, "Show in conversation →") : null,
-        h("span", null, "Reproduce: "),
-        h("code", { class: "repro", text: "rapidplan-analyzer check " + shellQuote(D.capture_arg) +
-          (f.code.startsWith("RP4") && D.cell_arg ? " --cell " + shellQuote(D.cell_arg) : "") + " --select " + f.code }),
-        f.t != null ? h("span", { class: "note", text: "at " + absTime(f.t) }) : null));
-    if (f.row >= 0) whenLines(function () { fillContext(ctx, f.row); });
-    return card;
-  }
-  function fillContext(box, row) {
-    var conn = L.c[row], fam = family(row), rows = {}, list = [];
-    fam.slice(0, 6).forEach(function (r) { rows[r] = "rel"; });
-    // two lines of the same connection before and after, in capture order
-    var before = 0, after = 0;
-    for (var r = row - 1; r >= 0 && before < 2 && row - r < 5000; r--) if (L.c[r] === conn) { rows[r] = rows[r] || ""; before++; }
-    for (r = row + 1; r < L.c.length && after < 2 && r - row < 5000; r++) if (L.c[r] === conn) { rows[r] = rows[r] || ""; after++; }
-    rows[row] = "hit";
-    Object.keys(rows).map(Number).sort(function (a, b) { return a - b; }).forEach(function (r, i, arr) {
-      if (i > 0 && r - arr[i - 1] > 1 && !sameConnBetween(arr[i - 1], r, conn)) list.push(h("div", { class: "cl" }, h("span", { class: "t", text: "⋯" }), h("span"), h("span")));
-      var cls = L.d[r] === 0 ? "dir-c" : "dir-s";
-      list.push(h("div", { class: "cl " + rows[r], title: L.x[r] }, h("span", { class: "t", text: fmtRel(L.t[r]) }),
-        h("span", { class: cls, text: L.d[r] === 0 ? "→" : "←" }), h("span", { class: cls, text: L.x[r] })));
+      var page = 0;
+      function more() {
+        var o = list.querySelector(".more"); if (o) o.remove();
+        var end = Math.min(visible.length, (page + 1) * PAGE);
+        for (var i = page * PAGE; i < end; i++) visible[i].hidden = false;
+        page++;
+        if (end < visible.length) list.appendChild(h("button", { class: "btn more", onclick: more }, "Show " + Math.min(PAGE, visible.length - end) + " more (" + nf(visible.length - end) + " left)"));
+      }
+      more();
+      var code = det.getAttribute("data-code"), sev = (D.rules[code] || {}).severity;
+      var omittedHere = (D.omitted || {})[code] && !F.conn && !F.robot && (F.sev === "all" || sev === F.sev) && (!F.rule || F.rule === code) &&
+        (!F.resp || (D.rules[code] || {}).responsibility === F.resp);
+      det.hidden = !visible.length && !omittedHere;
+      if (!det.hidden) any = true;
     });
-    box.textContent = "";
-    add(box, list);
+    var empty = document.getElementById("findings-empty");
+    if (!any && D.findings.length && !empty) box.appendChild(h("p", { class: "empty", id: "findings-empty" }, "No finding matches these filters."));
+    if (any && empty) empty.remove();
+    var shown = document.getElementById("findings-shown");
+    if (shown) shown.textContent = nf(total) + " shown";
   }
-  function sameConnBetween(a, b, conn) { for (var r = a + 1; r < b; r++) if (L.c[r] === conn) return false; return true; }
+  function enhanceLinks() {
+    document.querySelectorAll("a.row-link[data-row]").forEach(function (a) {
+      var row = Number(a.getAttribute("data-row"));
+      a.addEventListener("click", function (ev) { ev.preventDefault(); jumpTo(row); });
+    });
+  }
 
   // ------------------------------------------------------------------ replay diff
   // D.diff: DiffResult.to_json() of OLD -> this capture (docs/replay.md), each difference with old_line (OLD
@@ -386,12 +294,46 @@
       ["CONFIG", "OPERATION", "FAULT", "UNKNOWN"].map(function (m) { return h("span", null, h("i", { style: "background:" + MODE_COL[m] }), m === "UNKNOWN" ? "mode not yet known" : m); }),
       h("span", null, h("i", { style: "background:#7d9cbd" }), "move (Response → DelayedResponse)"),
       h("span", null, h("i", { style: "background:#c2655d" }), "move failed / never finished"),
-      h("span", null, h("i", { style: "background:var(--err)" }), "finding"));
+      h("span", null, h("i", { style: "background:var(--err)" }), "finding (one lane per rule)"),
+      h("span", null, h("i", { style: "background:linear-gradient(90deg, rgba(168,50,42,.3), rgba(168,50,42,1))" }), "many findings: darker is denser"));
     T.v0 = 0; T.v1 = Math.max(1, D.duration_ns);
     var sec = h("section", { class: "panel", id: "timeline" }, h("h2", null, "Timeline", h("small", { text: "modes, connections, moves per robot and findings over the capture" })), bar, T.box, legend);
     setTimeout(drawTimeline, 0);
     window.addEventListener("resize", function () { drawTimeline(); });
     return sec;
+  }
+  var laneCache = null;
+  function findingLanes() {
+    // Each listed finding's occurrences: exact times and rows (f.occ.t, delta-coded), counts per bin for a
+    // group too large to embed one by one (f.occ.bins), or, for saved findings, its first and last
+    if (laneCache) return laneCache;
+    var by = {}, order = [], rank = { error: 0, warning: 1, info: 2 };
+    D.findings.forEach(function (f) {
+      var it = { f: f };
+      if (f.occ && f.occ.t) {
+        var acc = 0; it.t = f.occ.t.map(function (d) { acc += d; return acc; }); it.r = f.occ.r;
+      } else if (f.occ && f.occ.bins) { it.bins = f.occ.bins; it.bin_ns = f.occ.bin_ns; }
+      else if (f.t != null) {
+        it.t = [f.t]; it.r = [f.row];
+        if (f.count > 1 && f.last_t != null && f.last_t !== f.t) { it.t.push(f.last_t); it.r.push(-1); }
+      } else return;
+      var ln = by[f.code];
+      if (!ln) { ln = by[f.code] = { code: f.code, sev: f.severity, n: 0, items: [] }; order.push(ln); }
+      ln.items.push(it); ln.n += f.count || 1;
+      if (rank[f.severity] < rank[ln.sev]) ln.sev = f.severity;
+    });
+    order.sort(function (a, b) { return (rank[a.sev] - rank[b.sev]) || (b.n - a.n) || (a.code < b.code ? -1 : 1); });
+    var MAXL = 8, lanes = order.slice(0, MAXL);
+    if (order.length > MAXL) {
+      var rest = { code: "", sev: "info", n: 0, items: [] };
+      order.slice(MAXL).forEach(function (x) { rest.items = rest.items.concat(x.items); rest.n += x.n; });
+      lanes = lanes.slice(0, MAXL - 1).concat([order[MAXL - 1]]).concat([rest]);
+      rest.label = "other findings";
+    }
+    lanes.forEach(function (x) { if (!x.label) x.label = x.code + " " + ((D.rules[x.code] || {}).symbol || ""); });
+    if (!lanes.length) lanes = [{ code: "", label: "findings", items: [], n: 0 }];
+    laneCache = lanes;
+    return lanes;
   }
   function zoom(f, at) {
     var span = T.v1 - T.v0, c = T.v0 + span * at, ns = Math.max(1e5, Math.min(Math.max(1, D.duration_ns) * 1.2, span * f));
@@ -414,7 +356,8 @@
     var lm = lane("mode", 18);
     var lc = conns.map(function (c) { return lane("conn #" + c.id, 10); });
     var lr = robots.map(function (r) { return lane(r, 20); });
-    var lf = lane("findings", 18);
+    var fl = findingLanes();
+    var lfs = fl.map(function (x) { return lane(x.label, 14); });
     var H = y + 6;
     var span = T.v1 - T.v0, k = (x1 - x0) / span;
     function X(t) { return x0 + (t - T.v0) * k; }
@@ -431,7 +374,7 @@
     }
     svg.appendChild(ax);
     var labels = s("g", { "font-size": 11.5, fill: "#5f6670" });
-    lanes.forEach(function (l) { labels.appendChild(s("text", { x: 8, y: l.y + l.h / 2 + 4, text: l.name.length > 16 ? l.name.slice(0, 15) + "…" : l.name })); });
+    lanes.forEach(function (l) { labels.appendChild(s("text", { x: 8, y: l.y + l.h / 2 + 4, text: l.name.length > 17 ? l.name.slice(0, 16) + "…" : l.name }, title(l.name))); });
     svg.appendChild(labels);
     var g = s("g", { "clip-path": "url(#tlclip)" });
     svg.appendChild(g);
@@ -467,22 +410,45 @@
       if (m[7] >= 0) r.addEventListener("click", function (ev) { if (!T.moved) jumpTo(m[7]); });
       g.appendChild(r);
     });
-    var used = {}, colour = { error: "#a8322a", warning: "#b98a1c", info: "#2f5d8a" };
-    var marks = [];
-    D.findings.forEach(function (f) {
-      if (f.t != null) marks.push([f.t, f]);
-      if (f.count > 1 && f.last_t != null && f.last_t !== f.t) marks.push([f.last_t, f]);  // a group: its last one too
-    });
-    marks.sort(function (a, b) { return (a[1].severity === "error") - (b[1].severity === "error"); }).forEach(function (mk) {
-      var f = mk[1], ft = mk[0];
-      if (ft < T.v0 || ft > T.v1) return;
-      var x = X(ft), key = Math.round(x / 2);
-      if (used[key] === "error" || (used[key] && f.severity !== "error")) return;
-      used[key] = f.severity;
-      var p = s("path", { d: "M" + x + " " + (lf.y + 2) + " l5 7 l-5 7 l-5 -7 z", fill: colour[f.severity] || "#888", class: "tl-finding" },
-        title(f.code + " " + (f.rule || "") + " at " + fmtRel(ft) + (f.count > 1 ? " (one of " + f.count + ")" : "") + "\n" + (f.message || "")));
-      if (f.row >= 0) p.addEventListener("click", function () { if (!T.moved) jumpTo(f.row); });
-      g.appendChild(p);
+    // findings: one lane per rule, every occurrence of a group; where occurrences crowd into one 3 px column
+    // they become a density band (darker: more), and a lone one is a diamond that jumps to its line
+    var colour = { error: "#a8322a", warning: "#b98a1c", info: "#2f5d8a" }, COL = 3;
+    fl.forEach(function (ln, li) {
+      var l = lfs[li], buckets = {}, maxN = 1;
+      function put(t, n, row, f) {
+        if (t < T.v0 || t > T.v1) return;
+        var k = Math.floor((X(t) - x0) / COL), b = buckets[k];
+        if (!b) b = buckets[k] = { n: 0, a: t, z: t, row: row, f: f, sev: f.severity };
+        b.n += n; if (t < b.a) b.a = t; if (t > b.z) b.z = t;
+        if (b.row < 0 && row >= 0) b.row = row;
+        if (f.severity === "error") b.sev = "error";
+        if (b.n > maxN) maxN = b.n;
+      }
+      ln.items.forEach(function (it) {
+        var f = it.f;
+        if (it.t) for (var i = 0; i < it.t.length; i++) put(it.t[i], 1, it.r[i], f);
+        if (it.bins) for (var j = 0; j < it.bins.length; j++) if (it.bins[j]) {
+          var a = j * it.bin_ns, z = a + it.bin_ns;
+          if (z < T.v0 || a > T.v1) continue;
+          // a bin wider than a column is spread over the columns it covers
+          var xa = Math.max(x0, X(a)), xz = Math.min(x1, X(z)), cols = Math.max(1, Math.ceil((xz - xa) / COL));
+          for (var q = 0; q < cols; q++) put(Math.max(a, T.v0) + (q + 0.5) * (Math.min(z, T.v1) - Math.max(a, T.v0)) / cols, it.bins[j] / cols, -1, f);
+        }
+      });
+      Object.keys(buckets).forEach(function (k) {
+        var b = buckets[k], x = x0 + Number(k) * COL, fill = colour[b.sev] || "#888", el;
+        var what = ln.label + ": ";
+        if (b.n <= 1) {
+          el = s("path", { d: "M" + (x + 1.5) + " " + (l.y + 1) + " l5 6 l-5 6 l-5 -6 z", fill: fill, class: "tl-finding" },
+            title(what + (b.f.message || b.f.rule || "") + "\nat " + fmtRel(b.a) + " (" + absTime(b.a) + ")"));
+        } else {
+          var op = 0.3 + 0.7 * Math.log(1 + b.n) / Math.log(1 + maxN);
+          el = s("rect", { x: x, y: l.y + 1, width: COL, height: l.h - 2, fill: fill, "fill-opacity": op.toFixed(2), class: "tl-finding tl-band" },
+            title(what + nf(Math.round(b.n)) + " occurrences, " + fmtRel(b.a) + " – " + fmtRel(b.z) + "\n" + (b.f.message || "")));
+        }
+        if (b.row >= 0) el.addEventListener("click", function () { if (!T.moved) jumpTo(b.row); });
+        g.appendChild(el);
+      });
     });
     box.textContent = "";
     box.appendChild(svg);
@@ -631,8 +597,8 @@
     var grid = h("div", { class: "km-charts" });
     m.joints.forEach(function (j) {
       var over = j.values.some(function (v) { return v < j.lower || v > j.upper; });
-      grid.appendChild(h("div", { class: "km-chart" + (over ? " over" : "") }, h("h4", null, j.name + " ", h("small", { text: "limits " + limit(j.lower) + " … " + limit(j.upper) + (over ? " · outside limits" : "") })),
-        chart(t, j.values, [j.lower, j.upper], "limit")));
+      grid.appendChild(h("div", { class: "km-chart" + (over ? " over" : "") }, h("h4", null, j.name + " ", h("small", { text: "limits " + limit(j.lower) + " … " + limit(j.upper) + " " + (j.unit || "deg") + (over ? " · outside limits" : "") })),
+        chart(t, j.values, [j.lower, j.upper], "limit", j.unit || "deg", j.name)));
     });
     view.appendChild(grid);
     if (m.clearance) {
@@ -640,34 +606,78 @@
       var below = m.margin != null && m.clearance.some(function (v) { return v < m.margin; });
       view.appendChild(h("div", { class: "km-charts" }, h("div", { class: "km-chart" + (below ? " over" : "") },
         h("h4", null, "clearance ", h("small", { text: "min " + Math.min.apply(null, m.clearance).toFixed(1) + " mm" + (below ? " · below margin" : "") })),
-        chart(t, m.clearance, m.margin != null ? [m.margin, null] : [null, null], "margin"))));
+        chart(t, m.clearance, m.margin != null ? [m.margin, null] : [null, null], "margin", "mm", "clearance"))));
     }
     if (m.collisions && m.collisions.length) {
       view.appendChild(h("div", { class: "km-section", text: "Collisions" }));
       var cg = h("div", { class: "km-charts" });
-      m.collisions.forEach(function (c) { cg.appendChild(h("div", { class: "km-chart" }, h("h4", null, c.label + " ", h("small", { text: fmtRel(c.t) + " · view " + c.view })), snapshot(c))); });
+      m.collisions.forEach(function (c) {
+        var what = (c.view === "XY" ? "top view XY" : "side view XZ") + " · " + (c.obstacle ? "hits " + c.obstacle : "self collision or unnamed obstacle");
+        cg.appendChild(h("div", { class: "km-chart", "data-view": c.view }, h("h4", null, c.label + " ", h("small", { text: fmtRel(c.t) + " · " + what })), snapshot(c)));
+      });
       view.appendChild(cg);
     }
   }
-  function chart(t, vals, lim, limName) {
-    var W = 280, H = 110, P = 26;
-    var lo = Math.min.apply(null, vals.concat(lim.filter(function (x) { return x != null; })));
-    var hi = Math.max.apply(null, vals.concat(lim.filter(function (x) { return x != null; })));
+  // Hand-made SVG charts (why not a chart library: docs/report.md): axes with units, the limit bands, and a
+  // tooltip that follows the pointer with the time and the value of the nearest sample.
+  function ticks(lo, hi, n) {
+    var step = niceStep((hi - lo) / n), out = [];
+    if (!(step > 0)) return [lo];
+    for (var v = Math.ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push(Math.abs(v) < step * 1e-9 ? 0 : v);
+    return out;
+  }
+  function fmtNum(v) { var a = Math.abs(v); return a >= 100 ? v.toFixed(0) : a >= 10 ? v.toFixed(1) : v.toFixed(2); }
+  function chart(t, vals, lim, limName, unit, name) {
+    var W = 320, H = 150, PL = 46, PR = 8, PT = 14, PB = 30;
+    var known = lim.filter(function (x) { return x != null; });
+    var lo = Math.min.apply(null, vals.concat(known)), hi = Math.max.apply(null, vals.concat(known));
     if (hi === lo) { hi += 1; lo -= 1; }
     var pad = (hi - lo) * 0.08; lo -= pad; hi += pad;
     var ta = t[0], tb = t[t.length - 1] === ta ? ta + 1 : t[t.length - 1];
-    function X(x) { return P + (x - ta) / (tb - ta) * (W - P - 6); }
-    function Y(v) { return 6 + (hi - v) / (hi - lo) * (H - 22); }
-    var svg = s("svg", { width: "100%", viewBox: "0 0 " + W + " " + H, class: "chart" });
-    if (lim[1] != null) svg.appendChild(s("rect", { x: P, y: 0, width: W - P, height: Math.max(0, Y(lim[1])), fill: "#fbeceb" }));
-    if (lim[0] != null) svg.appendChild(s("rect", { x: P, y: Y(lim[0]), width: W - P, height: Math.max(0, H - 16 - Y(lim[0])), fill: "#fbeceb" }));
-    lim.forEach(function (v) { if (v != null) svg.appendChild(s("line", { x1: P, x2: W, y1: Y(v), y2: Y(v), stroke: "#a8322a", "stroke-dasharray": "4 3" }, title(limName + " " + v))); });
+    function X(x) { return PL + (x - ta) / (tb - ta) * (W - PL - PR); }
+    function Y(v) { return PT + (hi - v) / (hi - lo) * (H - PT - PB); }
+    var svg = s("svg", { width: "100%", viewBox: "0 0 " + W + " " + H, class: "chart", role: "img",
+      "aria-label": name + " in " + unit + " over time" });
+    var yb = H - PB;
+    if (lim[1] != null) svg.appendChild(s("rect", { x: PL, y: PT, width: W - PL - PR, height: Math.max(0, Y(lim[1]) - PT), fill: "#fbeceb" }));
+    if (lim[0] != null) svg.appendChild(s("rect", { x: PL, y: Y(lim[0]), width: W - PL - PR, height: Math.max(0, yb - Y(lim[0])), fill: "#fbeceb" }));
+    var ax = s("g", { "font-size": 9.5, fill: "#5f6670" });
+    ticks(lo, hi, 3).forEach(function (v) {
+      ax.appendChild(s("line", { x1: PL, x2: W - PR, y1: Y(v), y2: Y(v), stroke: "#ecece8" }));
+      ax.appendChild(s("text", { x: PL - 4, y: Y(v) + 3, "text-anchor": "end", text: fmtNum(v) }));
+    });
+    [ta, (ta + tb) / 2, tb].forEach(function (x, i) {
+      ax.appendChild(s("line", { x1: X(x), x2: X(x), y1: yb, y2: yb + 3, stroke: "#8a919a" }));
+      ax.appendChild(s("text", { x: X(x), y: yb + 13, "text-anchor": i === 0 ? "start" : i === 2 ? "end" : "middle", text: fmtRel(x) }));
+    });
+    ax.appendChild(s("text", { x: 2, y: 10, "font-weight": 600, text: unit }));
+    ax.appendChild(s("text", { x: W - PR, y: H - 3, "text-anchor": "end", text: "time since capture start" }));
+    ax.appendChild(s("line", { x1: PL, x2: W - PR, y1: yb, y2: yb, stroke: "#8a919a" }));
+    ax.appendChild(s("line", { x1: PL, x2: PL, y1: PT, y2: yb, stroke: "#8a919a" }));
+    svg.appendChild(ax);
+    lim.forEach(function (v) { if (v != null) svg.appendChild(s("line", { x1: PL, x2: W - PR, y1: Y(v), y2: Y(v), stroke: "#a8322a", "stroke-dasharray": "4 3" }, title(limName + " " + fmtNum(v) + " " + unit))); });
     var d = vals.map(function (v, i) { return (i ? "L" : "M") + X(t[i]).toFixed(1) + " " + Y(v).toFixed(1); }).join("");
-    svg.appendChild(s("path", { d: d, fill: "none", stroke: "#2f5d8a", "stroke-width": 1.6 }));
-    svg.appendChild(s("text", { x: 2, y: 12, "font-size": 9.5, fill: "#8a919a", text: hi.toFixed(1) }));
-    svg.appendChild(s("text", { x: 2, y: H - 18, "font-size": 9.5, fill: "#8a919a", text: lo.toFixed(1) }));
-    svg.appendChild(s("text", { x: P, y: H - 3, "font-size": 9.5, fill: "#8a919a", text: fmtRel(ta) }));
-    svg.appendChild(s("text", { x: W - 4, y: H - 3, "font-size": 9.5, fill: "#8a919a", "text-anchor": "end", text: fmtRel(tb) }));
+    svg.appendChild(s("path", { d: d, fill: "none", stroke: "#2f5d8a", "stroke-width": 1.6 },
+      title(name + ": " + fmtNum(Math.min.apply(null, vals)) + " … " + fmtNum(Math.max.apply(null, vals)) + " " + unit)));
+    var tip = s("g", { class: "tip", visibility: "hidden" });
+    var vl = s("line", { y1: PT, y2: yb, stroke: "#1f2328", "stroke-dasharray": "2 2" }), dot = s("circle", { r: 3, fill: "#2f5d8a" });
+    var bg = s("rect", { height: 14, rx: 3, fill: "#fff", stroke: "#d0d0ca" }), txt = s("text", { "font-size": 10 });
+    tip.appendChild(vl); tip.appendChild(dot); tip.appendChild(bg); tip.appendChild(txt);
+    svg.appendChild(tip);
+    svg.addEventListener("mousemove", function (ev) {
+      var r = svg.getBoundingClientRect(), x = (ev.clientX - r.left) / r.width * W, tt = ta + (x - PL) / (W - PL - PR) * (tb - ta);
+      var lo2 = 0, hi2 = t.length - 1;
+      while (hi2 - lo2 > 1) { var m = (lo2 + hi2) >> 1; if (t[m] < tt) lo2 = m; else hi2 = m; }
+      var i = Math.abs(t[lo2] - tt) <= Math.abs(t[hi2] - tt) ? lo2 : hi2, px = X(t[i]), py = Y(vals[i]);
+      var label = fmtRel(t[i]) + "  " + fmtNum(vals[i]) + " " + unit;
+      vl.setAttribute("x1", px); vl.setAttribute("x2", px); dot.setAttribute("cx", px); dot.setAttribute("cy", py);
+      txt.textContent = label;
+      var w = label.length * 5.6 + 8, bx = Math.min(W - PR - w, Math.max(PL, px + 6));
+      bg.setAttribute("x", bx); bg.setAttribute("y", PT); bg.setAttribute("width", w);
+      txt.setAttribute("x", bx + 4); txt.setAttribute("y", PT + 10);
+      tip.setAttribute("visibility", "visible");
+    });
+    svg.addEventListener("mouseleave", function () { tip.setAttribute("visibility", "hidden"); });
     return svg;
   }
   function snapshot(c) {
@@ -676,29 +686,45 @@
     c.boxes.forEach(function (b) { xs.push(b[0], b[0] + b[2]); ys.push(b[1], b[1] + b[3]); });
     if (!xs.length) return h("p", { class: "note", text: "no geometry" });
     var minx = Math.min.apply(null, xs), maxx = Math.max.apply(null, xs), miny = Math.min.apply(null, ys), maxy = Math.max.apply(null, ys);
-    var w = Math.max(1, maxx - minx), hh = Math.max(1, maxy - miny), m = Math.max(w, hh) * 0.08;
-    // y up: flip with a transform so the picture reads like a side view
-    var svg = s("svg", { width: "100%", viewBox: (minx - m) + " " + (-(maxy + m)) + " " + (w + 2 * m) + " " + (hh + 2 * m), class: "snap" });
-    var g = s("g", { transform: "scale(1,-1)" });
-    var sw = Math.max(w, hh) / 120;
-    c.boxes.forEach(function (b) { g.appendChild(s("rect", { x: b[0], y: b[1], width: b[2], height: b[3], fill: "#f3d3cf", stroke: "#a8322a", "stroke-width": sw })); });
+    var w = Math.max(1, maxx - minx), hh = Math.max(1, maxy - miny), m = Math.max(w, hh) * 0.1;
+    var axes = c.view === "XY" ? ["x", "y"] : ["x", "z"];
+    // y up: flip with a transform so the picture reads like a side (XZ) or top (XY) view; text is drawn unflipped
+    var svg = s("svg", { width: "100%", viewBox: (minx - m) + " " + (-(maxy + m)) + " " + (w + 2 * m) + " " + (hh + 2 * m), class: "snap",
+      role: "img", "aria-label": (c.view === "XY" ? "top view" : "side view") + " at the collision" });
+    var g = s("g", { transform: "scale(1,-1)" }), labels = s("g");
+    var sw = Math.max(w, hh) / 120, fs = Math.max(w, hh) / 28;
+    var names = c.names || [];
+    c.boxes.forEach(function (b, i) {
+      var hit = c.obstacle && names[i] === c.obstacle;
+      g.appendChild(s("rect", { x: b[0], y: b[1], width: b[2], height: b[3], fill: hit ? "#eab3ab" : "#f3d3cf", stroke: "#a8322a", "stroke-width": hit ? sw * 2.5 : sw },
+        title((names[i] || "obstacle") + (hit ? " (hit)" : "") + ": " + fmtNum(b[2]) + " × " + fmtNum(b[3]) + " mm")));
+      if (names[i]) labels.appendChild(s("text", { x: b[0] + sw * 2, y: -(b[1] + b[3]) + fs * 1.1, "font-size": fs, fill: "#7a2a22", "font-weight": hit ? 700 : 400, text: names[i] }));
+    });
     c.segments.forEach(function (q) { g.appendChild(s("line", { x1: q[0], y1: q[1], x2: q[2], y2: q[3], stroke: "#2f5d8a", "stroke-width": sw * 4, "stroke-linecap": "round" })); });
-    if (c.contact) g.appendChild(s("circle", { cx: c.contact[0], cy: c.contact[1], r: sw * 5, fill: "#a8322a" }));
+    if (c.contact) g.appendChild(s("circle", { cx: c.contact[0], cy: c.contact[1], r: sw * 5, fill: "#a8322a" }, title("contact near " + fmtNum(c.contact[0]) + ", " + fmtNum(c.contact[1]) + " mm")));
     svg.appendChild(g);
+    labels.appendChild(s("text", { x: minx - m + sw * 2, y: -(miny - m) - sw * 2, "font-size": fs, fill: "#5f6670",
+      text: axes[0] + " → / " + axes[1] + " ↑ (mm) · " + fmtNum(w) + " × " + fmtNum(hh) + " mm shown" }));
+    svg.appendChild(labels);
     return svg;
   }
 
   // ------------------------------------------------------------------ page
   function start() {
-    var app = document.getElementById("app");
-    app.textContent = "";
-    var tabs = [["#findings", "Findings"], ["#timeline", "Timeline"], ["#conversation", "Conversation"], ["#kinematics", "Kinematics"]];
-    if (D.diff) tabs.splice(1, 0, ["#replay-diff", "Replay diff"]);
-    var nav = h("nav", { class: "tabs" }, h("div", { class: "wrap" },
-      tabs.map(function (x) { return h("a", { href: x[0] }, x[1]); })));
-    var main = h("main", { class: "wrap" }, findingsPanel(), D.diff ? diffPanel() : null, timelinePanel(), conversationPanel(), kinematicsPanel(),
-      h("footer", null, "Self-contained report: no network access, everything is embedded in this file. ", h("span", { text: D.lines_note })));
-    add(app, [verdict(), nav, main]);
+    // The static page (verdict, findings, latency) stays; the script adds filters and links to it and draws the
+    // panels that need it in place of their placeholders.
+    enhanceFindings();
+    enhanceLinks();
+    function swap(id, el) { var old = document.getElementById(id); if (old) old.replaceWith(el); }
+    swap("timeline", timelinePanel());
+    swap("conversation", conversationPanel());
+    swap("kinematics", kinematicsPanel());
+    if (D.diff) {
+      var lat = document.getElementById("latency");
+      if (lat) lat.after(diffPanel());
+      var tabs = document.getElementById("tabs"), ref = tabs && tabs.querySelector('a[href="#timeline"]');
+      if (ref) tabs.insertBefore(h("a", { href: "#replay-diff" }, "Replay diff"), ref);
+    }
     decodeLines().then(function () { refilter(); }, function (err) {
       C.status.textContent = "";
       C.view.textContent = "";
