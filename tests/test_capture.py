@@ -25,7 +25,7 @@ from analyzer.capture import (
     read_records,
     resolve_capture_paths,
 )
-from analyzer.capture.format import TOPIC_LINES, TOPIC_LOG
+from analyzer.capture.format import FORMAT_VERSION, TOPIC_LINES, TOPIC_LOG
 from analyzer.protocol.framer import LineFramer
 
 
@@ -65,7 +65,7 @@ def test_round_trip_exact(tmp_path: Path) -> None:
     assert back == recs
     assert not report.incomplete
     meta = read_metadata([tmp_path / "a.mcap"])[0]
-    assert meta["listen"] == "127.0.0.1:1" and meta["format_version"] == "1" and meta["part"] == "1"
+    assert meta["listen"] == "127.0.0.1:1" and meta["format_version"] == FORMAT_VERSION and meta["part"] == "1"
     assert {"tool_version", "api_version", "upstream", "start_time"} <= meta.keys()
 
 
@@ -162,3 +162,24 @@ def test_resolve_errors(tmp_path: Path) -> None:
     (tmp_path / "bad.mcap").write_bytes(b"hello world")
     with pytest.raises(CaptureError, match="not an MCAP"):
         read_metadata([tmp_path / "bad.mcap"])
+
+
+def test_attachments_go_into_every_rotated_file(tmp_path: Path) -> None:
+    from analyzer.capture.attachments import read_attachments
+
+    w = CaptureWriter(tmp_path / "r.mcap", {"listen": "a:1", "upstream": "b:2"}, rotate_bytes=4096,
+                      flush_interval=0.01)
+    w.add_attachment("cell/cell.yaml", "application/x-rapidplan-cell+yaml", b"units: {length: mm}\n")
+    framer = LineFramer()
+    for i in range(400):
+        for line in framer.feed(f"{{topic: GetMode, id: {i}, data: {{pad: {'x' * 40}}}}}\r\n".encode()):
+            w.submit(LineRecord(1, Direction.CLIENT, 1_000 + i, line))
+        if i % 50 == 0:
+            time.sleep(0.03)
+    w.close()
+    assert w.error is None and len(w.paths) >= 2
+    for p in w.paths:
+        atts = read_attachments(p)
+        assert [(a.name, a.data) for a in atts] == [("cell/cell.yaml", b"units: {length: mm}\n")], p
+    back = [r for r in read_records(w.paths) if isinstance(r, LineRecord)]
+    assert len(back) == 400  # attachments are not records

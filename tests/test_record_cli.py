@@ -174,3 +174,23 @@ def test_export_raw_of_a_connection_that_is_not_there(tmp_path: Path) -> None:
                         "-o", str(out)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "no connection 99" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_record_cell_is_stored_and_used_by_check_and_report(tmp_path: Path, echo_port: int) -> None:
+    from analyzer.cell import demo_cell_path
+
+    proc, port = _start(tmp_path, echo_port, "--out", "cap.mcap", "--cell", str(demo_cell_path()))
+    with socket.create_connection(("127.0.0.1", port)) as s:
+        s.sendall(b"{topic: GetMode, id: 1}\r\n")
+        assert s.recv(100)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "cell model cell.yaml (sha256:" in err and "2 files) stored in the capture" in err
+    res = _cli("check", "cap.mcap", "--format", "json", cwd=tmp_path)
+    assert b"using the cell model stored in the capture: cell.yaml (sha256:" in res.stderr
+    assert res.stdout.startswith(b"{")  # the note goes to stderr; stdout stays the JSON contract
+    res = _cli("report", "cap.mcap", "-o", "r.html", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    page = (tmp_path / "r.html").read_text("utf-8")
+    assert "(stored in the capture)" in page and "the capture carries it, no --cell needed" in page

@@ -77,9 +77,12 @@ def test_render_is_self_contained(session: Path, tmp_path: Path) -> None:
 def test_xss_strings_stay_inside_the_data(tmp_path: Path) -> None:
     cap = write_script(tmp_path / "x.mcap", XSS_SESSION, clients={1: '<img src=x onerror=alert("c")>:1'})
     page = render_report(build_report_data(str(cap), xss_findings()))
-    # exactly our three script elements, and no capture string outside them
+    # exactly our three script elements; outside them capture strings appear only escaped, as text
     assert page.count("<script") == 3 and page.count("</script>") == 3
-    assert "onerror" not in page.split('<script type="application/json"')[0]
+    static = page.split('<script type="application/json"')[0]
+    assert "<img" not in static and "<b>bold" not in static and "</script><script>" not in static
+    assert "<svg onload" not in static and "<!-- " not in static
+    assert "&lt;img src=x onerror=alert(&quot;c&quot;)&gt;" in static
     data = _data_block(page)
     assert any("</script>" in x for x in data["lines"]["x"])
 

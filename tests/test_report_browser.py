@@ -73,7 +73,7 @@ def test_report_in_browser(browser: object, tmp_path: Path) -> None:
         all_cards = page.locator(".finding").count()
         assert all_cards >= 4
         page.click("#sev-filter button[data-sev=warning]")
-        sevs = page.eval_on_selector_all(".finding", "els => els.map(e => e.dataset.sev)")
+        sevs = page.eval_on_selector_all(".finding:not([hidden])", "els => els.map(e => e.dataset.sev)")
         assert sevs and set(sevs) == {"warning"} and len(sevs) < all_cards
         page.click("#sev-filter button[data-sev=error]")
         card = page.locator(".finding[data-code=RP113]").first

@@ -379,7 +379,8 @@ def latency_table(session: Session, client_rows: Mapping[tuple[int, int], int], 
     if not len(rep):
         return [], []
     rep = rep.assign(row=[client_rows.get((int(c), int(i)), -1)
-                          for c, i in zip(rep["connection"], rep["request_line"], strict=True)])
+                          for c, i in zip(rep["connection"], rep["request_line"], strict=True)],
+                     topic=rep["topic"].fillna("?"))
     rows: list[dict[str, Any]] = []
     for (topic, kind), g in rep.groupby(["topic", "kind"], sort=True, observed=True):
         ms = g["latency_ms"]
@@ -396,7 +397,7 @@ def latency_table(session: Session, client_rows: Mapping[tuple[int, int], int], 
             top.append({"topic": str(rec["topic"]), "kind": kind, "ms": float(rec["latency_ms"]),
                         "connection": int(rec["connection"]), "line": int(rec["request_line"]),
                         "row": int(rec["row"]), "time_ns": int(rec["request_time"].value),
-                        "code": None if rec["code"] is pd.NA else int(rec["code"])})
+                        "code": _opt_int(rec["code"])})
     return rows, top
 
 
