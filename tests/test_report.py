@@ -116,3 +116,101 @@ def test_cli_writes_default_path(session: Path, tmp_path: Path, monkeypatch: pyt
 def test_cli_unreadable_capture_exits_2(tmp_path: Path) -> None:
     r = CliRunner().invoke(app, ["report", str(tmp_path / "nope.mcap")])
     assert r.exit_code == 2
+
+
+def _repeat_script(n: int) -> list:
+    """A client that sends the same bad boolean `n` times: one grouped RP113 finding with n occurrences."""
+    steps = []
+    for i in range(n):
+        steps.append((1, "client", f"{{topic: ClearFaults, id: {i + 1}, data: {{reset_connection: maybe}}}}"))
+        steps.append((1, "controller", f"{{topic: ClearFaults, type: Response, id: {i + 1}, error: {{code: 1002, msg: INVALID_ARGUMENT}}}}"))
+    return steps
+
+
+def test_static_page_has_verdict_who_findings_and_latency(session: Path) -> None:
+    page = render_report(build_report_data(str(session)))
+    body = page.split('<script type="application/json"')[0]
+    assert 'id="verdict-badge">FAIL<' in body
+    assert re.search(r'id="who-line">\d+ for the PLC / robot program, 1 for the controller\.<', body)
+    assert body.count('class="finding"') >= 4 and 'class="ctx"' in body
+    assert "Reproduce: </span><code class=\"repro\">rapidplan-analyzer check session.mcap --select RP113</code>" in body
+    assert "rapidplan-analyzer export session.mcap --foxglove session.foxglove.mcap" in body
+    assert 'id="latency-table"' in body and "DelayedResponse" in body
+    assert str(session.parent) not in body  # nothing of the reporter's machine in the commands
+
+
+def test_responsibility_in_payload_and_json(session: Path) -> None:
+    data = build_report_data(str(session))
+    payload, _ = build_payload(data)
+    by_code = {f["code"]: f["responsibility"] for f in payload["findings"]}
+    assert by_code["RP113"] == "client" and by_code["RP205"] == "controller"
+    assert payload["responsibilities"]["controller"]["label"] == "the controller"
+    r = CliRunner().invoke(app, ["check", str(session), "--format", "json"])
+    doc = json.loads(r.stdout)
+    assert {f["code"]: f["responsibility"] for f in doc["findings"]}["RP205"] == "controller"
+    # saved findings without the field get it from the catalog
+    old = [{k: v for k, v in f.items() if k != "responsibility"} for f in doc["findings"]]
+    again = build_report_data(str(session), old)
+    assert {f["code"]: f["responsibility"] for f in again.findings}["RP113"] == "client"
+
+
+def test_latency_comes_from_the_lifecycle_pairs(session: Path) -> None:
+    d = build_report_data(str(session))
+    rows = {(r["topic"], r["kind"]): r for r in d.latency}
+    move = rows[("Move", "DelayedResponse")]
+    # Move seq 3: sent at step 8, done at step 13; seq 4 (CSV): 16 -> 20; seq 5: 18 -> 21 (50 ms per step)
+    assert move["count"] == 3 and move["max"] == pytest.approx(250.0) and move["p50"] == pytest.approx(200.0)
+    assert rows[("GetMode", "Response")]["count"] == 2
+    slow = [s for s in d.slowest if s["kind"] == "DelayedResponse"][0]
+    assert slow["ms"] == pytest.approx(250.0) and "id: 4," in d.lines.text[slow["row"]]
+
+
+def test_every_occurrence_reaches_the_timeline(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from analyzer.report import render
+
+    cap = write_script(tmp_path / "rep.mcap", _repeat_script(40))
+    d = build_report_data(str(cap))
+    f = next(f for f in d.findings if f["code"] == "RP113")
+    assert f["count"] == 40 and len(f["occ"]) == 40 and all(r >= 0 for _, r in f["occ"])
+    payload, _ = build_payload(d)
+    occ = next(x for x in payload["findings"] if x["code"] == "RP113")["occ"]
+    assert len(occ["t"]) == 40 and len(occ["r"]) == 40
+    monkeypatch.setattr(render, "OCC_LIMIT", 10)
+    payload, _ = build_payload(d)
+    occ = next(x for x in payload["findings"] if x["code"] == "RP113")["occ"]
+    assert sum(occ["bins"]) == 40 and len(occ["bins"]) == render.OCC_BINS and "t" not in occ
+
+
+def test_cell_is_named_relative_to_the_capture(session: Path, tmp_path: Path) -> None:
+    import shutil
+
+    from analyzer.cell import demo_cell_path, load_cell
+    from analyzer.cell.bundle import bundle_of
+
+    cells = tmp_path / "cells"
+    shutil.copytree(demo_cell_path().parent, cells)
+    cell = load_cell(cells / "cell.yaml")
+    b = bundle_of(cell)
+    info = {"name": b.name, "digest": b.digest, "attached": False, "path": str(cells / "cell.yaml")}
+    d = build_report_data(str(session), cell=cell, cell_arg=str(cells / "cell.yaml"), cell_info=info)
+    assert d.cell == {"name": "cell.yaml", "digest": b.digest, "attached": False, "ref": "cells/cell.yaml"}
+    assert b.digest == bundle_of(load_cell()).digest  # same files, same name, wherever they are
+    page = render_report(d)
+    assert "rapidplan-analyzer export session.mcap --foxglove session.foxglove.mcap --cell cells/cell.yaml" in page
+    assert f"cell.yaml {b.digest}" in page and str(tmp_path) not in page.split('<script type="application/json"')[0]
+
+
+def test_export_replies_table(session: Path, tmp_path: Path) -> None:
+    import pandas as pd
+
+    r = CliRunner().invoke(app, ["export", str(session), "--table", "replies", "-o", str(tmp_path / "t.parquet")])
+    assert r.exit_code == 0, r.output
+    df = pd.read_parquet(tmp_path / "t.replies.parquet")
+    assert list(df.columns) == ["connection", "topic", "id", "kind", "code", "seq", "request_line", "reply_line",
+                                "request_time", "reply_time", "latency_ms"]
+    assert str(df["request_time"].dtype) == "datetime64[ns, UTC]"
+    done = df[(df["kind"] == "DelayedResponse") & (df["seq"] == 5)].iloc[0]
+    assert done["code"] == 3002 and done["topic"] == "Move" and done["latency_ms"] == pytest.approx(150.0)
+    assert not (tmp_path / "t.lines.parquet").exists()
+    r = CliRunner().invoke(app, ["export", str(session), "--table", "replys"])
+    assert r.exit_code == 2 and "expected one of lines, connections, gaps, replies" in r.output

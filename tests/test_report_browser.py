@@ -147,20 +147,104 @@ def test_kinematics_panel_draws_when_given(browser: object, tmp_path: Path) -> N
     joints = [JointSeries(f"joint_{j + 1}", -170.0, 170.0 if j != 2 else 60.0,
                           [80 * math.sin(i / 6 + j) for i in range(21)]) for j in range(6)]
     snap = CollisionSnapshot(times[12], "link_5 hits fence", [(0, 0, 0, 400), (0, 400, 350, 650), (350, 650, 620, 560)],
-                             [(560, 0, 120, 900)], (610, 560))
+                             [(560, 0, 120, 900), (-400, 0, 100, 300)], (610, 560), "XZ", ["fence", "table"], "fence")
+    top = CollisionSnapshot(times[12], "link_5 hits fence", [(0, 0, 0, 0), (0, 0, 350, 40), (350, 40, 620, 90)],
+                            [(560, -300, 120, 600), (-400, -200, 100, 400)], (610, 90), "XY", ["fence", "table"], "fence")
     data.kinematics = Kinematics("demo", [MoveKinematics("robot1", 3, 1, times, joints,
-                                                         [120 - 6 * i for i in range(21)], 40.0, [snap], "Move seq 3")])
+                                                         [120 - 6 * i for i in range(21)], 40.0, [snap, top],
+                                                         "Move seq 3")])
     out = tmp_path / "k.html"
     render_report(data, out)
     pg = Page(browser, out)
     try:
         page = pg.page
-        assert page.locator("#kin-view .km-chart").count() == 6 + 1 + 1
+        assert page.locator("#kin-view .km-chart").count() == 6 + 1 + 2
         # joint_3 goes above its 60 limit and the clearance falls below the 40 mm margin
         assert page.locator("#kin-view .km-chart.over").count() == 2
+        # units on the axes, and a tooltip with time and value under the pointer
+        first = page.locator("#kin-view .km-chart svg.chart").first
+        assert first.locator("text", has_text="deg").count() >= 1
+        assert page.locator("#kin-view svg.chart").nth(6).locator("text", has_text="mm").count() >= 1
+        first.scroll_into_view_if_needed()
+        box = first.bounding_box()
+        assert box is not None
+        page.mouse.move(box["x"] + box["width"] * 0.6, box["y"] + box["height"] / 2)
+        tip = first.locator("g.tip")
+        text = tip.locator("text").text_content() or ""
+        assert tip.get_attribute("visibility") == "visible" and text.endswith(" deg") and text.startswith("+0.")
+        # both projections of the collision, the obstacle named
+        views = page.locator("#kin-view .km-chart[data-view]")
+        assert views.count() == 2 and "side view XZ · hits fence" in views.nth(0).inner_text()
+        assert "top view XY · hits fence" in views.nth(1).inner_text()
+        assert views.nth(0).locator("svg.snap text", has_text="fence").count() == 1
         page.locator("#kinematics").scroll_into_view_if_needed()
         ARTIFACTS.mkdir(exist_ok=True)
         page.locator("#kinematics").screenshot(path=str(ARTIFACTS / "report-kinematics.png"))
+        assert pg.errors == [] and pg.requests == []
+    finally:
+        pg.close()
+
+
+def test_script_free_view(browser: object, tmp_path: Path) -> None:
+    """JavaScript off (a mail preview, a ticket viewer): verdict, who must fix what, findings, latency."""
+    out = _render(tmp_path, "nojs", SESSION)
+    ctx = browser.new_context(viewport={"width": 1400, "height": 1000}, java_script_enabled=False)  # type: ignore[attr-defined]
+    page = ctx.new_page()
+    requests: list[str] = []
+    page.on("request", lambda r: r.url != out.resolve().as_uri() and requests.append(r.url))
+    try:
+        page.goto(out.resolve().as_uri())
+        assert page.inner_text("#verdict-badge") == "FAIL"
+        assert "2 errors" in page.inner_text("#counts")
+        who = page.inner_text("#who-line")
+        assert "for the PLC / robot program" in who and "1 for the controller" in who
+        assert page.locator(".finding").count() >= 4 and page.locator(".finding").first.is_visible()
+        card = page.locator(".finding[data-code=RP113]").first
+        assert "collision_check: maybe" in card.locator(".ctx").inner_text()
+        assert "rapidplan-analyzer check session.mcap" not in card.inner_text()  # the capture here is nojs.mcap
+        assert "rapidplan-analyzer check nojs.mcap --select RP113" in card.inner_text()
+        assert page.locator("#latency-table tbody tr").count() >= 5
+        assert "needs scripts" in page.inner_text("#timeline")
+        assert "Scripts are off" in page.inner_text("body")
+        assert "Loading report" not in page.inner_text("body")
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "report-no-js.png"), full_page=True)
+        assert requests == []
+    finally:
+        ctx.close()
+
+
+def _repeats(n: int) -> list:
+    steps = list(SESSION)
+    for i in range(n):
+        steps.append((1, "client", f"{{topic: ClearFaults, id: {100 + i}, data: {{reset_connection: maybe}}}}"))
+        steps.append((1, "controller", f"{{topic: ClearFaults, type: Response, id: {100 + i}, error: {{code: 1002, msg: INVALID_ARGUMENT}}}}"))
+    return steps
+
+
+def test_latency_links_and_timeline_occurrences(browser: object, tmp_path: Path) -> None:
+    pg = Page(browser, _render(tmp_path, "many", _repeats(400), step_ns=5_000_000))
+    page = pg.page
+    try:
+        # the slowest request links into the conversation
+        link = page.locator("#slowest a.row-link").first
+        row = link.get_attribute("data-row")
+        link.click()
+        target = page.locator(f'#conv-view .cv-row[data-row="{row}"]')
+        target.wait_for()
+        assert "hl" in (target.get_attribute("class") or "")
+        # 400 repeats of one grouped finding: drawn as density bands on its own lane, not as two markers
+        assert page.locator("#timeline-svg text", has_text="RP113 invalid-bo").count() == 1
+        assert page.locator("#timeline-svg .tl-band").count() >= 20
+        page.click("text=Zoom in")
+        page.click("text=Zoom in")
+        page.click("text=Zoom in")
+        assert page.locator("#timeline-svg .tl-finding").count() >= 10
+        # filters: the responsibility filter keeps only the controller's findings
+        page.select_option("#resp-filter", "controller")
+        codes = page.eval_on_selector_all(".finding:not([hidden])", "els => els.map(e => e.dataset.code)")
+        assert codes and set(codes) == {"RP205"}
+        page.locator("#timeline").screenshot(path=str(ARTIFACTS / "report-timeline-bands.png"))
         assert pg.errors == [] and pg.requests == []
     finally:
         pg.close()

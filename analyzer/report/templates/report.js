@@ -435,16 +435,18 @@
           for (var q = 0; q < cols; q++) put(Math.max(a, T.v0) + (q + 0.5) * (Math.min(z, T.v1) - Math.max(a, T.v0)) / cols, it.bins[j] / cols, -1, f);
         }
       });
-      Object.keys(buckets).forEach(function (k) {
+      // diamonds are 10 px wide: when the lane's visible occurrences would overlap, draw it all as a band
+      var keys = Object.keys(buckets), band = keys.length * 10 > (x1 - x0);
+      keys.forEach(function (k) {
         var b = buckets[k], x = x0 + Number(k) * COL, fill = colour[b.sev] || "#888", el;
         var what = ln.label + ": ";
-        if (b.n <= 1) {
+        if (b.n <= 1 && !band) {
           el = s("path", { d: "M" + (x + 1.5) + " " + (l.y + 1) + " l5 6 l-5 6 l-5 -6 z", fill: fill, class: "tl-finding" },
             title(what + (b.f.message || b.f.rule || "") + "\nat " + fmtRel(b.a) + " (" + absTime(b.a) + ")"));
         } else {
           var op = 0.3 + 0.7 * Math.log(1 + b.n) / Math.log(1 + maxN);
           el = s("rect", { x: x, y: l.y + 1, width: COL, height: l.h - 2, fill: fill, "fill-opacity": op.toFixed(2), class: "tl-finding tl-band" },
-            title(what + nf(Math.round(b.n)) + " occurrences, " + fmtRel(b.a) + " – " + fmtRel(b.z) + "\n" + (b.f.message || "")));
+            title(what + plural(Math.round(b.n), "occurrence") + ", " + fmtRel(b.a) + (b.z > b.a ? " – " + fmtRel(b.z) : "") + "\n" + (b.f.message || "")));
         }
         if (b.row >= 0) el.addEventListener("click", function () { if (!T.moved) jumpTo(b.row); });
         g.appendChild(el);
@@ -583,7 +585,8 @@
         ev.currentTarget.setAttribute("aria-pressed", "true"); drawMove(view, m);
       } }, (m.label || ("seq " + (m.seq == null ? "—" : m.seq))) + " · " + m.robot + bad));
     });
-    sec.appendChild(h("p", { class: "note", text: "Cell: " + K.cell }));
+    sec.appendChild(h("p", { class: "note", text: "Cell model: " + K.cell + (D.cell ? " " + D.cell.digest + (D.cell.attached ? " (stored in the capture)" : "") : "") +
+      " · joints in deg (mm for prismatic joints), clearance in mm, times from the start of the capture" }));
     sec.appendChild(h("div", { class: "km-grid" }, list, view));
     drawMove(view, K.moves[first]);
     return sec;
@@ -626,7 +629,10 @@
     for (var v = Math.ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push(Math.abs(v) < step * 1e-9 ? 0 : v);
     return out;
   }
-  function fmtNum(v) { var a = Math.abs(v); return a >= 100 ? v.toFixed(0) : a >= 10 ? v.toFixed(1) : v.toFixed(2); }
+  function fmtNum(v) {
+    var a = Math.abs(v), t = a >= 100 ? v.toFixed(0) : a >= 10 ? v.toFixed(1) : v.toFixed(2);
+    return t.indexOf(".") >= 0 ? t.replace(/\.?0+$/, "") : t;
+  }
   function chart(t, vals, lim, limName, unit, name) {
     var W = 320, H = 150, PL = 46, PR = 8, PT = 14, PB = 30;
     var known = lim.filter(function (x) { return x != null; });
