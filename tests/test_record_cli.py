@@ -184,7 +184,7 @@ def test_record_cell_is_stored_and_used_by_check_and_report(tmp_path: Path, echo
         s.sendall(b"{topic: GetMode, id: 1}\r\n")
         assert s.recv(100)
     proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=10)
+    _, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
     assert "cell model cell.yaml (sha256:" in err and "2 files) stored in the capture" in err
     res = _cli("check", "cap.mcap", "--format", "json", cwd=tmp_path)

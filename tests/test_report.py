@@ -161,7 +161,7 @@ def test_latency_comes_from_the_lifecycle_pairs(session: Path) -> None:
     # Move seq 3: sent at step 8, done at step 13; seq 4 (CSV): 16 -> 20; seq 5: 18 -> 21 (50 ms per step)
     assert move["count"] == 3 and move["max"] == pytest.approx(250.0) and move["p50"] == pytest.approx(200.0)
     assert rows[("GetMode", "Response")]["count"] == 2
-    slow = [s for s in d.slowest if s["kind"] == "DelayedResponse"][0]
+    slow = next(s for s in d.slowest if s["kind"] == "DelayedResponse")
     assert slow["ms"] == pytest.approx(250.0) and "id: 4," in d.lines.text[slow["row"]]
 
 

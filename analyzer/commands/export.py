@@ -7,7 +7,6 @@ import typer
 
 from analyzer.commands import fail
 
-
 _TABLES = ("lines", "connections", "gaps", "replies")
 
 

@@ -384,7 +384,7 @@ def latency_table(session: Session, client_rows: Mapping[tuple[int, int], int], 
     rows: list[dict[str, Any]] = []
     for (topic, kind), g in rep.groupby(["topic", "kind"], sort=True, observed=True):
         ms = g["latency_ms"]
-        worst = g.loc[ms.idxmax()]
+        worst = g.iloc[int(ms.to_numpy().argmax())]
         rows.append({"topic": str(topic), "kind": str(kind), "count": len(g), "p50": float(ms.quantile(0.5)),
                      "p95": float(ms.quantile(0.95)), "max": float(ms.max()), "row": int(worst["row"]),
                      "failed": int((g["code"].fillna(0) != 0).sum())})

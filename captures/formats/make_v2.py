@@ -2,7 +2,14 @@
 (the demo cell model, as `record --cell` stores it). Run once per format version."""
 from pathlib import Path
 
-from analyzer.capture import CaptureWriter, ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.capture import (
+    CaptureWriter,
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    LineRecord,
+)
 from analyzer.capture.attachments import cell_attachments
 from analyzer.cell import load_cell
 from analyzer.cell.bundle import bundle_of
