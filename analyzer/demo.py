@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
+from analyzer.capture.attachments import Attachment
 from analyzer.capture.writer import CaptureWriter, check_writable, metadata_for
 from analyzer.cell import demo_cell_path
 from analyzer.client import LineClient
@@ -53,14 +54,27 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+def _cell_attachments(cell: Path) -> list[Attachment]:
+    """The demo cell as `record --cell` stores it in the capture: check and report find it there."""
+    from analyzer.capture.attachments import cell_attachments
+    from analyzer.cell import load_cell
+    from analyzer.cell.bundle import bundle_of
+
+    b = bundle_of(load_cell(cell))
+    return cell_attachments(b.files, b.cell)
+
+
 async def _start_recording_proxy(capture: Path, upstream: tuple[str, int], cell: Path, speedup: float
                                  ) -> tuple[Proxy, CaptureWriter]:
     """The proxy on a free loopback port, recording into `capture`. The port is chosen before the writer opens
     the file, so the capture's metadata names the address the clients really used."""
+    attachments = _cell_attachments(cell)
     for attempt in range(5):
         port = _free_port()
         writer = CaptureWriter(capture, metadata_for(f"127.0.0.1:{port}", f"{upstream[0]}:{upstream[1]}",
                                                       demo="true", cell=str(cell), sim_speedup=str(speedup)))
+        for a in attachments:
+            writer.add_attachment(a.name, a.media_type, a.data)
         proxy = Proxy(("127.0.0.1", port), upstream, [RecorderTap(writer)])
         try:
             await proxy.start()

@@ -32,7 +32,7 @@ responsibilities:
   client: {label: the PLC / robot program, text: "the client sent something the API does not accept, or in the wrong order"}
   controller: {label: the controller, text: "the controller (its firmware or configuration) answered against the API"}
   cell-model: {label: the cell model, text: "the cell model (cell.yaml, URDF, targets) does not match the real cell"}
-  capture: {label: the capture, text: "the recording itself is damaged or incomplete: record again"}
+  capture: {label: the capture, text: "the recording is damaged, incomplete or does not show enough (no joint samples during a move): record again, with --observe-joints where paths matter"}
   spec-drift: {label: the API spec (spec drift), text: "the controller behaves differently from rules/; check the firmware version or run spec-diff"}
 families:
   RP1: client

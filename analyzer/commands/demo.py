@@ -30,7 +30,7 @@ def demo(
     from analyzer.demo import default_capture_path, record_demo
     from analyzer.protocol.spec import SpecError, load_spec
     from analyzer.report import render_report
-    from analyzer.report.data import from_session
+    from analyzer.report.data import cell_reference, from_session, report_findings
 
     try:
         spec = load_spec()
@@ -39,7 +39,7 @@ def demo(
         rec = asyncio.run(record_demo(capture, spec, speedup))
         typer.echo("demo: checking the capture, with the kinematic replay through the demo cell ...")
         cell = load_cell(rec.cell)
-        result = check_capture([capture], spec, capture=str(capture), cell=cell)
+        result = check_capture([capture], spec, capture=str(capture), cell=cell, every=True)
     except (CaptureError, SpecError, CellError) as e:
         fail(str(e))
     except OSError as e:
@@ -49,8 +49,12 @@ def demo(
     from analyzer.kinematics.report import to_report
 
     kin = to_report(result.replay, cell, "demo cell") if result.replay is not None else None
-    data = from_session(result.session, str(capture), [g.to_json() for g in groups], kinematics=kin)
-    data.cell_arg = str(rec.cell)
+    data = from_session(result.session, str(capture), report_findings(result), kinematics=kin)
+    from analyzer.cell.bundle import bundle_of
+
+    b = bundle_of(cell)  # the recording stored it (record --cell does the same)
+    data.cell = cell_reference(str(capture), {"name": b.name, "digest": b.digest, "attached": True}, None)
+    data.cell_arg = None
     out = reports / f"{capture.stem}.html"
     try:
         render_report(data, out)

@@ -215,7 +215,6 @@ def build_report_data(
     the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own.
     `cell_info`: how the cell model is named (`name`, `digest`, `attached`, `path` of the --cell file)."""
     from analyzer.capture import resolve_capture_paths
-    from analyzer.checks.output import finding_json
     from analyzer.checks.run import check_capture
     from analyzer.protocol.spec import load_spec
 
@@ -227,15 +226,7 @@ def build_report_data(
         from analyzer.kinematics.report import to_report
 
         kinematics = to_report(result.replay, cell, info.get("name") or cell_arg)
-    if findings is None:
-        found = []
-        for g in result.groups.sorted():
-            f = finding_json(g, spec)
-            if g.every is not None and g.count > 1:
-                f["every"] = [(o.connection, o.line, o.time_ns) for o in g.every]
-            found.append(f)
-    else:
-        found = [dict(f) for f in findings]
+    found = report_findings(result) if findings is None else [dict(f) for f in findings]
     assert result.session is not None
     data = from_session(result.session, capture, found, kinematics=kinematics, cell_note=cell_note,
                         problems=problems, n_paths=len(paths))
@@ -244,6 +235,20 @@ def build_report_data(
         data.cell = cell_reference(capture, info, cell_arg)
         data.cell_arg = data.cell.get("ref")
     return data
+
+
+def report_findings(result: Any) -> list[dict[str, Any]]:
+    """A check result's groups as the report takes them: the JSON contract (with `responsibility`) plus
+    `every` occurrence (connection, line, time_ns) when the check kept them (`check_capture(every=True)`)."""
+    from analyzer.checks.output import finding_json
+
+    found = []
+    for g in result.groups.sorted():
+        f = finding_json(g, result.spec)
+        if g.every is not None and g.count > 1:
+            f["every"] = [(o.connection, o.line, o.time_ns) for o in g.every]
+        found.append(f)
+    return found
 
 
 def cell_reference(capture: str, info: Mapping[str, Any], cell_arg: str | None) -> dict[str, Any]:

@@ -693,6 +693,7 @@
     if (!xs.length) return h("p", { class: "note", text: "no geometry" });
     var minx = Math.min.apply(null, xs), maxx = Math.max.apply(null, xs), miny = Math.min.apply(null, ys), maxy = Math.max.apply(null, ys);
     var w = Math.max(1, maxx - minx), hh = Math.max(1, maxy - miny), m = Math.max(w, hh) * 0.1;
+    maxy += Math.max(w, hh) / 28 * 1.2; hh = Math.max(1, maxy - miny);
     var axes = c.view === "XY" ? ["x", "y"] : ["x", "z"];
     // y up: flip with a transform so the picture reads like a side (XZ) or top (XY) view; text is drawn unflipped
     var svg = s("svg", { width: "100%", viewBox: (minx - m) + " " + (-(maxy + m)) + " " + (w + 2 * m) + " " + (hh + 2 * m), class: "snap",
@@ -704,7 +705,8 @@
       var hit = c.obstacle && names[i] === c.obstacle;
       g.appendChild(s("rect", { x: b[0], y: b[1], width: b[2], height: b[3], fill: hit ? "#eab3ab" : "#f3d3cf", stroke: "#a8322a", "stroke-width": hit ? sw * 2.5 : sw },
         title((names[i] || "obstacle") + (hit ? " (hit)" : "") + ": " + fmtNum(b[2]) + " × " + fmtNum(b[3]) + " mm")));
-      if (names[i]) labels.appendChild(s("text", { x: b[0] + sw * 2, y: -(b[1] + b[3]) + fs * 1.1, "font-size": fs, fill: "#7a2a22", "font-weight": hit ? 700 : 400, text: names[i] }));
+      // the name just above the box, so the contact dot inside it never hides it
+      if (names[i]) labels.appendChild(s("text", { x: b[0], y: -(b[1] + b[3]) - fs * 0.35, "font-size": fs, fill: "#7a2a22", "font-weight": hit ? 700 : 400, text: names[i] }));
     });
     c.segments.forEach(function (q) { g.appendChild(s("line", { x1: q[0], y1: q[1], x2: q[2], y2: q[3], stroke: "#2f5d8a", "stroke-width": sw * 4, "stroke-linecap": "round" })); });
     if (c.contact) g.appendChild(s("circle", { cx: c.contact[0], cy: c.contact[1], r: sw * 5, fill: "#a8322a" }, title("contact near " + fmtNum(c.contact[0]) + ", " + fmtNum(c.contact[1]) + " mm")));
