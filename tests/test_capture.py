@@ -183,3 +183,18 @@ def test_attachments_go_into_every_rotated_file(tmp_path: Path) -> None:
         assert [(a.name, a.data) for a in atts] == [("cell/cell.yaml", b"units: {length: mm}\n")], p
     back = [r for r in read_records(w.paths) if isinstance(r, LineRecord)]
     assert len(back) == 400  # attachments are not records
+
+
+def test_extract_cell_stays_inside_its_directory(tmp_path: Path) -> None:
+    from analyzer.capture.attachments import extract_cell
+    from analyzer.capture.format import MEDIA_CELL
+
+    w = CaptureWriter(tmp_path / "a.mcap", {"listen": "a:1", "upstream": "b:2"})
+    w.add_attachment("cell/cell.yaml", MEDIA_CELL, b"x: 1\n")
+    w.add_attachment("cell/../../evil.txt", "text/plain", b"no")
+    w.add_attachment("cell/meshes/part.stl", "model/stl", b"solid")
+    w.close()
+    dest = tmp_path / "out" / "cell"
+    assert extract_cell([tmp_path / "a.mcap"], dest) == dest.resolve() / "cell.yaml"
+    assert (dest / "meshes" / "part.stl").read_bytes() == b"solid"
+    assert not (tmp_path / "evil.txt").exists() and not (tmp_path / "out" / "evil.txt").exists()
