@@ -194,3 +194,5 @@ def test_record_cell_is_stored_and_used_by_check_and_report(tmp_path: Path, echo
     assert res.returncode == 0, res.stderr
     page = (tmp_path / "r.html").read_text("utf-8")
     assert "(stored in the capture)" in page and "the capture carries it, no --cell needed" in page
+    res = _cli("info", "cap.mcap", cwd=tmp_path)
+    assert b"attachments: 2" in res.stdout and b"cell/cell.yaml  application/x-rapidplan-cell+yaml" in res.stdout

@@ -81,6 +81,11 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
         f"lines: client→controller {lines[Direction.CLIENT]}  controller→client {lines[Direction.CONTROLLER]}"
     )
     typer.echo(f"gaps: {gaps} ({lost} lines not recorded)")
+    from analyzer.capture.attachments import read_attachments
+
+    atts = read_attachments(paths[0]) if paths else []
+    if atts:
+        typer.echo(f"attachments: {len(atts)}" + "".join(f"\n  {a.name}  {a.media_type}  {len(a.data):,} bytes" for a in atts))
     if topics:
         typer.echo("topics:")
         for name, n in topics.most_common():
