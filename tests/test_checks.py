@@ -43,7 +43,7 @@ def test_registry_matches_catalog(spec: ApiSpec) -> None:
 _SPEC = load_spec()
 _CATALOG = _SPEC.catalog.rules
 # The keys of a catalog entry; anything else (such as the old `kind: description`) is a mistake.
-_ENTRY_KEYS = {"code", "symbol", "severity", "rationale", "section", "live", "bad", "good", "cell"}
+_ENTRY_KEYS = {"code", "symbol", "severity", "rationale", "section", "live", "bad", "good", "cell", "responsibility"}
 
 
 @pytest.fixture(scope="module")
