@@ -445,6 +445,7 @@ rules:
   - code: RP218
     symbol: ip-default-through-proxy
     severity: warning
+    responsibility: client
     rationale: "set_ip_default makes a setting the default for new sockets from the same client IP (section 6.1, SetResponseType/SetUnits). Through `record` every client reaches the controller from the proxy's one address, so the default reaches clients from other addresses too. Confidence documented: the per-IP rule is documented, and the capture's metadata (client_source) and connection events say the controller saw one address for several clients."
     section: '6.1'
     live: true
