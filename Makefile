@@ -4,61 +4,74 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-NATIVE := $(VENV)/.native
-# The compiled core (analyzer/native.py): rebuilt when a source of its packages changes. Without a C compiler
-# the build fails, says so, and everything runs as plain Python.
-NATIVE_SRC := $(wildcard analyzer/protocol/*.py analyzer/capture/*.py analyzer/checks/*.py) analyzer/native.py
+# The wheel, as `pip install .` builds it: with the compiled core (setup.py, mypyc) where there is a C compiler,
+# else pure Python. Installed into a venv of its own, where the suite runs against it; .venv stays the editable
+# dev loop (pure modules: an edit takes effect at once).
+WHEEL_VENV := .venv-wheel
+WPY := $(WHEEL_VENV)/bin/python
+NATIVE := $(WHEEL_VENV)/.wheel
+WHEEL_SRC := $(wildcard analyzer/*.py analyzer/*/*.py analyzer/*/*/* analyzer/*/*/*/* rules/*.yaml docs/*.md) \
+	setup.py pyproject.toml
+# The suite runs from here, where `tests` is found but `analyzer` is not: it is imported from the installed wheel.
+WHEEL_RUN := build/wheel-test
 # The tests of the compiled modules, run a second time on the pure-Python modules.
 CORE_TESTS := tests/test_framer.py tests/test_inline_yaml.py tests/test_parse.py tests/test_validate.py \
 	tests/test_spec.py tests/test_vectors.py tests/test_modes.py tests/test_capture.py tests/test_damaged_captures.py \
 	tests/test_checks.py tests/test_checks_golden.py tests/test_checks_modes.py tests/test_checks_bounds.py
 
-.PHONY: demo test lint venv clean bench native pure
+.PHONY: demo test lint venv clean bench native
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
+	@# compiled files an in-place build of an older checkout left: they would hide the sources beside them
+	find analyzer \( -name '*.so' -o -name '*.pyd' -o -name '_native.json' \) -delete
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
 venv: $(STAMP)
 
-$(NATIVE): $(STAMP) $(NATIVE_SRC)
-	@echo "building the compiled core (mypyc, about a minute)"
-	@touch $(NATIVE).new  # before the build: a source saved during it is newer, and is built next time
-	@RAPIDPLAN_PURE=1 $(PY) -c 'import sys, analyzer.native as n; sys.exit(n.main(["build"]))'; rc=$$?; \
-	  if [ $$rc -eq 3 ]; then echo "WARNING: no compiled core on this machine; the pure-Python modules run" \
-	  "(slower, same results)" >&2; elif [ $$rc -ne 0 ]; then rm -f $(NATIVE).new; exit $$rc; fi
-	@mv $(NATIVE).new $(NATIVE)
+$(WHEEL_VENV)/.venv: pyproject.toml
+	rm -rf $(WHEEL_VENV)
+	$(PYTHON) -m venv $(WHEEL_VENV)
+	$(WPY) -m pip install --quiet --upgrade pip
+	touch $@
+
+# Build the wheel (the compiled core: a minute or more) and install it, with its test extra, into the clean venv.
+$(NATIVE): $(WHEEL_VENV)/.venv $(WHEEL_SRC)
+	@echo "building the wheel with the compiled core (mypyc; a few minutes on a slow machine)"
+	rm -rf dist
+	$(PY) -m pip wheel --no-deps --quiet -w dist .
+	$(WPY) -m pip install --quiet --force-reinstall --no-deps dist/*.whl
+	$(WPY) -m pip install --quiet "$$(ls dist/*.whl)[test]"
+	mkdir -p $(WHEEL_RUN) && ln -sfn ../../tests $(WHEEL_RUN)/tests
+	touch $@
 
 native: $(NATIVE)
 
-# Remove the compiled core until the next `make native` (which demo, test and bench run). To run the pure
-# modules with a core built, set RAPIDPLAN_PURE=1.
-pure:
-	find analyzer \( -name '*.so' -o -name '*.pyd' -o -name '_native.json' \) -delete
-	rm -f $(NATIVE)
-
 demo: $(NATIVE)
-	$(VENV)/bin/rapidplan-analyzer demo
+	$(WHEEL_VENV)/bin/rapidplan-analyzer demo
 
-# Lint and types first (fast), then the whole suite. pytest's exit code 5 (no tests collected) is a failure.
-# The suite runs on the compiled core when there is one, then the core's own tests run on the pure modules too.
-test: $(NATIVE)
-	$(VENV)/bin/ruff check analyzer tests bench
+# Lint and types first (fast), then the whole suite against the installed wheel (the compiled core when this
+# machine has a C compiler), then the core's own tests again on the pure modules of the same install
+# (RAPIDPLAN_PURE=1). pytest's exit code 5 (no tests collected) is a failure.
+PYTEST := ../../$(WPY) -m pytest -c ../../pyproject.toml --rootdir ../.. -q -p no:cacheprovider
+test: $(STAMP) $(NATIVE)
+	$(VENV)/bin/ruff check analyzer tests bench setup.py
 	$(VENV)/bin/mypy
-	$(PY) -c 'import analyzer.native as n; n.main(["status"])'
-	$(PY) -m pytest -q -p no:cacheprovider; rc=$$?; \
+	$(WHEEL_VENV)/bin/rapidplan-analyzer --version
+	cd $(WHEEL_RUN) && $(PYTEST); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "no tests ran: failing" >&2; exit 1; fi; exit $$rc
-	RAPIDPLAN_PURE=1 $(PY) -m pytest -q -p no:cacheprovider $(CORE_TESTS); rc=$$?; \
+	cd $(WHEEL_RUN) && RAPIDPLAN_PURE=1 $(PYTEST) $(CORE_TESTS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "no tests ran: failing" >&2; exit 1; fi; exit $$rc
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check analyzer tests bench
+	$(VENV)/bin/ruff check analyzer tests bench setup.py
 	$(VENV)/bin/mypy
 
 bench: $(NATIVE)
-	$(PY) bench/parse.py
+	$(WPY) bench/parse.py
 
-clean: pure
-	rm -rf $(VENV) build dist *.egg-info
+clean:
+	rm -rf $(VENV) $(WHEEL_VENV) build dist *.egg-info
+	find analyzer \( -name '*.so' -o -name '*.pyd' -o -name '_native.json' \) -delete

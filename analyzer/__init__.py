@@ -5,6 +5,6 @@ from analyzer import native as _native
 __version__ = "0.1.0"
 API_VERSION = "2.4"
 
-# Before any other module of the package is imported: load the compiled core only when it is complete and
-# newer than its sources (analyzer/native.py).
+# Before any other module of the package is imported: RAPIDPLAN_PURE=1 keeps an installed compiled core from
+# loading (analyzer/native.py).
 _native.select()

@@ -1,10 +1,11 @@
 """End-to-end speed of `check`: capture paths -> findings, against a naive mcap + yaml.CBaseLoader baseline.
 
-One command: `.venv/bin/python bench/check.py [LINES]` (default 1,000,000; `make native` first for the
-compiled core, `RAPIDPLAN_PURE=1` to time the pure-Python modules; the JSON's `core` says which ran). It writes a synthetic capture with
-the real CaptureWriter (a realistic mix on 4 connections: moves with seq, Feedback and DelayedResponse, joint
-and mode queries, one connection in CSV, a few formation mistakes and failed requests), then times, each in a
-fresh process so peak memory is its own:
+One command: `python bench/check.py [LINES]` (default 1,000,000) with the Python of an install of the package:
+`pip install .` (or `make native`, then `.venv-wheel/bin/python`) has the compiled core where a C compiler is
+present, and `RAPIDPLAN_PURE=1` times its pure-Python modules; the JSON's `core` says which ran. It writes a
+synthetic capture with the real CaptureWriter (a realistic mix on 4 connections: moves with seq, Feedback and
+DelayedResponse, joint and mode queries, one connection in CSV, a few formation mistakes and failed requests),
+then times, each in a fresh process so peak memory is its own:
 - ours: `check_capture` as `check --format json` runs it (reader, check_line / parse_reply, reply lifecycle,
   every rule); and again with the Session tables that `--format text` and the report add
 - baseline: `mcap.reader` over every message + `json.loads` + `yaml.load(text, CBaseLoader)`, nothing else.
@@ -13,6 +14,7 @@ The last line is one JSON object.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import random
 import resource
@@ -22,7 +24,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+if importlib.util.find_spec("analyzer") is None:  # not installed: run the checkout's (pure) modules
+    sys.path.insert(0, str(ROOT))
 
 TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
 
@@ -116,6 +119,7 @@ def measure(which: str, path: Path) -> None:
         r = check_capture([path], load_spec(), session=which == "ours-text")
         lines = r.lines
         extra = {"findings": r.groups.total, "groups": len(r.groups), "core": native.state,
+                 "analyzer": str(Path(native.__file__).parent),
                  "counts": {k.label: v for k, v in r.counts().items()}}
     else:
         import yaml
@@ -157,7 +161,7 @@ def main() -> None:
     lps = ours["lines"] / ours["seconds"]
     blps = base["lines"] / base["seconds"]
     tlps = text["lines"] / text["seconds"]
-    print(f"core: {ours['core']} (analyzer/native.py; RAPIDPLAN_PURE=1 times the pure-Python modules)")
+    print(f"core: {ours['core']} from {ours['analyzer']} (RAPIDPLAN_PURE=1 times the pure-Python modules)")
     print(f"ours:     {ours['lines']:>9,} lines in {ours['seconds']:.2f} s = {lps:>9,.0f} lines/s, "
           f"peak {ours['rss_mb']:.0f} MB; {ours['findings']} findings in {ours['groups']} groups {ours['counts']}")
     print(f"  +tables {text['lines']:>9,} lines in {text['seconds']:.2f} s = {tlps:>9,.0f} lines/s, "
