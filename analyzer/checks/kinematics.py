@@ -11,12 +11,14 @@ See docs/kinematics.md.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from analyzer.checks.checker import Context
 from analyzer.checks.events import ReplyEvent, RequestEvent, SettingEvent
 from analyzer.checks.registry import rule
-from analyzer.kinematics.replay import KinematicReplay
+
+if TYPE_CHECKING:  # loaded by install(), only when a cell is given: it brings numpy, pinocchio and coal
+    from analyzer.kinematics.replay import KinematicReplay
 
 RP4_SYMBOLS = (
     "joint-limit-violation", "collision", "clearance-below-margin", "tcp-pose-mismatch", "goal-not-reached",
@@ -37,6 +39,8 @@ def install(ctx: Context, hooks: dict[str, list[Callable[[Context, Any], None]]]
     """Attach a replay for `ctx.cell` to a checker's hook table (called by Checker when a cell is given)."""
     if ctx.cell is None:
         return
+    from analyzer.kinematics.replay import KinematicReplay
+
     ctx.kinematics = _State(KinematicReplay(ctx.cell, ctx.spec))
     hooks.setdefault("request", []).insert(0, _on_request)
     hooks.setdefault("reply", []).insert(0, _on_reply)

@@ -595,7 +595,8 @@ def _catalog(raw: object, filename: str) -> Catalog:
 def _read_yaml(path: Path) -> object:
     try:
         with path.open("rb") as fh:
-            return yaml.safe_load(fh)
+            # libyaml's C loader when PyYAML has it: rules/ in 0.1 s, not 0.9 s (most of `check`'s start-up)
+            return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except OSError as exc:
         raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
     except yaml.YAMLError as exc:
