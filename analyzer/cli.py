@@ -6,15 +6,17 @@ function, so `--help` and light commands start fast.
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
 
-from analyzer.commands import batch, check, demo, diff, export, info, record, replay, report, rules, sim
+from analyzer.commands import batch, check, demo, diff, docs, export, info, record, replay, report, rules, sim
 
 app = typer.Typer(
     name="rapidplan-analyzer",
     help="Record, validate, replay and report RapidPlan 2.4 ASCII API traffic.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,  # --install-completion / --show-completion for bash, zsh, fish, PowerShell
     pretty_exceptions_enable=False,
 )
 
@@ -31,6 +33,30 @@ app.command("spec-diff")(check.spec_diff)
 app.command("replay")(replay.replay)
 app.command("diff")(diff.diff)
 app.command("batch")(batch.batch)
+app.command("docs")(docs.docs)
+
+
+def version_line() -> str:
+    """`rapidplan-analyzer 0.1.0 (RapidPlan API 2.4; compiled core ...; Python 3.11.7)`: which core runs."""
+    import platform
+
+    from analyzer import API_VERSION, __version__, native
+
+    return (f"rapidplan-analyzer {__version__} (RapidPlan API {API_VERSION}; {native.describe()}; "
+            f"Python {platform.python_version()})")
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(version_line())
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(version: Annotated[bool, typer.Option(
+        "--version", callback=_version, is_eager=True, help="print the version and which core runs, and exit")
+        ] = False) -> None:
+    """Record, validate, replay and report RapidPlan 2.4 ASCII API traffic."""
 
 
 def main() -> None:

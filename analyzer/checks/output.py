@@ -11,6 +11,7 @@ import analyzer
 from analyzer.checks.finding import Finding, FindingGroup
 from analyzer.checks.run import CheckResult
 from analyzer.protocol.spec import RuleMeta, Severity
+from analyzer.term import plural
 
 FORMATS = ("text", "json", "junit", "sarif")
 _SARIF_LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
@@ -92,9 +93,9 @@ def write_text(result: CheckResult, out: IO[str], color: bool = False) -> None:
                 con.print(f"      [dim]{other[0]}[/] {escape(other[1][:300])}")
     s = summary(result)
     verdict = "[bold red]FAIL[/]" if s["error"] else "[bold green]OK[/]"
-    con.print(f"{verdict} {result.capture}: {s['lines']} lines, {s['requests']} requests, {s['connections']} "
-              f"connections; {s['error']} errors, {s['warning']} warnings, {s['info']} info"
-              f" ({len(groups)} distinct findings)")
+    con.print(f"{verdict} {result.capture}: {plural(s['lines'], 'line')}, {plural(s['requests'], 'request')}, "
+              f"{plural(s['connections'], 'connection')}; {plural(s['error'], 'error')}, "
+              f"{plural(s['warning'], 'warning')}, {s['info']} info ({plural(len(groups), 'distinct finding')})")
 
 
 def _where_last(g: FindingGroup) -> str:

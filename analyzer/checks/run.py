@@ -15,6 +15,7 @@ from analyzer.protocol.spec import ApiSpec, Severity
 
 if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) never imports: 0.5 s of its start
     from analyzer.capture.session import Session
+    from analyzer.capture.summary import Progress
     from analyzer.checks.specdiff import SpecDiff
 
 
@@ -54,11 +55,13 @@ class CheckResult:
 
 
 def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | None = None, capture: str = "",
-                  session: bool = True, cell: Any = None, spec_diff: bool = False) -> CheckResult:
+                  session: bool = True, cell: Any = None, spec_diff: bool = False,
+                  progress: Progress | None = None) -> CheckResult:
     """Check the files of one capture; CaptureError propagates for files that cannot be read at all.
 
     `spec_diff` (the fleet batch) also collects spec-diff's rows in the same pass, through the checker's observer
-    slot, which the Session tables need otherwise: it requires `session=False` and every RP3xx rule enabled."""
+    slot, which the Session tables need otherwise: it requires `session=False` and every RP3xx rule enabled.
+    `progress(paths, records)` wraps the record stream (the CLI's progress bar)."""
     meta = read_metadata(paths)
     builder = None
     if session:
@@ -86,6 +89,8 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     feed = checker.feed
     add = groups.add
     records = read_records(paths, report)
+    if progress is not None:
+        records = iter(progress(paths, records))
     first_ns = None
     for r in records:  # the first record alone, for its time; the loop below stays as lean as it was
         first_ns = r.time_ns

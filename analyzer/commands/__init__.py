@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import typer
 
 if TYPE_CHECKING:
+    from analyzer.capture.summary import Progress
     from analyzer.protocol.spec import ApiSpec
 
 
@@ -38,3 +39,22 @@ def load_rules(overlay: Path | None = None) -> ApiSpec:
     except SpecError as e:
         fail(str(e))
         raise  # unreachable: fail() exits
+
+
+def progress(description: str) -> Progress | None:
+    """A progress bar on stderr (records, records/s, ETA) for reading a capture, or None where none is drawn
+    (stderr is not an interactive terminal). It appears only once the reading has taken over a second."""
+    import sys
+
+    from analyzer.term import Progress as Bar
+    from analyzer.term import is_interactive
+
+    if not is_interactive(sys.stderr):
+        return None
+
+    def track(paths, records):  # type: ignore[no-untyped-def]
+        from analyzer.capture.summary import record_count
+
+        return Bar(description, lambda: record_count(paths), unit="records").track(records)
+
+    return track

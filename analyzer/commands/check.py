@@ -5,7 +5,8 @@ from typing import Annotated, Any
 
 import typer
 
-from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules, progress
+from analyzer.term import use_color
 
 
 def check(
@@ -54,14 +55,15 @@ def check(
             fail(str(e))
     try:
         # Only the text format shows each finding's counterpart line; CI formats skip the Session tables.
-        result = check_capture(paths, spec, cfg, capture, session=fmt == "text", cell=cell_model)
+        result = check_capture(paths, spec, cfg, capture, session=fmt == "text", cell=cell_model,
+                               progress=progress("checking"))
     except (CaptureError, ConfigError, SpecError, RegistryError) as e:
         fail(str(e))
     except OSError as e:
         fail(f"{capture}: cannot read ({e.strerror or e})")
     try:
         if output is None:
-            write(result, fmt, sys.stdout, color=sys.stdout.isatty())
+            write(result, fmt, sys.stdout, color=use_color(sys.stdout))
         else:
             output.parent.mkdir(parents=True, exist_ok=True)
             with output.open("w", encoding="utf-8") as fh:
@@ -83,7 +85,7 @@ def spec_diff(
     rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP)] = None,
 ) -> None:
     """Report what the controller did where rules/ says assumed or inferred. Exit 0: everything observed agrees;
-    1: something disagrees; 2: unreadable input. See docs/spec-diff.md."""
+    1: something disagrees; 2: unreadable input. See `rapidplan-analyzer docs spec-diff`."""
     from analyzer.checks.run import tune_gc_for_batch
 
     tune_gc_for_batch()
@@ -110,7 +112,7 @@ def spec_diff(
         _write_overlay(diff, spec, write_overlay)
     try:
         if output is None:
-            write(diff, fmt, sys.stdout, color=sys.stdout.isatty())
+            write(diff, fmt, sys.stdout, color=use_color(sys.stdout))
         else:
             output.parent.mkdir(parents=True, exist_ok=True)
             with output.open("w", encoding="utf-8") as fh:

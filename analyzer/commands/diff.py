@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import fail, progress
 
 
 class DiffFormat(StrEnum):
@@ -28,8 +28,8 @@ LatencyFloor = Annotated[
 def diff(
     old: Annotated[str, typer.Argument(help="the original capture (file, directory or glob)")],
     new: Annotated[str, typer.Argument(help="the capture to compare with it (e.g. a replay)")],
-    format: Annotated[DiffFormat, typer.Option("--format", help="text or json")] = DiffFormat.TEXT,
-    output: Annotated[Path | None, typer.Option(help="write the result here instead of stdout")] = None,
+    format: Annotated[str, typer.Option("--format", help="text | json")] = "text",  # a <str>, as in check
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="write the result here instead of stdout")] = None,
     tolerance: Tolerances = None,
     latency_factor: LatencyFactor = None,
     latency_floor_ms: LatencyFloor = None,
@@ -47,16 +47,18 @@ def diff(
     from analyzer.replay.diff import config_from_options, diff_conversations, format_text, parse_replay_map
     from analyzer.replay.source import load_capture
 
+    if format not in tuple(DiffFormat):
+        fail(f"--format {format!r}: expected one of {', '.join(DiffFormat)}")
     try:
         config = config_from_options(tolerance or [], latency_factor, latency_floor_ms, feedback_tolerance)
         spec = load_spec()
-        a = load_capture(old, spec)
-        b = load_capture(new, spec)
+        a = load_capture(old, spec, progress("reading OLD"))
+        b = load_capture(new, spec, progress("reading NEW"))
     except (ValueError, CaptureError, SpecError) as e:
         fail(str(e))
     result = diff_conversations(a.conversation, b.conversation, spec, config, parse_replay_map(b.metadata),
                                 old, new, a.notes + b.notes)
-    text = json.dumps(result.to_json(), indent=2) if format is DiffFormat.JSON else format_text(result)
+    text = json.dumps(result.to_json(), indent=2) if format == DiffFormat.JSON else format_text(result)
     if output is not None:
         try:
             output.write_text(text + "\n")

@@ -1,11 +1,12 @@
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import fail, progress
 
 
 def export(
@@ -25,6 +26,7 @@ def export(
         GapRecord,
         LineRecord,
         ReadReport,
+        Record,
         read_records,
         resolve_capture_paths,
     )
@@ -34,6 +36,12 @@ def export(
     except CaptureError as e:
         fail(str(e))
     report = ReadReport()
+    bar = progress("exporting")
+
+    def records() -> Iterable[Record]:
+        stream = read_records(paths, report)
+        return stream if bar is None else bar(paths, stream)
+
     if raw:
         if connection is None:
             fail("--raw needs --connection N")
@@ -45,7 +53,7 @@ def export(
         gaps = 0
         seen = False
         try:
-            for r in read_records(paths, report):
+            for r in records():
                 if r.connection != connection:
                     continue
                 seen = True
@@ -71,7 +79,7 @@ def export(
         import pandas as pd
 
         lines, conns, gaps_rows = [], [], []
-        for r in read_records(paths, report):
+        for r in records():
             if type(r) is LineRecord:
                 ln = r.line
                 lines.append((r.connection, r.direction.value, ln.index, r.time_ns, ln.data.decode("latin-1"),

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
+from analyzer.term import is_interactive
 
 
 def record(
@@ -100,7 +101,7 @@ def record(
 
     err, stdout = ConsoleOut(sys.stderr, name="stderr"), ConsoleOut(sys.stdout, name="stdout")
     try:
-        result = run_record(listen_addr, upstream_addr, writer, live, networks,
+        result = run_record(listen_addr, upstream_addr, writer, live and is_interactive(), networks,
                             live_checker=live_checker, observe_hz=observe_joints,
                             max_connections=max_connections, idle_timeout=idle_timeout,
                             per_client_source=per_client_source, err=err, out=stdout)

@@ -9,8 +9,9 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import fail, progress
 from analyzer.commands.diff import LatencyFactor, LatencyFloor, Tolerances
+from analyzer.term import is_interactive, plural
 
 SIM_UPSTREAM = "sim"
 
@@ -69,7 +70,7 @@ def replay(
         fail(f"refusing to replay: {refusal}")  # before reading anything: nothing is connected
     try:
         spec = load_spec()
-        original = load_capture(capture, spec)
+        original = load_capture(capture, spec, progress("reading"))
         plan = plan_replay(original.conversation, capture, connection, Timing(timing.value), rate,
                            WaitPolicy(timeout_factor, timeout_min))
     except (CaptureError, SpecError, PlanError) as e:
@@ -93,7 +94,7 @@ def replay(
         )
         return CaptureWriter(out, meta)
 
-    console = LiveView() if live else PlainLog()
+    console = LiveView() if live and is_interactive() else PlainLog()  # a pipe or a log gets plain lines
     try:
         if speedup is None:  # a capture recorded from the simulator says how fast it ran; match it
             try:
@@ -109,9 +110,9 @@ def replay(
         fail(f"cannot replay: {upstream} refused every connection (or cannot be reached); the new capture "
              f"{result.files[0] if result.files else out} records the attempts")
     lateness = sorted(abs(s.sent_s - s.scheduled_s) for s in result.sent)
-    typer.echo(f"replayed {len(result.sent)} line(s) in {result.duration_s:.2f} s"
+    typer.echo(f"replayed {plural(len(result.sent), 'line')} in {result.duration_s:.2f} s"
                + (f", {result.not_sent} not sent (connection closed by the controller)" if result.not_sent else "")
-               + (f", {len(result.timeouts)} wait(s) timed out" if result.timeouts else "")
+               + (f", {plural(len(result.timeouts), 'wait')} timed out" if result.timeouts else "")
                + (f"; send time error p99 {lateness[int(0.99 * (len(lateness) - 1))] * 1e3:.3f} ms"
                   if lateness and plan.timing is Timing.RECORDED else ""), err=True)
     for f in result.files:
@@ -119,7 +120,8 @@ def replay(
     if result.recorder_error:
         typer.echo(f"rapidplan-analyzer: RECORDING FAILED during the run: {result.recorder_error}", err=True)
     try:
-        new = load_capture(str(result.files[0]) if len(result.files) == 1 else str(out), spec)
+        new = load_capture(str(result.files[0]) if len(result.files) == 1 else str(out), spec,
+                           progress("reading the replay"))
     except CaptureError as e:
         fail(f"cannot read the new capture back: {e}")
     diffed = diff_conversations(original.conversation, new.conversation, spec, config, list(order), capture,

@@ -6,7 +6,8 @@ from typing import Annotated, Any
 
 import typer
 
-from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules, progress
+from analyzer.term import plural
 
 
 def _default_out(capture: str) -> Path:
@@ -17,7 +18,7 @@ def _default_out(capture: str) -> Path:
 
 def report(
     capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
-    cell: Annotated[str | None, typer.Option("--cell", help="cell.yaml for the kinematics panel")] = None,
+    cell: Annotated[Path | None, typer.Option("--cell", help="cell.yaml for the kinematics panel")] = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", help="HTML file (default reports/<capture>.html)")] = None,
     findings: Annotated[Path | None, typer.Option(
         "--findings", help="show these findings (`check --format json` output) instead of checking again")] = None,
@@ -44,15 +45,16 @@ def report(
     if cell is not None:  # the same replay `check --cell` runs gives the kinematic panels
         from analyzer.cell import CellError, load_cell
 
-        if not Path(cell).is_file():
+        if not cell.is_file():
             fail(f"--cell {cell}: no such file")
         try:
             cell_model = load_cell(cell)
         except CellError as e:
             fail(str(e))
     try:
-        data = build_report_data(capture, given, cell=cell_model, cell_arg=cell,
-                                 spec=load_rules(rules_overlay) if rules_overlay is not None else None)
+        data = build_report_data(capture, given, cell=cell_model, cell_arg=None if cell is None else str(cell),
+                                 spec=load_rules(rules_overlay) if rules_overlay is not None else None,
+                                 progress=progress("checking"))
     except CaptureError as e:
         fail(str(e))
     if baseline is not None:
@@ -74,6 +76,6 @@ def report(
     diffed = ""
     if data.diff is not None:
         n = int(data.diff["summary"]["differences"])
-        diffed = f"; replay diff: {n} difference(s)" if n else "; replay diff: no differences"
-    typer.echo(f"report: {out}  {verdict}  ({counts['error']} errors, {counts['warning']} warnings, "
-               f"{counts['info']} info; {len(data.lines):,} lines{diffed})")
+        diffed = f"; replay diff: {plural(n, 'difference')}" if n else "; replay diff: no differences"
+    typer.echo(f"report: {out}  {verdict}  ({plural(counts['error'], 'error')}, {plural(counts['warning'], 'warning')}, "
+               f"{counts['info']} info; {plural(len(data.lines), 'line')}{diffed})")

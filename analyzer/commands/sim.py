@@ -21,7 +21,7 @@ def sim(
     rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP +
                                                        "; the simulator then answers as that firmware does")] = None,
 ) -> None:
-    """Run the RapidPlan 2.4 controller simulator (see docs/simulator.md)."""
+    """Run the RapidPlan 2.4 controller simulator (see `rapidplan-analyzer docs simulator`)."""
     import logging
 
     from analyzer.proxy.server import parse_hostport

@@ -195,6 +195,7 @@ def build_report_data(
     cell: Any = None,
     cell_arg: str | None = None,
     spec: Any = None,
+    progress: Any = None,  # analyzer.capture.summary.Progress: the CLI's progress bar
 ) -> ReportData:
     """Check a capture (file, directory or glob) and assemble the report's data: one pass of the checker gives
     the Session tables and the findings. `findings` (the JSON contract's dicts) replace the checker's own."""
@@ -204,7 +205,7 @@ def build_report_data(
 
     paths = resolve_capture_paths(capture)
     spec = spec or load_spec()
-    result = check_capture(paths, spec, config, capture=capture, cell=cell)
+    result = check_capture(paths, spec, config, capture=capture, cell=cell, progress=progress)
     if cell is not None and kinematics is None and result.replay is not None:
         from analyzer.kinematics.report import to_report
 
