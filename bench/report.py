@@ -6,6 +6,10 @@ Writes the capture with CaptureWriter (a busy session: Move/Response/Feedback/De
 connections), then times `build_report_data` (the checker's one pass + the report's tables) and `render_report`
 separately, and prints the HTML size. With --browser it also opens the file in /usr/bin/chromium and times until
 the conversation view shows rows. Last line: {"bench": "report", "lines": ..., "seconds": ..., "html_mb": ...}.
+
+Writing the corpus is set-up, not the measurement, and must finish on any machine: it keeps the writer thread's
+backlog bounded (it waits while the thread is more than BACKLOG records behind), so closing the file only waits
+for that tail, never for a million queued records; the figures say how long it took and at what rate.
 """
 
 from __future__ import annotations
@@ -16,9 +20,52 @@ import tempfile
 import time
 from pathlib import Path
 
+from analyzer import native
+from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.capture.writer import CaptureWriter
 from analyzer.checks.run import tune_gc_for_batch
+from analyzer.protocol.framer import Line, Terminator
 from analyzer.report import build_report_data, render_report
-from analyzer.report.sample import big_script, write_script
+from analyzer.report.sample import CONTROLLER, T0, Step, big_script
+
+BACKLOG = 20_000  # records the writer thread may be behind before the corpus writer waits for it
+
+
+def write_corpus(path: Path, script: list[Step], step_ns: int) -> float:
+    """The capture `write_script` writes, at the pace the writer thread sustains; returns the wait time."""
+    w = CaptureWriter(path, {"listen": "0.0.0.0:9000", "upstream": CONTROLLER}, queue_size=4 * BACKLOG,
+                      queue_bytes=1 << 30)
+    conns = sorted({c for c, _, _ in script})
+    client = {c: f"10.0.0.{20 + c}:5{c:04d}" for c in conns}
+    submitted, waited = 0, 0.0
+    t = T0
+
+    def written() -> int:
+        return sum(w.stats.lines.values()) + w.stats.events + w.stats.gaps
+
+    for c in conns:
+        w.submit(ConnectionEvent(c, t, ConnectionEventKind.OPEN, client[c], CONTROLLER))
+        submitted += 1
+    index: dict[tuple[int, str], int] = {}
+    for c, d, text in script:
+        t += step_ns
+        index[(c, d)] = index.get((c, d), 0) + 1
+        data = text.rstrip("\n").encode("latin-1")
+        term = Terminator.LF if text.endswith("\n") else Terminator.CRLF
+        w.submit(LineRecord(c, Direction(d), t, Line(index[(c, d)], data, term, oversize=len(data) >= 2048)))
+        submitted += 1
+        if submitted - written() > BACKLOG:
+            t0 = time.perf_counter()
+            while submitted - written() > BACKLOG // 2 and w.error is None:
+                time.sleep(0.005)
+            waited += time.perf_counter() - t0
+    for c in conns:
+        t += step_ns
+        w.submit(ConnectionEvent(c, t, ConnectionEventKind.CLOSE, client[c], CONTROLLER, ClosedBy.CLIENT, "eof"))
+    w.close(timeout=3600.0)  # only the bounded tail is left to write
+    if w.error or w.stats.lines_lost:
+        raise SystemExit(f"bench/report.py: the corpus was not written whole: {w.error or w.stats.lines_lost}")
+    return waited
 
 
 def open_in_browser(path: Path) -> float:
@@ -48,7 +95,7 @@ def main() -> None:
         d.mkdir(parents=True, exist_ok=True)
         cap, out = d / "bench.mcap", d / "bench.html"
         t = time.perf_counter()
-        write_script(cap, list(big_script(a.lines)), step_ns=1_000_000)
+        waited = write_corpus(cap, list(big_script(a.lines)), step_ns=1_000_000)
         t_write = time.perf_counter() - t
         t = time.perf_counter()
         tune_gc_for_batch()  # as the report command runs it
@@ -58,13 +105,15 @@ def main() -> None:
         render_report(data, out)
         t_render = time.perf_counter() - t
         mb = out.stat().st_size / 1e6
-        print(f"capture written in {t_write:.1f} s ({cap.stat().st_size / 1e6:.1f} MB, {len(data.lines):,} lines, "
-              f"{len(data.findings)} finding groups, {len(data.moves):,} moves)")
+        print(f"capture written in {t_write:.1f} s ({len(data.lines) / t_write:,.0f} lines/s; {waited:.1f} s of it "
+              f"waiting for the writer thread), {cap.stat().st_size / 1e6:.1f} MB, {len(data.lines):,} lines, "
+              f"{len(data.findings)} finding groups, {len(data.moves):,} moves")
         print(f"check + tables {t_data:.1f} s, render {t_render:.1f} s, html {mb:.1f} MB")
         if a.browser:
             print(f"opened in chromium until rows show: {open_in_browser(out):.1f} s")
         print(json.dumps({"bench": "report", "lines": len(data.lines), "seconds": round(t_data + t_render, 2),
-                          "html_mb": round(mb, 2)}))
+                          "check_tables_s": round(t_data, 2), "render_s": round(t_render, 2), "html_mb": round(mb, 2),
+                          "corpus_write_s": round(t_write, 1), "core": native.describe()}))
 
 
 if __name__ == "__main__":
