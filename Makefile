@@ -40,12 +40,13 @@ $(WHEEL_VENV)/.venv: pyproject.toml
 # Build the wheel (the compiled core: a minute or more) and install it, with its test extra, into the clean venv.
 $(NATIVE): $(WHEEL_VENV)/.venv $(WHEEL_SRC)
 	@echo "building the wheel with the compiled core (mypyc; a few minutes on a slow machine)"
+	@touch $@.new  # before the build: a source saved during it is newer, and is built next time
 	rm -rf dist
 	$(PY) -m pip wheel --no-deps --quiet -w dist .
 	$(WPY) -m pip install --quiet --force-reinstall --no-deps dist/*.whl
 	$(WPY) -m pip install --quiet "$$(ls dist/*.whl)[test]"
 	mkdir -p $(WHEEL_RUN) && ln -sfn ../../tests $(WHEEL_RUN)/tests
-	touch $@
+	@mv $@.new $@
 
 native: $(NATIVE)
 

@@ -36,18 +36,10 @@ app.command("batch")(batch.batch)
 app.command("docs")(docs.docs)
 
 
-def version_line() -> str:
-    """`rapidplan-analyzer 0.1.0 (RapidPlan API 2.4; compiled core ...; Python 3.11.7)`: which core runs."""
-    import platform
-
-    from analyzer import API_VERSION, __version__, native
-
-    return (f"rapidplan-analyzer {__version__} (RapidPlan API {API_VERSION}; {native.describe()}; "
-            f"Python {platform.python_version()})")
-
-
 def _version(value: bool) -> None:
     if value:
+        from analyzer.commands import version_line
+
         typer.echo(version_line())
         raise typer.Exit()
 

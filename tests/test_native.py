@@ -51,7 +51,7 @@ def test_pure_env_loads_every_module_from_source() -> None:
 
 
 def test_version_says_which_core_runs() -> None:
-    from analyzer.cli import version_line
+    from analyzer.commands import version_line
 
     line = version_line()
     assert line.startswith(f"rapidplan-analyzer {analyzer.__version__} ")

@@ -85,3 +85,22 @@ def test_invalid_yaml_names_the_line(tmp_path: Path) -> None:
     (tmp_path / CATALOG_FILE).write_text("rules: []\n")
     with pytest.raises(SpecError, match=r"rapidplan-2.4.yaml: line \d+"):
         load_spec(tmp_path)
+
+
+def test_rules_are_parsed_once_per_content(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from analyzer.protocol import rules_cache
+
+    monkeypatch.setenv(rules_cache.CACHE_ENV, str(tmp_path / "cache"))
+    src = tmp_path / "a.yaml"
+    src.write_text("commands: {Move: {args: [1, 2.5, x]}}\nflag: true\n")
+    first = rules_cache.load_yaml(src)
+    assert first == yaml.safe_load(src.read_text())
+    (entry,) = (tmp_path / "cache").glob("a-*.marshal")
+    assert rules_cache.load_yaml(src) == first  # read back from the cache
+    src.write_text("commands: {}\n")  # an edit is a different key: never the stale document
+    assert rules_cache.load_yaml(src) == {"commands": {}}
+    entry.write_bytes(b"\x00damaged")
+    src.write_text("commands: {Move: {args: [1, 2.5, x]}}\nflag: true\n")
+    assert rules_cache.load_yaml(src) == first  # a damaged entry is parsed again
+    monkeypatch.setenv(rules_cache.CACHE_ENV, "")
+    assert rules_cache.cache_dir() is None and rules_cache.load_yaml(src) == first

@@ -12,6 +12,16 @@ if TYPE_CHECKING:
     from analyzer.protocol.spec import ApiSpec
 
 
+def version_line() -> str:
+    """`rapidplan-analyzer 0.1.0 (RapidPlan API 2.4; compiled core ...; Python 3.11.7)`: which core runs."""
+    import platform
+
+    from analyzer import API_VERSION, __version__, native
+
+    return (f"rapidplan-analyzer {__version__} (RapidPlan API {API_VERSION}; {native.describe()}; "
+            f"Python {platform.python_version()})")
+
+
 def not_built(command: str, issue: int) -> None:
     """Say plainly that a planned command does not exist yet (exit 2: nothing was done)."""
     typer.echo(f"rapidplan-analyzer {command}: not built yet (issue #{issue})", err=True)

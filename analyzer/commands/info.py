@@ -4,7 +4,7 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import fail, version_line
 
 
 def _topic(text: bytes) -> str | None:
@@ -85,6 +85,7 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
         typer.echo("topics:")
         for name, n in topics.most_common():
             typer.echo(f"  {name:40} {n}")
+    typer.echo(f"read by: {version_line()}")  # which core runs here (compiled or pure)
     if report.incomplete:
         for p in report.problems:
             typer.echo(f"INCOMPLETE: {p}", err=True)

@@ -594,9 +594,9 @@ def _catalog(raw: object, filename: str) -> Catalog:
 
 def _read_yaml(path: Path) -> object:
     try:
-        with path.open("rb") as fh:
-            # libyaml's C loader when PyYAML has it: rules/ in 0.1 s, not 0.9 s (most of `check`'s start-up)
-            return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+        from analyzer.protocol.rules_cache import load_yaml  # C loader, parsed once per file content
+
+        return load_yaml(path)
     except OSError as exc:
         raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
     except yaml.YAMLError as exc:
