@@ -45,7 +45,6 @@ $(NATIVE): $(WHEEL_VENV)/.venv $(WHEEL_SRC)
 	$(PY) -m pip wheel --no-deps --quiet -w dist .
 	$(WPY) -m pip install --quiet --force-reinstall --no-deps dist/*.whl
 	$(WPY) -m pip install --quiet "$$(ls dist/*.whl)[test]"
-	mkdir -p $(WHEEL_RUN) && ln -sfn ../../tests $(WHEEL_RUN)/tests
 	@mv $@.new $@
 
 native: $(NATIVE)
@@ -61,6 +60,7 @@ test: $(STAMP) $(NATIVE)
 	$(VENV)/bin/ruff check analyzer tests bench setup.py
 	$(VENV)/bin/mypy
 	$(WHEEL_VENV)/bin/rapidplan-analyzer --version
+	mkdir -p $(WHEEL_RUN) && ln -sfn ../../tests $(WHEEL_RUN)/tests
 	cd $(WHEEL_RUN) && $(PYTEST); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "no tests ran: failing" >&2; exit 1; fi; exit $$rc
 	cd $(WHEEL_RUN) && RAPIDPLAN_PURE=1 $(PYTEST) $(CORE_TESTS); rc=$$?; \

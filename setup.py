@@ -70,6 +70,9 @@ def ext_modules() -> list:  # type: ignore[type-arg]
 
     _say(f"compiling the core with mypyc ({len(native.MODULES)} modules, a minute or two)")
     os.chdir(HERE)  # mypyc writes its C files under build/ and reads [tool.mypy] from pyproject.toml here
+    # Not the dev loop's .mypy_cache: that was made against another environment's packages, and a build must
+    # type-check against the build environment alone (as a fresh clone does).
+    os.environ["MYPY_CACHE_DIR"] = str(HERE / "build" / "mypyc-cache")
     return mypycify([str(Path(*m.split(".")).with_suffix(".py")) for m in native.MODULES], opt_level="3",
                     group_name=native.GROUP)
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # after site-packages: an installed analyzer wins
 
 from analyzer import native
 from analyzer.protocol.messages import ParseError, Reply, Request

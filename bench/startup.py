@@ -6,7 +6,8 @@ Run it with the Python of an install of the package (`pip install .`, or `.venv-
 native`; `RAPIDPLAN_PURE=1` for the pure-Python core): each command runs in a fresh process from a scratch
 directory, so the installed package is what starts. The rounds interleave the commands (a noisy machine slows
 them all alike) and the figures are medians. The capture is captures/golden/clean.mcap (a short clean
-session); `check --format json` is what a CI step runs, plain `check` adds the text report's tables.
+session); `check --format json` is what a CI step runs (`check_no_cache`: the same with rules/ parsed every time,
+RAPIDPLAN_CACHE_DIR=""), plain `check` adds the text report's tables.
 The last line is one JSON object; `check_s` is the issue's figure (target: under 1 s).
 """
 
@@ -26,6 +27,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 1.0
+NO_CACHE = "(no rules cache)"  # marks the run that parses rules/ every time (RAPIDPLAN_CACHE_DIR="")
 
 
 def _env() -> dict[str, str]:
@@ -36,6 +38,8 @@ def _env() -> dict[str, str]:
 
 
 def _time(cmd: list[str], cwd: Path, env: dict[str, str]) -> float:
+    if cmd[-1] == NO_CACHE:
+        cmd, env = cmd[:-1], {**env, "RAPIDPLAN_CACHE_DIR": ""}
     t = time.perf_counter()
     p = subprocess.run(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                        timeout=300)
@@ -59,6 +63,7 @@ def main() -> None:
             "python_pass": [py, "-c", "pass"],
             "version": [py, "-m", "analyzer", "--version"],
             "check": [py, "-m", "analyzer", "check", str(cap), "--format", "json"],
+            "check_no_cache": [py, "-m", "analyzer", "check", str(cap), "--format", "json", NO_CACHE],
             "check_text": [py, "-m", "analyzer", "check", str(cap)],
         }
         core = subprocess.run(cmds["version"], cwd=d, env=env, capture_output=True, text=True).stdout.strip()
@@ -73,12 +78,14 @@ def main() -> None:
     print(core)
     print(next((ln for ln in lines.splitlines() if ln.startswith("lines:")), "").strip())
     for k, v in times.items():
-        print(f"{k:12} median {med[k]:.3f} s  (min {min(v):.3f}, max {max(v):.3f}, {len(v)} runs)")
+        print(f"{k:14} median {med[k]:.3f} s  (min {min(v):.3f}, max {max(v):.3f}, {len(v)} runs)")
+    print(f"{'check':14} = check --format json; check_no_cache parses rules/ each time; check_text is plain check")
     print(f"check: {med['check']:.2f} s wall = {med['check'] / med['python_pass']:.1f}x `python -c pass` "
           f"({med['check'] - med['python_pass']:.2f} s of our own); target < {TARGET_S:.0f} s: "
           f"{'met' if med['check'] < TARGET_S else 'NOT met'} on this machine (2 cores, shared: see the spread)")
     print(json.dumps({"bench": "startup", "check_s": round(med["check"], 3),
-                      "check_text_s": round(med["check_text"], 3), "version_s": round(med["version"], 3),
+                      "check_text_s": round(med["check_text"], 3), "check_no_cache_s": round(med["check_no_cache"], 3),
+                      "version_s": round(med["version"], 3),
                       "python_pass_s": round(med["python_pass"], 3),
                       "check_ratio": round(med["check"] / med["python_pass"], 1),
                       "check_own_s": round(med["check"] - med["python_pass"], 3), "target_s": TARGET_S,
