@@ -14,7 +14,6 @@ The last line is one JSON object.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import random
 import resource
@@ -24,20 +23,18 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-if importlib.util.find_spec("analyzer") is None:  # not installed: run the checkout's (pure) modules
-    sys.path.insert(0, str(ROOT))
+sys.path.append(str(ROOT))  # after site-packages: an installed analyzer wins; else the checkout's (pure) modules
 
 TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
 
 
 def generate(path: Path, n_lines: int, seed: int = 7) -> None:
     from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
-    from analyzer.capture.writer import CaptureWriter
     from analyzer.protocol.framer import Line, Terminator
+    from bench.writing import PacedWriter
 
     rng = random.Random(seed)
-    w = CaptureWriter(path, {"listen": "bench", "upstream": "bench"}, queue_size=50_000_000, queue_bytes=1 << 40,
-                      foxglove_log=False)
+    w = PacedWriter(path, {"listen": "bench", "upstream": "bench"}, foxglove_log=False)
     t = 1_700_000_000_000_000_000
     conns = 4
     idx = {(c, d): 0 for c in range(1, conns + 1) for d in Direction}

@@ -7,45 +7,39 @@ connections), then times `build_report_data` (the checker's one pass + the repor
 separately, and prints the HTML size. With --browser it also opens the file in /usr/bin/chromium and times until
 the conversation view shows rows. Last line: {"bench": "report", "lines": ..., "seconds": ..., "html_mb": ...}.
 
-Writing the corpus is set-up, not the measurement, and must finish on any machine: it keeps the writer thread's
-backlog bounded (it waits while the thread is more than BACKLOG records behind), so closing the file only waits
-for that tail, never for a million queued records; the figures say how long it took and at what rate.
+Writing the corpus is set-up, not the measurement, and must finish on any machine: bench/writing.py keeps the
+writer thread's backlog bounded, so closing the file only waits for that tail, never for a million queued
+records; the figures say how long it took, at what rate and how much of it was waiting.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tempfile
 import time
 from pathlib import Path
 
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # after site-packages: an installed analyzer wins
+
 from analyzer import native
 from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
-from analyzer.capture.writer import CaptureWriter
 from analyzer.checks.run import tune_gc_for_batch
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.report import build_report_data, render_report
 from analyzer.report.sample import CONTROLLER, T0, Step, big_script
-
-BACKLOG = 20_000  # records the writer thread may be behind before the corpus writer waits for it
+from bench.writing import PacedWriter
 
 
 def write_corpus(path: Path, script: list[Step], step_ns: int) -> float:
-    """The capture `write_script` writes, at the pace the writer thread sustains; returns the wait time."""
-    w = CaptureWriter(path, {"listen": "0.0.0.0:9000", "upstream": CONTROLLER}, queue_size=4 * BACKLOG,
-                      queue_bytes=1 << 30)
+    """The capture `write_script` writes, at the pace the writer thread sustains; returns the time spent waiting."""
+    w = PacedWriter(path, {"listen": "0.0.0.0:9000", "upstream": CONTROLLER})
     conns = sorted({c for c, _, _ in script})
     client = {c: f"10.0.0.{20 + c}:5{c:04d}" for c in conns}
-    submitted, waited = 0, 0.0
     t = T0
-
-    def written() -> int:
-        return sum(w.stats.lines.values()) + w.stats.events + w.stats.gaps
-
     for c in conns:
         w.submit(ConnectionEvent(c, t, ConnectionEventKind.OPEN, client[c], CONTROLLER))
-        submitted += 1
     index: dict[tuple[int, str], int] = {}
     for c, d, text in script:
         t += step_ns
@@ -53,19 +47,11 @@ def write_corpus(path: Path, script: list[Step], step_ns: int) -> float:
         data = text.rstrip("\n").encode("latin-1")
         term = Terminator.LF if text.endswith("\n") else Terminator.CRLF
         w.submit(LineRecord(c, Direction(d), t, Line(index[(c, d)], data, term, oversize=len(data) >= 2048)))
-        submitted += 1
-        if submitted - written() > BACKLOG:
-            t0 = time.perf_counter()
-            while submitted - written() > BACKLOG // 2 and w.error is None:
-                time.sleep(0.005)
-            waited += time.perf_counter() - t0
     for c in conns:
         t += step_ns
         w.submit(ConnectionEvent(c, t, ConnectionEventKind.CLOSE, client[c], CONTROLLER, ClosedBy.CLIENT, "eof"))
-    w.close(timeout=3600.0)  # only the bounded tail is left to write
-    if w.error or w.stats.lines_lost:
-        raise SystemExit(f"bench/report.py: the corpus was not written whole: {w.error or w.stats.lines_lost}")
-    return waited
+    w.close()
+    return w.waited
 
 
 def open_in_browser(path: Path) -> float:
