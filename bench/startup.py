@@ -8,7 +8,8 @@ directory, so the installed package is what starts. The rounds interleave the co
 them all alike) and the figures are medians. The capture is captures/golden/clean.mcap (a short clean
 session); `check --format json` is what a CI step runs (`check_no_cache`: the same with rules/ parsed every time,
 RAPIDPLAN_CACHE_DIR=""), plain `check` adds the text report's tables.
-The last line is one JSON object; `check_s` is the issue's figure (target: under 1 s).
+Each run's CPU time (user + system) is reported beside its wall time: on a loaded machine it is the steadier
+figure. The last line is one JSON object; `check_s` is the issue's figure (target: under 1 s wall).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import argparse
 import importlib.util
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -37,16 +39,22 @@ def _env() -> dict[str, str]:
     return env
 
 
-def _time(cmd: list[str], cwd: Path, env: dict[str, str]) -> float:
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _time(cmd: list[str], cwd: Path, env: dict[str, str]) -> tuple[float, float]:
+    """Wall and CPU seconds of one run (CPU time is what a loaded machine inflates least)."""
     if cmd[-1] == NO_CACHE:
         cmd, env = cmd[:-1], {**env, "RAPIDPLAN_CACHE_DIR": ""}
-    t = time.perf_counter()
+    c, t = _cpu(), time.perf_counter()
     p = subprocess.run(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                        timeout=300)
-    took = time.perf_counter() - t
+    took, cpu = time.perf_counter() - t, _cpu() - c
     if p.returncode not in (0, 1):  # 1: the capture has an error finding, which is still a finished check
         raise SystemExit(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()[-500:]}")
-    return took
+    return took, cpu
 
 
 def main() -> None:
@@ -71,14 +79,19 @@ def main() -> None:
                                text=True).stdout
         _time(cmds["check"], d, env)  # warm the page cache and the bytecode caches: every later run starts alike
         times: dict[str, list[float]] = {k: [] for k in cmds}
+        cpus: dict[str, list[float]] = {k: [] for k in cmds}
         for _ in range(a.runs):
             for k, cmd in cmds.items():
-                times[k].append(_time(cmd, d, env))
+                wall, cpu = _time(cmd, d, env)
+                times[k].append(wall)
+                cpus[k].append(cpu)
     med = {k: statistics.median(v) for k, v in times.items()}
+    cpu_med = {k: statistics.median(v) for k, v in cpus.items()}
     print(core)
     print(next((ln for ln in lines.splitlines() if ln.startswith("lines:")), "").strip())
     for k, v in times.items():
-        print(f"{k:14} median {med[k]:.3f} s  (min {min(v):.3f}, max {max(v):.3f}, {len(v)} runs)")
+        print(f"{k:14} median {med[k]:.3f} s wall (min {min(v):.3f}, max {max(v):.3f}, {len(v)} runs), "
+              f"{cpu_med[k]:.3f} s CPU")
     print(f"{'check':14} = check --format json; check_no_cache parses rules/ each time; check_text is plain check")
     print(f"check: {med['check']:.2f} s wall = {med['check'] / med['python_pass']:.1f}x `python -c pass` "
           f"({med['check'] - med['python_pass']:.2f} s of our own); target < {TARGET_S:.0f} s: "
@@ -86,7 +99,8 @@ def main() -> None:
     print(json.dumps({"bench": "startup", "check_s": round(med["check"], 3),
                       "check_text_s": round(med["check_text"], 3), "check_no_cache_s": round(med["check_no_cache"], 3),
                       "version_s": round(med["version"], 3),
-                      "python_pass_s": round(med["python_pass"], 3),
+                      "python_pass_s": round(med["python_pass"], 3), "check_cpu_s": round(cpu_med["check"], 3),
+                      "python_pass_cpu_s": round(cpu_med["python_pass"], 3),
                       "check_ratio": round(med["check"] / med["python_pass"], 1),
                       "check_own_s": round(med["check"] - med["python_pass"], 3), "target_s": TARGET_S,
                       "met": med["check"] < TARGET_S, "runs": a.runs, "core": core}))
