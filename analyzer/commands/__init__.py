@@ -8,7 +8,18 @@ from typing import TYPE_CHECKING
 import typer
 
 if TYPE_CHECKING:
+    from analyzer.capture.summary import Progress
     from analyzer.protocol.spec import ApiSpec
+
+
+def version_line() -> str:
+    """`rapidplan-analyzer 0.1.0 (RapidPlan API 2.4; compiled core ...; Python 3.11.7)`: which core runs."""
+    import platform
+
+    from analyzer import API_VERSION, __version__, native
+
+    return (f"rapidplan-analyzer {__version__} (RapidPlan API {API_VERSION}; {native.describe()}; "
+            f"Python {platform.python_version()})")
 
 
 def not_built(command: str, issue: int) -> None:
@@ -38,3 +49,22 @@ def load_rules(overlay: Path | None = None) -> ApiSpec:
     except SpecError as e:
         fail(str(e))
         raise  # unreachable: fail() exits
+
+
+def progress(description: str) -> Progress | None:
+    """A progress bar on stderr (records, records/s, ETA) for reading a capture, or None where none is drawn
+    (stderr is not an interactive terminal). It appears only once the reading has taken over a second."""
+    import sys
+
+    from analyzer.term import Progress as Bar
+    from analyzer.term import is_interactive
+
+    if not is_interactive(sys.stderr):
+        return None
+
+    def track(paths, records):  # type: ignore[no-untyped-def]
+        from analyzer.capture.summary import record_count
+
+        return Bar(description, lambda: record_count(paths), unit="records").track(records)
+
+    return track

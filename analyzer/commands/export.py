@@ -1,11 +1,12 @@
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import fail, progress
 
 _TABLES = ("lines", "connections", "gaps", "replies")
 
@@ -30,6 +31,7 @@ def export(
         GapRecord,
         LineRecord,
         ReadReport,
+        Record,
         read_records,
         resolve_capture_paths,
     )
@@ -39,6 +41,12 @@ def export(
     except CaptureError as e:
         fail(str(e))
     report = ReadReport()
+    bar = progress("exporting")
+
+    def records() -> Iterable[Record]:
+        stream = read_records(paths, report)
+        return stream if bar is None else bar(paths, stream)
+
     if raw:
         if connection is None:
             fail("--raw needs --connection N")
@@ -50,7 +58,7 @@ def export(
         gaps = 0
         seen = False
         try:
-            for r in read_records(paths, report):
+            for r in records():
                 if r.connection != connection:
                     continue
                 seen = True
@@ -80,7 +88,7 @@ def export(
         if unknown:
             fail(f"--table {unknown[0]}: expected one of {', '.join(_TABLES)}")
         lines, conns, gaps_rows = [], [], []
-        for r in read_records(paths, report) if set(wanted) - {"replies"} else ():
+        for r in (records() if set(wanted) - {"replies"} else ()):
             if type(r) is LineRecord:
                 ln = r.line
                 lines.append((r.connection, r.direction.value, ln.index, r.time_ns, ln.data.decode("latin-1"),

@@ -6,7 +6,8 @@ from typing import Annotated, Any
 
 import typer
 
-from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules, progress
+from analyzer.term import plural
 
 
 def _default_out(capture: str) -> Path:
@@ -17,8 +18,8 @@ def _default_out(capture: str) -> Path:
 
 def report(
     capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")],
-    cell: Annotated[str | None, typer.Option("--cell", help="cell.yaml for the kinematics panel (default: the one"
-                                             " stored in the capture, if any)")] = None,
+    cell: Annotated[Path | None, typer.Option("--cell", help="cell.yaml for the kinematics panel (default: the one"
+                                              " stored in the capture, if any)")] = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", help="HTML file (default reports/<capture>.html)")] = None,
     findings: Annotated[Path | None, typer.Option(
         "--findings", help="show these findings (`check --format json` output) instead of checking again")] = None,
@@ -53,7 +54,8 @@ def report(
         info = {"name": chosen.name, "digest": chosen.digest, "attached": chosen.attached,
                 "path": str(chosen.path) if chosen.path else None} if chosen.cell is not None else None
         try:
-            data = build_report_data(capture, given, cell=chosen.cell, cell_arg=cell, cell_info=info,
+            data = build_report_data(capture, given, cell=chosen.cell, cell_arg=None if cell is None else str(cell),
+                                     cell_info=info, progress=progress("checking"),
                                      spec=load_rules(rules_overlay) if rules_overlay is not None else None)
         except CaptureError as e:
             fail(str(e))
@@ -76,9 +78,10 @@ def report(
     diffed = ""
     if data.diff is not None:
         n = int(data.diff["summary"]["differences"])
-        diffed = f"; replay diff: {n} difference(s)" if n else "; replay diff: no differences"
-    typer.echo(f"report: {out}  {verdict}  ({counts['error']} errors, {counts['warning']} warnings, "
-               f"{counts['info']} info; {len(data.lines):,} lines{diffed})")
+        diffed = f"; replay diff: {plural(n, 'difference')}" if n else "; replay diff: no differences"
+    typer.echo(f"report: {out}  {verdict}  ({plural(counts['error'], 'error')}, "
+               f"{plural(counts['warning'], 'warning')}, {counts['info']} info; {plural(len(data.lines), 'line')}"
+               f"{diffed})")
     from analyzer.report.static import who_sentence, who_summary
 
     who = who_sentence(who_summary(data.findings, data.responsibilities))

@@ -639,8 +639,9 @@ def _rule_responsibility(r: _Reader, em: dict[str, Any], path: str, code: str,
 
 def _read_yaml(path: Path) -> object:
     try:
-        with path.open("rb") as fh:
-            return yaml.safe_load(fh)
+        from analyzer.protocol.rules_cache import load_yaml  # C loader, parsed once per file content
+
+        return load_yaml(path)
     except OSError as exc:
         raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
     except yaml.YAMLError as exc:
