@@ -106,13 +106,24 @@ _KINDS = {k.value: k for k in ConnectionEventKind}
 _CLOSERS = {c.value: c for c in ClosedBy}
 
 
+# The ranges the tables hold (connection is an int32 column, counts int64): a damaged or hostile file can hold
+# 2**62 where a connection number belongs, and must not get past decoding.
+_CONN_MAX = (1 << 31) - 1
+_COUNT_MAX = (1 << 63) - 1
+
+
+def _in_range(v: object, top: int) -> bool:
+    return type(v) is int and 0 <= v <= top
+
+
 def decode_line(data: bytes, time_ns: int) -> LineRecord:
     d: dict[str, Any] = _loads(data)
     conn, index, text, offset = d["connection"], d["index"], d["text"], d["offset"]
     # A damaged file can hold valid JSON of the wrong shape: refuse it here (ValueError: a damaged message)
     # rather than let a wrong type travel into the checker or the tables.
-    if type(conn) is not int or type(index) is not int or type(text) is not str or type(offset) is not int:
-        raise ValueError("line message with fields of the wrong type")
+    if not (_in_range(conn, _CONN_MAX) and _in_range(index, _COUNT_MAX) and type(text) is str
+            and _in_range(offset, _COUNT_MAX)):
+        raise ValueError("line message with fields of the wrong type or out of range")
     return LineRecord(
         conn,
         _DIRECTIONS[d["direction"]],
@@ -131,8 +142,10 @@ def decode_line(data: bytes, time_ns: int) -> LineRecord:
 def decode_event(data: bytes, time_ns: int) -> ConnectionEvent:
     d = _loads(data)
     closed_by = d.get("closed_by")
-    if type(d["connection"]) is not int or type(d["client"]) is not str or type(d["upstream"]) is not str:
-        raise ValueError("connection message with fields of the wrong type")
+    reason = d.get("reason")
+    if (not _in_range(d["connection"], _CONN_MAX) or type(d["client"]) is not str or type(d["upstream"]) is not str
+            or not (reason is None or type(reason) is str)):
+        raise ValueError("connection message with fields of the wrong type or out of range")
     return ConnectionEvent(
         d["connection"],
         time_ns,
@@ -140,13 +153,16 @@ def decode_event(data: bytes, time_ns: int) -> ConnectionEvent:
         d["client"],
         d["upstream"],
         _CLOSERS[closed_by] if closed_by else None,
-        d.get("reason"),
+        reason,
     )
 
 
 def decode_gap(data: bytes, time_ns: int) -> GapRecord:
     d = _loads(data)
     direction = d.get("direction")
+    if not (_in_range(d["connection"], _CONN_MAX) and _in_range(d["lines_lost"], _COUNT_MAX)
+            and _in_range(d["bytes_lost"], _COUNT_MAX) and type(d["reason"]) is str):
+        raise ValueError("gap message with fields of the wrong type or out of range")
     return GapRecord(
         d["connection"],
         _DIRECTIONS[direction] if direction else None,

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+import re
 from datetime import UTC, datetime
 from typing import IO, Any
 from xml.etree import ElementTree as ET
 
 import analyzer
+from analyzer.capture.reader import ReadReport
 from analyzer.checks.finding import Finding, FindingGroup
 from analyzer.checks.run import CheckResult
 from analyzer.protocol.spec import RuleMeta, Severity
+from analyzer.terminal import printable
 
 FORMATS = ("text", "json", "junit", "sarif")
 _SARIF_LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
@@ -22,6 +25,27 @@ def summary(result: CheckResult) -> dict[str, int]:
             "error": c[Severity.ERROR], "warning": c[Severity.WARNING], "info": c[Severity.INFO]}
 
 
+def read_state(report: ReadReport | None) -> dict[str, Any]:
+    """How much of the capture could be read: `complete`, `incomplete` (the tail is lost) or `damaged`."""
+    if report is None or not report.incomplete:
+        return {"state": "complete", "bytes_unread": 0, "problems": []}
+    return {"state": "damaged" if report.damaged else "incomplete", "bytes_unread": report.bytes_unread,
+            "problems": list(report.problems)}
+
+
+def verdict(result: CheckResult) -> str:
+    """The one word a check ends with. Never OK for a capture that was not read whole: a damaged or cut-off
+    file can hide the very lines that would fail it."""
+    state = read_state(result.report)
+    if result.counts()[Severity.ERROR]:
+        return "FAIL"
+    if state["state"] == "damaged":
+        return f"DAMAGED ({state['bytes_unread']:,} bytes unread)" if state["bytes_unread"] else "DAMAGED"
+    if state["state"] == "incomplete":
+        return f"INCOMPLETE ({state['bytes_unread']:,} bytes unread)" if state["bytes_unread"] else "INCOMPLETE"
+    return "OK"
+
+
 def to_json(result: CheckResult) -> dict[str, Any]:
     out = {
         "capture": result.capture,
@@ -29,6 +53,7 @@ def to_json(result: CheckResult) -> dict[str, Any]:
         "tool_version": analyzer.__version__,
         "summary": summary(result),
         "findings": [g.to_json() for g in result.groups.sorted()],
+        "read": read_state(result.report),
     }
     if result.spec.overlay is not None:  # an added field: which site overlay the findings were judged with
         out["rules_overlay"] = result.spec.overlay
@@ -67,7 +92,6 @@ def _time(ns: int | None) -> str:
 
 def write_text(result: CheckResult, out: IO[str], color: bool = False) -> None:
     from rich.console import Console
-    from rich.markup import escape
 
     con = Console(file=out, force_terminal=color, no_color=not color, width=120, highlight=False)
     style = {Severity.ERROR: "bold red", Severity.WARNING: "yellow", Severity.INFO: "cyan"}
@@ -81,20 +105,30 @@ def write_text(result: CheckResult, out: IO[str], color: bool = False) -> None:
             f = g.first
             times = f" ×{g.count}, last {_where_last(g)}" if g.count > 1 else ""
             topic = f" {f.topic}" if f.topic else ""
-            con.print(f"  [{style[sev]}]{f.code} {f.rule}[/]{escape(topic)}  {escape(_where(f))}  {_time(f.time_ns)}"
-                      f"{escape(times)}  [dim]({f.confidence.label})[/]")
-            con.print(f"      {escape(f.message)}")
+            con.print(f"  [{style[sev]}]{f.code} {f.rule}[/]{_safe(topic)}  {_safe(_where(f))}  {_time(f.time_ns)}"
+                      f"{_safe(times)}  [dim]({f.confidence.label})[/]")
+            con.print(f"      {_safe(f.message)}")
             if f.evidence is not None:
                 mark = "<" if f.direction == "controller" else ">"
-                con.print(f"      [dim]{mark}[/] {escape(f.evidence)}")
+                con.print(f"      [dim]{mark}[/] {_safe(f.evidence)}")
             other = _counterpart(result, f)
             if other is not None:
-                con.print(f"      [dim]{other[0]}[/] {escape(other[1][:300])}")
+                con.print(f"      [dim]{other[0]}[/] {_safe(other[1][:300])}")
     s = summary(result)
-    verdict = "[bold red]FAIL[/]" if s["error"] else "[bold green]OK[/]"
-    con.print(f"{verdict} {result.capture}: {s['lines']} lines, {s['requests']} requests, {s['connections']} "
+    word, state = verdict(result), read_state(result.report)["state"]
+    shown = f"[bold red]{word}[/]" if word != "OK" else "[bold green]OK[/]"
+    if word == "FAIL" and state != "complete":  # the errors stand; what was not read may hold more
+        shown += f" [bold red]({state.upper()})[/]"
+    con.print(f"{shown} {_safe(result.capture)}: {s['lines']} lines, {s['requests']} requests, {s['connections']} "
               f"connections; {s['error']} errors, {s['warning']} warnings, {s['info']} info"
               f" ({len(groups)} distinct findings)")
+
+
+def _safe(text: str) -> str:
+    """Capture text for rich: its markup escaped, its control characters shown, not obeyed."""
+    from rich.markup import escape
+
+    return escape(printable(text, newlines=False))
 
 
 def _where_last(g: FindingGroup) -> str:
@@ -114,15 +148,34 @@ def _rules(result: CheckResult, enabled_only: bool = True) -> list[RuleMeta]:
     return [m for m in result.spec.catalog.rules if m.symbol in impls]
 
 
+_NOT_XML = re.compile("[\ud800-\udfff\ufffe\uffff]")
+
+
+def _xml(text: str) -> str:
+    """Text XML 1.0 can hold: control characters (which it forbids) and lone surrogates shown as escapes."""
+    return _NOT_XML.sub(lambda m: f"\\u{ord(m.group()):04x}", printable(text))
+
+
 def write_junit(result: CheckResult, out: IO[str], rules: list[RuleMeta] | None = None) -> None:
+    """JUnit XML as CI servers read it (one `<testsuite>`, a `<testcase>` per rule); it validates against
+    tests/data/junit.xsd. A capture not read whole adds a testcase with an `<error>`."""
     rules = rules if rules is not None else _rules(result)
     by_rule: dict[str, list[FindingGroup]] = {}
     for g in result.groups.sorted():
         by_rule.setdefault(g.first.rule, []).append(g)
-    suite = ET.Element("testsuite", name="rapidplan-analyzer check", tests=str(len(rules)))
-    failures = 0
+    name = "rapidplan-analyzer check"
+    classname = _xml(f"rapidplan.{result.capture}")
+    stamp = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%S")
+    suite = ET.Element("testsuite", name=name, timestamp=stamp, time="0")
+    failures = errors = 0
+    state = read_state(result.report)
+    if state["state"] != "complete":
+        errors += 1
+        tc = ET.SubElement(suite, "testcase", classname=classname, name="capture read whole", time="0")
+        ET.SubElement(tc, "error", type=state["state"], message=_xml(verdict(result))).text = _xml(
+            "\n".join(state["problems"]))
     for m in rules:
-        tc = ET.SubElement(suite, "testcase", classname=f"rapidplan.{result.capture}", name=f"{m.code} {m.symbol}")
+        tc = ET.SubElement(suite, "testcase", classname=classname, name=f"{m.code} {m.symbol}", time="0")
         groups = by_rule.get(m.symbol, [])
         bad = [g for g in groups if g.first.severity >= Severity.WARNING]
         if bad:
@@ -130,14 +183,18 @@ def write_junit(result: CheckResult, out: IO[str], rules: list[RuleMeta] | None 
             text = "\n".join(f"{_where(g.first)}: {g.first.message} (×{g.count})\n  {g.first.evidence or ''}"
                              for g in bad)
             fail = ET.SubElement(tc, "failure", type=bad[0].first.severity.label,
-                                 message=f"{sum(g.count for g in bad)} finding(s): {bad[0].first.message}")
-            fail.text = text
+                                 message=_xml(f"{sum(g.count for g in bad)} finding(s): {bad[0].first.message}"))
+            fail.text = _xml(text)
         elif groups:
-            ET.SubElement(tc, "system-out").text = "\n".join(
-                f"{_where(g.first)}: {g.first.message} (×{g.count})" for g in groups)
+            ET.SubElement(tc, "system-out").text = _xml("\n".join(
+                f"{_where(g.first)}: {g.first.message} (×{g.count})" for g in groups))
+    tests = len(rules) + (1 if state["state"] != "complete" else 0)
+    suite.set("tests", str(tests))
     suite.set("failures", str(failures))
-    suite.set("errors", "0")
-    out.write(ET.tostring(suite, encoding="unicode", xml_declaration=True))
+    suite.set("errors", str(errors))
+    suite.set("skipped", "0")
+    out.write('<?xml version="1.0" encoding="UTF-8"?>\n')
+    out.write(ET.tostring(suite, encoding="unicode"))
     out.write("\n")
 
 

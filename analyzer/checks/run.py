@@ -39,6 +39,7 @@ class CheckResult:
     connections: int
     session: Session | None
     replay: Any = None  # the kinematic replay with per-move traces (analyzer.kinematics), when a cell was given
+    report: ReadReport | None = None  # what reading the files found: damage, a lost tail, bytes unread
 
     def counts(self) -> dict[Severity, int]:
         return self.groups.counts()
@@ -75,4 +76,4 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
         add(f)
     sess = builder.build(paths, report, meta) if builder is not None else None
     return CheckResult(capture or ", ".join(str(p) for p in paths), spec, groups, checker.lines, checker.requests,
-                       len(checker.connections), sess, replay)
+                       len(checker.connections), sess, replay, report)

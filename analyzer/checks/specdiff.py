@@ -430,20 +430,22 @@ def write(diff: SpecDiff, fmt: str, out: TextIO, color: bool = False) -> None:
     from rich.table import Table
     from rich.text import Text
 
+    from analyzer.terminal import printable
+
     console = Console(file=out, force_terminal=color, no_color=not color, width=200 if not color else None)
     s = diff.summary()
-    console.print(Text(f"spec-diff {diff.capture}: {s['disagree']} disagree, {s['agree']} agree, "
-                  f"{s['unobserved']} unobserved (rules/rapidplan-2.4.yaml vs what the controller did)"))
+    console.print(Text(printable(f"spec-diff {diff.capture}: {s['disagree']} disagree, {s['agree']} agree, "
+                  f"{s['unobserved']} unobserved (rules/rapidplan-2.4.yaml vs what the controller did)")))
     if diff.report.incomplete:
         for p in diff.report.problems or ["capture incomplete"]:
-            console.print(Text(f"note: {p}"))
+            console.print(Text(printable(f"{'DAMAGED' if diff.report.damaged else 'INCOMPLETE'}: {p}")))
     table = Table(box=None, header_style="bold")
     for col in ("topic", "fact", "rules", "confidence", "observed", "count", "agrees"):
         table.add_column(col, justify="right" if col == "count" else "left", overflow="fold")
     style = {NO: "bold red", YES: "green", UNOBSERVED: "dim"}
     for r in diff.sorted_rows():
         cells = (r.topic, r.fact, r.rules, r.confidence, r.observed, str(r.count), r.agrees)
-        table.add_row(*(Text(c) for c in cells), style=style[r.agrees])
+        table.add_row(*(Text(printable(c, newlines=False)) for c in cells), style=style[r.agrees])
     console.print(table)
 
 

@@ -18,8 +18,10 @@ def not_built(command: str, issue: int) -> None:
 
 
 def fail(message: str, code: int = 2) -> None:
-    """One clear line on stderr and the exit code; never a traceback."""
-    typer.echo(f"rapidplan-analyzer: {message}", err=True)
+    """One clear line on stderr and the exit code; never a traceback (nor a control character from the input)."""
+    from analyzer.terminal import printable
+
+    typer.echo(f"rapidplan-analyzer: {printable(message, newlines=False)}", err=True)
     raise typer.Exit(code)
 
 

@@ -59,6 +59,9 @@ def check(
         fail(str(e))
     except OSError as e:
         fail(f"{capture}: cannot read ({e.strerror or e})")
+    nothing = result.report.nothing_read() if result.report is not None else None
+    if nothing is not None:  # no verdict on a file with nothing readable in it: not "OK, 0 lines"
+        fail(nothing)
     try:
         if output is None:
             write(result, fmt, sys.stdout, color=sys.stdout.isatty())
@@ -70,7 +73,8 @@ def check(
         pass
     except OSError as e:
         fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
-    raise typer.Exit(1 if result.failed else 0)
+    damaged = result.report is not None and result.report.damaged  # exit 2: the input could not all be read
+    raise typer.Exit(1 if result.failed else 2 if damaged else 0)
 
 
 def spec_diff(
@@ -89,7 +93,7 @@ def spec_diff(
     tune_gc_for_batch()
     import sys
 
-    from analyzer.capture import CaptureError, resolve_capture_paths
+    from analyzer.capture import CaptureError, read_metadata, resolve_capture_paths
     from analyzer.checks.specdiff import FORMATS, write
     from analyzer.checks.specdiff import spec_diff as diff_capture
     from analyzer.protocol.spec import SpecError
@@ -99,13 +103,15 @@ def spec_diff(
     spec = load_rules(rules_overlay)
     try:
         paths = resolve_capture_paths(capture)
+        read_metadata(paths)  # refuses what is not a capture (another tool's MCAP) or mixes sessions
         diff = diff_capture(paths, spec, capture)
     except (CaptureError, SpecError) as e:
         fail(str(e))
     except OSError as e:
         fail(f"{capture}: cannot read ({e.strerror or e})")
-    if diff.report.problems and not diff.report.records:  # nothing readable at all (e.g. not an MCAP file)
-        fail(diff.report.problems[0])
+    nothing = diff.report.nothing_read()
+    if nothing is not None:  # nothing readable at all
+        fail(nothing)
     if write_overlay is not None:
         _write_overlay(diff, spec, write_overlay)
     try:
@@ -119,7 +125,7 @@ def spec_diff(
         pass
     except OSError as e:
         fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
-    raise typer.Exit(1 if diff.disagrees else 0)
+    raise typer.Exit(1 if diff.disagrees else 2 if diff.report.damaged else 0)
 
 
 def _write_overlay(diff: Any, spec: Any, path: Path) -> None:

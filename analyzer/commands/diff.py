@@ -56,7 +56,9 @@ def diff(
         fail(str(e))
     result = diff_conversations(a.conversation, b.conversation, spec, config, parse_replay_map(b.metadata),
                                 old, new, a.notes + b.notes)
-    text = json.dumps(result.to_json(), indent=2) if format is DiffFormat.JSON else format_text(result)
+    from analyzer.terminal import printable
+
+    text = json.dumps(result.to_json(), indent=2) if format is DiffFormat.JSON else printable(format_text(result))
     if output is not None:
         try:
             output.write_text(text + "\n")

@@ -25,12 +25,14 @@ def export(
         GapRecord,
         LineRecord,
         ReadReport,
+        read_metadata,
         read_records,
         resolve_capture_paths,
     )
 
     try:
         paths = [p for arg in capture for p in resolve_capture_paths(arg)]
+        read_metadata(paths)  # refuses what is not a capture (another tool's MCAP) or mixes sessions
     except CaptureError as e:
         fail(str(e))
     report = ReadReport()
@@ -41,7 +43,10 @@ def export(
             want = Direction(direction)
         except ValueError:
             fail("--direction must be client or controller")
-        sink = open(output, "wb") if output else sys.stdout.buffer  # noqa: SIM115
+        try:
+            sink = open(output, "wb") if output else sys.stdout.buffer  # noqa: SIM115
+        except OSError as e:
+            fail(f"cannot write {output}: {e.strerror or e}")
         gaps = 0
         seen = False
         try:
@@ -59,6 +64,11 @@ def export(
                 sink.close()
             else:
                 sink.flush()
+        nothing = report.nothing_read()
+        if nothing is not None:
+            if output:
+                Path(output).unlink(missing_ok=True)
+            fail(nothing)
         if not seen:
             if output:
                 Path(output).unlink(missing_ok=True)  # an empty file would read as "that side sent nothing"
@@ -82,6 +92,9 @@ def export(
             elif isinstance(r, GapRecord):
                 gaps_rows.append((r.connection, r.direction.value if r.direction else None, r.time_ns,
                                   r.lines_lost, r.bytes_lost, r.reason))
+        nothing = report.nothing_read()
+        if nothing is not None:  # no tables of nothing: an empty CSV would read as "no traffic"
+            fail(nothing)
         tables = {
             "lines": pd.DataFrame(lines, columns=["connection", "direction", "index", "time_ns", "text",
                                                   "terminator", "oversize", "complete", "offset"]),
@@ -102,5 +115,10 @@ def export(
             except (OSError, ImportError) as e:
                 fail(f"cannot write {target}: {e}")
             typer.echo(f"{name}: {len(df)} rows -> {target}")
+    from analyzer.terminal import printable
+
+    state = "DAMAGED" if report.damaged else "INCOMPLETE"
     for p in report.problems:
-        typer.echo(f"rapidplan-analyzer: INCOMPLETE: {p}", err=True)
+        typer.echo(printable(f"rapidplan-analyzer: {state}: {p}", newlines=False), err=True)
+    if report.damaged:
+        raise typer.Exit(2)

@@ -67,23 +67,36 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
         elif isinstance(r, GapRecord):
             gaps += 1
             lost += r.lines_lost
+    nothing = report.nothing_read()
+    if nothing is not None:
+        fail(nothing)
     m = metas[0] if metas else {}
     duration = (last - first) / 1e9 if first is not None and last is not None else 0.0
-    typer.echo(f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
-    typer.echo(
+    echo = _echo
+    echo(f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
+    echo(
         f"format: v{m.get('format_version', '?')}  tool: {m.get('tool_version', '?')}  "
         f"api: {m.get('api_version', '?')}  listen: {m.get('listen', '?')}  upstream: {m.get('upstream', '?')}"
     )
-    typer.echo(f"start: {m.get('start_time', '?')}  duration: {duration:.3f} s")
-    typer.echo(f"connections: {len(conns)}  " + "  ".join(f"{k}: {v}" for k, v in sorted(kinds.items())))
-    typer.echo(
+    echo(f"start: {m.get('start_time', '?')}  duration: {duration:.3f} s")
+    echo(f"connections: {len(conns)}  " + "  ".join(f"{k}: {v}" for k, v in sorted(kinds.items())))
+    echo(
         f"lines: client→controller {lines[Direction.CLIENT]}  controller→client {lines[Direction.CONTROLLER]}"
     )
-    typer.echo(f"gaps: {gaps} ({lost} lines not recorded)")
+    # A recorder gap and a lost tail are both lines not in the file: never "gaps: 0" alone on a cut-off file.
+    state = "DAMAGED" if report.damaged else "INCOMPLETE"
+    echo(f"gaps: {gaps} ({lost} lines not recorded)" + (f"; {state}: see below" if report.incomplete else ""))
     if topics:
-        typer.echo("topics:")
+        echo("topics:")
         for name, n in topics.most_common():
-            typer.echo(f"  {name:40} {n}")
-    if report.incomplete:
-        for p in report.problems:
-            typer.echo(f"INCOMPLETE: {p}", err=True)
+            echo(f"  {name:40} {n}")
+    for p in report.problems:
+        echo(f"{state}: {p}")
+    if report.damaged:
+        raise typer.Exit(2)
+
+
+def _echo(text: str) -> None:
+    from analyzer.terminal import printable
+
+    typer.echo(printable(text))

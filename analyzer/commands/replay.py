@@ -124,7 +124,9 @@ def replay(
         fail(f"cannot read the new capture back: {e}")
     diffed = diff_conversations(original.conversation, new.conversation, spec, config, list(order), capture,
                                 str(result.files[0]), original.notes + new.notes)
-    typer.echo(format_text(diffed))
+    from analyzer.terminal import printable
+
+    typer.echo(printable(format_text(diffed)))
     new_arg = str(result.files[0]) if len(result.files) == 1 else str(out)
     typer.echo(f"HTML: rapidplan-analyzer report {shlex.quote(new_arg)} --baseline {shlex.quote(capture)}", err=True)
     if diff_output is not None:

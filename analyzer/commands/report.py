@@ -55,6 +55,8 @@ def report(
                                  spec=load_rules(rules_overlay) if rules_overlay is not None else None)
     except CaptureError as e:
         fail(str(e))
+    if data.problems and not len(data.lines):  # damaged with nothing readable: no report of nothing
+        fail(f"{data.problems[0]}; no record could be read")
     if baseline is not None:
         from analyzer.protocol.spec import SpecError
         from analyzer.report.diffsection import compare_captures
@@ -70,7 +72,8 @@ def report(
         fail(f"cannot write {out}: {e.strerror or e}")
     counts = {s: sum(int(f.get("count") or 1) for f in data.findings if f.get("severity") == s)
               for s in ("error", "warning", "info")}
-    verdict = "FAIL" if counts["error"] else "PASS"
+    damaged = any(f.get("code") == "RP503" for f in data.findings)  # never PASS on a file not read whole
+    verdict = "FAIL" if counts["error"] else "INCOMPLETE" if damaged else "PASS"
     diffed = ""
     if data.diff is not None:
         n = int(data.diff["summary"]["differences"])
