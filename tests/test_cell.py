@@ -297,7 +297,8 @@ def test_missing_urdf_mesh_is_named(tmp_path):
                                              '<mesh filename="meshes/gripper.stl"/>'))
     with pytest.raises(CellError) as e:
         load_cell(d / "cell.yaml")
-    assert str(e.value) == "cell.yaml: robots.robot1.urdf: arm6.urdf: mesh 'meshes/gripper.stl' not found"
+    assert str(e.value).startswith("cell.yaml: robots.robot1.urdf: arm6.urdf: mesh 'meshes/gripper.stl' not found; "
+                                   f"looked for {d / 'meshes' / 'gripper.stl'}")
 
 
 def test_unknown_robot_name(cell):

@@ -8,9 +8,10 @@ docs/cell-format.md; keep the two in step.
 
 from __future__ import annotations
 
+import difflib
 import importlib.resources
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,7 @@ import yaml
 from .collision import CollisionChecker
 from .errors import CellError
 from .geometry import Obstacle, Shape
+from .packages import MeshNotFound, MeshResolver, urdf_with_resolved_meshes
 from .robot import JointKind, RobotModel
 from .spatial import matrix_mm_to_se3, xyzrpy_to_matrix
 
@@ -47,6 +49,9 @@ class Cell:
     obstacles: tuple[Obstacle, ...]
     safety: SafetySettings
     units: str = UNITS_NOTE
+    # One line each: values that load but look like a unit mistake (metres for mm, radians for degrees). The
+    # commands print them; a cell in metres would never collide and targets in radians miss by 100 degrees.
+    warnings: tuple[str, ...] = ()
 
     def robot(self, name: str) -> RobotModel:
         try:
@@ -80,6 +85,14 @@ _SAFETY_KEYS = {"clearance_margin": "clearance_margin_mm", "joint_tolerance": "j
                 "tcp_tolerance": "tcp_tolerance_mm", "tcp_angle_tolerance": "tcp_angle_tolerance_deg",
                 "joint_resolution": "joint_resolution_deg", "linear_resolution": "linear_resolution_mm",
                 "self_collision": "self_collision"}
+_METRE_LIKE_MM = 10.0  # no obstacle, base or tool offset in a robot cell is under 1 cm in every direction
+
+
+def _did_you_mean(word: str, choices: Iterable[str]) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
 _SHAPE_KEYS = {Shape.BOX: {"size"}, Shape.CYLINDER: {"radius", "length"}, Shape.SPHERE: {"radius"},
                Shape.MESH: {"file", "scale"}}
 
@@ -89,6 +102,31 @@ class _Loader:
         self.path = path
         self.file = path.name
         self.dir = path.parent
+        self.warnings: list[str] = []
+
+    def warn(self, key: str, problem: str) -> None:
+        self.warnings.append(f"{self.file}: {key}: {problem}")
+
+    def lengths(self, key: str, values: Sequence[float] | np.ndarray) -> None:
+        """Warn when lengths that should be millimetres look like metres: every one below 10 mm, one not 0."""
+        v = np.abs(np.asarray(values, dtype=float))
+        if v.size and 0 < v.max() < _METRE_LIKE_MM:
+            shown = ", ".join(f"{x:g}" for x in values)
+            mm = ", ".join(f"{x * 1000:g}" for x in values)
+            self.warn(key, f"[{shown}] looks like metres; cell.yaml lengths are millimetres (did you mean [{mm}]?)")
+
+    def angles(self, key: str, values: np.ndarray, revolute: np.ndarray) -> None:
+        """Warn when revolute joint values that should be degrees look like radians: all within ±2π, one with a
+        fraction and above 0.1 (a configuration in degrees that close to zero is rare; in radians it is usual)."""
+        v = np.asarray(values, dtype=float)[revolute]
+        if not v.size:
+            return
+        a = np.abs(v)
+        if a.max() <= 2 * np.pi + 1e-6 and a.max() > 0.1 and bool((np.abs(v - np.round(v)) > 1e-6).any()):
+            shown = ", ".join(f"{x:g}" for x in values)
+            deg = ", ".join(f"{np.degrees(x):.4g}" if r else f"{x:g}" for x, r in zip(values, revolute, strict=True))
+            self.warn(key, f"[{shown}] looks like radians; joint values in cell.yaml are degrees "
+                      f"(did you mean [{deg}]?)")
 
     def err(self, key: str, problem: str) -> CellError:
         return CellError(self.file, key, problem)
@@ -101,7 +139,8 @@ class _Loader:
             if not isinstance(k, str):
                 raise self.err(key, f"key {k!r} is not a string")
             if allowed is not None and k not in allowed:
-                raise self.err(f"{key}.{k}" if key else k, f"unknown key (expected one of {', '.join(sorted(allowed))})")
+                raise self.err(f"{key}.{k}" if key else k,
+                               f"unknown key{_did_you_mean(k, allowed)} (expected one of {', '.join(sorted(allowed))})")
         return v
 
     def number(self, v: Any, key: str, positive: bool = False) -> float:
@@ -149,7 +188,7 @@ class _Loader:
         if not robots_doc:
             raise self.err("robots", "at least one robot is required")
         robots = {name: self.robot(name, v, safety) for name, v in robots_doc.items()}
-        return Cell(self.path, robots, obstacles, safety)
+        return Cell(self.path, robots, obstacles, safety, warnings=tuple(self.warnings))
 
     def units(self, v: Any) -> None:
         if v is None:
@@ -185,17 +224,22 @@ class _Loader:
             raise self.err(f"{key}.shape", f"expected box, cylinder, sphere or mesh, got {o.get('shape')!r}") from None
         self.mapping(o, key, {"shape", "pose", *_SHAPE_KEYS[shape]})
         pose = self.pose(o.get("pose", [0, 0, 0, 0, 0, 0]), f"{key}.pose")
+        self.lengths(f"{key}.pose (x, y, z)", pose[:3, 3])
         if shape is Shape.BOX:
             size = self.numbers(o.get("size"), f"{key}.size", 3)
             if (size <= 0).any():
                 raise self.err(f"{key}.size", "edge lengths must be > 0")
+            self.lengths(f"{key}.size", size)
             return Obstacle(name, shape, tuple(size), pose)
         if shape is Shape.CYLINDER:
             r = self.number(o.get("radius"), f"{key}.radius", positive=True)
             length = self.number(o.get("length"), f"{key}.length", positive=True)
+            self.lengths(f"{key}.radius/length", [r, length])
             return Obstacle(name, shape, (r, length), pose)
         if shape is Shape.SPHERE:
-            return Obstacle(name, shape, (self.number(o.get("radius"), f"{key}.radius", positive=True),), pose)
+            radius = self.number(o.get("radius"), f"{key}.radius", positive=True)
+            self.lengths(f"{key}.radius", [radius])
+            return Obstacle(name, shape, (radius,), pose)
         mesh = self.existing_file(o.get("file"), f"{key}.file", self.dir)
         scale = self.number(o.get("scale", 1.0), f"{key}.scale", positive=True)
         obs = Obstacle(name, shape, (), pose, mesh, scale)
@@ -210,12 +254,15 @@ class _Loader:
         key = f"robots.{name}"
         r = self.mapping(v, key, _ROBOT_KEYS)
         urdf = self.existing_file(r.get("urdf"), f"{key}.urdf", self.dir)
-        pkg_dirs = [str(urdf.parent), str(urdf.parent.parent)]
-        for i, d in enumerate(r.get("package_dirs", [])):
+        pkg_dirs: list[str] = []
+        given = r.get("package_dirs", [])
+        if not isinstance(given, list):
+            raise self.err(f"{key}.package_dirs", f"expected a list of directories, got {given!r}")
+        for i, d in enumerate(given):
             if not isinstance(d, str):
                 raise self.err(f"{key}.package_dirs[{i}]", f"expected a directory, got {d!r}")
-            pkg_dirs.insert(i, str((self.dir / d).resolve()))
-        urdf_joints = self.check_urdf(urdf, f"{key}.urdf", pkg_dirs)
+            pkg_dirs.append(str((self.dir / d).resolve()))
+        urdf_joints, urdf_text = self.check_urdf(urdf, f"{key}.urdf", MeshResolver(urdf, pkg_dirs))
 
         names = r.get("joints")
         if not isinstance(names, list) or not names:
@@ -232,7 +279,8 @@ class _Loader:
 
         try:
             full = pin.buildModelFromUrdf(str(urdf))
-            full_geom = pin.buildGeomFromUrdf(full, str(urdf), pin.COLLISION, package_dirs=pkg_dirs)
+            # Every mesh is an absolute path found by our resolver: pinocchio's own package search never runs.
+            full_geom = pin.buildGeomFromUrdfString(full, urdf_text, pin.COLLISION)
         except Exception as e:  # pinocchio raises plain RuntimeError/ValueError with multi-line text
             raise self.err(f"{key}.urdf", f"pinocchio cannot load {urdf.name}: {str(e).splitlines()[0]}") from None
         capsules = r.get("capsules", False)
@@ -265,17 +313,22 @@ class _Loader:
                 upper.append(model.upperPositionLimit[k] * scale)
             vel_urdf.append(model.velocityLimit[model.idx_vs[jid]] * scale)
         lo, hi = np.array(lower), np.array(upper)
+        revolute = np.array([k is not JointKind.PRISMATIC for k in kinds])
         for j, lim in self.mapping(r.get("limits", {}), f"{key}.limits").items():
             if j not in names:
                 raise self.err(f"{key}.limits.{j}", f"unknown joint {j!r} (not in {key}.joints)")
             pair = self.numbers(lim, f"{key}.limits.{j}", 2)
+            if revolute[names.index(j)]:
+                self.angles(f"{key}.limits.{j}", pair, np.array([True, True]))
             if pair[0] >= pair[1]:
                 raise self.err(f"{key}.limits.{j}", f"lower {pair[0]:g} must be below upper {pair[1]:g}")
             lo[names.index(j)], hi[names.index(j)] = pair
         velocity = self.velocity(r.get("velocity"), f"{key}.velocity", names, np.array(vel_urdf))
 
         base = self.pose(r.get("base", [0, 0, 0, 0, 0, 0]), f"{key}.base")
+        self.lengths(f"{key}.base (x, y, z)", base[:3, 3])
         tcp = self.pose(r.get("tcp", [0, 0, 0, 0, 0, 0]), f"{key}.tcp")
+        self.lengths(f"{key}.tcp (x, y, z)", tcp[:3, 3])
         flange = r.get("flange")
         if not isinstance(flange, str) or not model.existFrame(flange):
             links = ", ".join(sorted({f.name for f in model.frames if f.type == pin.FrameType.BODY}))
@@ -293,6 +346,7 @@ class _Loader:
             if len(vals) != len(names):
                 raise self.err(tkey, f"{len(vals)} values, robot has {len(names)} joints")
             targets[t] = self.numbers(vals, tkey)
+            self.angles(tkey, targets[t], revolute)
 
         extra = set()
         for i, p in enumerate(r.get("disable_collisions", [])):
@@ -329,17 +383,17 @@ class _Loader:
             raise self.err(key, "velocity limits must be > 0")
         return out
 
-    def check_urdf(self, urdf: Path, key: str, pkg_dirs: list[str]) -> dict[str, str]:
-        """Joint name -> type, after checking the XML parses and every collision mesh exists."""
+    def check_urdf(self, urdf: Path, key: str, resolver: MeshResolver) -> tuple[dict[str, str], str]:
+        """Joint name -> type, and the URDF text with its collision meshes resolved, after checking the XML
+        parses and every collision mesh exists."""
         try:
             root = ET.parse(urdf).getroot()
+            text = urdf_with_resolved_meshes(urdf, resolver)
         except ET.ParseError as e:
             raise self.err(key, f"{urdf.name} is not valid XML: {e}") from None
-        for mesh in root.iterfind("./link/collision/geometry/mesh"):
-            fn = mesh.get("filename", "")
-            if _resolve_mesh(fn, urdf.parent, pkg_dirs) is None:
-                raise self.err(key, f"{urdf.name}: mesh {fn!r} not found")
-        return {j.get("name", ""): j.get("type", "") for j in root.iterfind("./joint")}
+        except MeshNotFound as e:
+            raise self.err(key, f"{urdf.name}: {e}") from None
+        return {j.get("name", ""): j.get("type", "") for j in root.iterfind("./joint")}, text
 
 
 def _cylinders_to_capsules(geom: pin.GeometryModel) -> pin.GeometryModel:
@@ -353,18 +407,6 @@ def _cylinders_to_capsules(geom: pin.GeometryModel) -> pin.GeometryModel:
             g.geometry = coal.Capsule(g.geometry.radius, 2.0 * g.geometry.halfLength)
         out.addGeometryObject(g)
     return out
-
-
-def _resolve_mesh(fn: str, urdf_dir: Path, pkg_dirs: list[str]) -> Path | None:
-    if fn.startswith("file://"):
-        candidates = [Path(fn[7:])]
-    elif fn.startswith("package://"):
-        rest = fn[len("package://"):]
-        tail = rest.split("/", 1)[1] if "/" in rest else rest
-        candidates = [Path(d) / rest for d in pkg_dirs] + [Path(d) / tail for d in pkg_dirs]
-    else:
-        candidates = [urdf_dir / fn]
-    return next((c for c in candidates if c.is_file()), None)
 
 
 def _default_disabled_pairs(robot: RobotModel, all_pairs: bool = False, samples: int = 300) -> set[tuple[str, str]]:

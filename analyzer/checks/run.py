@@ -2,19 +2,24 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records
+from analyzer.capture.records import Direction, LineRecord
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
-from analyzer.protocol.spec import ApiSpec, Severity
+from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity
 
 if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) never imports: 0.5 s of its start
     from analyzer.capture.session import Session
+
+
+_MOVE = re.compile(rb"topic\s*:\s*['\"]?(?:Move|CombinedMove)\b")
 
 
 def tune_gc_for_batch() -> None:
@@ -40,6 +45,14 @@ class CheckResult:
     session: Session | None
     replay: Any = None  # the kinematic replay with per-move traces (analyzer.kinematics), when a cell was given
     report: ReadReport | None = None  # what reading the files found: damage, a lost tail, bytes unread
+    moves_unchecked: bool = False  # the capture holds Move/CombinedMove requests and no cell was given
+
+    def skipped_rules(self) -> list[RuleMeta]:
+        """The kinematic rules (RP4xx) that did not run because no cell model was given, when there were moves
+        for them to check: `check` says so rather than let a clean result read as "the moves were fine"."""
+        if not self.moves_unchecked:
+            return []
+        return [m for m in self.spec.catalog.rules if m.code.startswith("RP4")]
 
     def counts(self) -> dict[Severity, int]:
         return self.groups.counts()
@@ -69,11 +82,16 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     report = ReadReport()
     feed = checker.feed
     add = groups.add
+    look_for_moves = cell is None  # until the first one: the note costs one search per client line before it
+    moves = False
     for r in read_records(paths, report):
+        if (look_for_moves and type(r) is LineRecord and r.direction is Direction.CLIENT
+                and _MOVE.search(r.line.data) is not None):
+            look_for_moves, moves = False, True
         for f in feed(r):
             add(f)
     for f in checker.finish(report):
         add(f)
     sess = builder.build(paths, report, meta) if builder is not None else None
     return CheckResult(capture or ", ".join(str(p) for p in paths), spec, groups, checker.lines, checker.requests,
-                       len(checker.connections), sess, replay, report)
+                       len(checker.connections), sess, replay, report, moves)

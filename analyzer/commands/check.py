@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -49,9 +50,11 @@ def check(
         if not cell.is_file():
             fail(f"--cell {cell}: no such file")
         try:
-            cell_model = load_cell(cell)
+            cell_model = loaded = load_cell(cell)
         except CellError as e:
             fail(str(e))
+        for w in loaded.warnings:  # loads, but looks like a unit mistake: one line each, before any finding
+            typer.echo(f"rapidplan-analyzer: WARNING: {w}", err=True)
     try:
         # Only the text format shows each finding's counterpart line; CI formats skip the Session tables.
         result = check_capture(paths, spec, cfg, capture, session=fmt == "text", cell=cell_model)
@@ -73,6 +76,12 @@ def check(
         pass
     except OSError as e:
         fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
+    skipped = [m for m in result.skipped_rules() if cfg.enabled(m)]
+    if skipped:  # one line on stderr, so json/junit/sarif on stdout stay clean
+        typer.echo(f"rapidplan-analyzer: note: the capture has moves, but without --cell the kinematic rules did "
+                   f"not run ({skipped[0].code}-{skipped[-1].code}: {', '.join(m.symbol for m in skipped[:3])}, "
+                   f"...); run them with: rapidplan-analyzer check {shlex.quote(capture)} --cell CELL.yaml "
+                   "(docs/cell-format.md)", err=True)
     damaged = result.report is not None and result.report.damaged  # exit 2: the input could not all be read
     raise typer.Exit(1 if result.failed else 2 if damaged else 0)
 

@@ -47,9 +47,11 @@ def report(
         if not Path(cell).is_file():
             fail(f"--cell {cell}: no such file")
         try:
-            cell_model = load_cell(cell)
+            cell_model = loaded = load_cell(cell)
         except CellError as e:
             fail(str(e))
+        for w in loaded.warnings:  # loads, but looks like a unit mistake: one line each, before any finding
+            typer.echo(f"rapidplan-analyzer: WARNING: {w}", err=True)
     try:
         data = build_report_data(capture, given, cell=cell_model, cell_arg=cell,
                                  spec=load_rules(rules_overlay) if rules_overlay is not None else None)
