@@ -342,6 +342,16 @@ def test_connection_2_62_is_damage_not_a_traceback(tmp_path: Path) -> None:
     assert o.error is None and "PASS" not in o.out
 
 
+@pytest.mark.parametrize("junk", ["[1, 2]", '{"findings": 5}', '{"findings": [{"severity": 5, "count": "x"}]}',
+                                  '"text"', "null", "{", '[{"code": "RP113", "severity": "error", "count": []}]'])
+def test_report_findings_file_of_the_wrong_shape(tmp_path: Path, small: Path, junk: str) -> None:
+    f = tmp_path / "findings.json"
+    f.write_text(junk)
+    o = run(report, str(small), output=tmp_path / "r.html", findings=f)
+    _assert_sane(o, junk)
+    assert o.code == 2 and str(f) in o.err
+
+
 # ------------------------------------------------------------------------------------------------ bombs
 
 

@@ -39,7 +39,14 @@ def report(
             doc = json.loads(findings.read_text("utf-8"))
         except (OSError, ValueError) as e:
             fail(f"{findings}: cannot read findings JSON: {e}")
-        given = doc.get("findings", []) if isinstance(doc, dict) else list(doc)
+        given = doc.get("findings", []) if isinstance(doc, dict) else doc
+        if not isinstance(given, list):
+            fail(f"{findings}: not `check --format json` output (no list of findings)")
+        for i, f in enumerate(given):
+            if not (isinstance(f, dict) and isinstance(f.get("code"), str)
+                    and f.get("severity") in ("error", "warning", "info")
+                    and isinstance(f.get("count", 1), int | None)):
+                fail(f"{findings}: finding {i} is not a `check --format json` finding (code, severity, count)")
     cell_model = None
     if cell is not None:  # the same replay `check --cell` runs gives the kinematic panels
         from analyzer.cell import CellError, load_cell
