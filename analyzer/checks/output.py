@@ -53,8 +53,10 @@ def to_json(result: CheckResult) -> dict[str, Any]:
         "tool_version": analyzer.__version__,
         "summary": summary(result),
         "findings": [g.to_json() for g in result.groups.sorted()],
-        "read": read_state(result.report),
     }
+    state = read_state(result.report)
+    if state["state"] != "complete":  # an added field, only then: a capture read whole keeps the exact shape
+        out["read"] = state
     if result.spec.overlay is not None:  # an added field: which site overlay the findings were judged with
         out["rules_overlay"] = result.spec.overlay
     return out
