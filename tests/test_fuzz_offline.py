@@ -399,6 +399,7 @@ def test_decompression_bombs_are_capped(tmp_path: Path, chunks: int, size: int, 
     assert took < 10, f"{took:.1f} s"
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="peak RSS through the resource module (POSIX)")
 def test_bomb_memory_in_a_real_process(tmp_path: Path) -> None:
     """The probe's 32 KB bomb took 1.2 GB: a real `check` process now stays far below that."""
     path = _bomb(tmp_path / "bomb.mcap", 40, 30 << 20)
