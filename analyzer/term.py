@@ -1,4 +1,5 @@
-"""The terminal conventions every command follows: colour, live views, progress bars, plurals.
+"""The terminal conventions every command follows: colour, live views, progress bars, plurals, and text from a
+capture made safe to print.
 
 - Colour: `NO_COLOR` (any non-empty value) turns it off, `FORCE_COLOR` (non-empty) turns it on, `TERM=dumb` turns
   it off, and otherwise a stream is coloured only when it is a terminal (no-color.org, force-color.org).
@@ -7,18 +8,39 @@
 - Progress bars go to stderr, only when stderr is an interactive terminal, and only once the work has taken
   longer than a second, so quick runs and logs stay clean.
 
+- Safe text: a controller reply (or a hostile capture) can hold ESC sequences that recolour, retitle or clear
+  the screen, move the cursor over earlier findings, or write to the clipboard (OSC 52). Everything the offline
+  tools print from a capture goes through `printable`: C0 controls other than newline and tab, DEL, the C1 range
+  and the Unicode bidirectional overrides (which reorder what is shown) become visible escapes such as `\\x1b`.
+
 Only the standard library at import: rich is loaded when a bar is actually drawn.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
 from typing import IO, Any, TypeVar
 
 T = TypeVar("T")
+
+_UNSAFE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def _escape(m: re.Match[str]) -> str:
+    c = ord(m.group())
+    return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}"
+
+
+def printable(text: str, newlines: bool = True) -> str:
+    """`text` with every control character escaped; newlines (and tabs) kept unless `newlines` is false."""
+    out = _UNSAFE.sub(_escape, text)
+    if not newlines:
+        out = out.replace("\n", "\\n").replace("\t", "\\t")
+    return out
 
 
 def _dumb() -> bool:

@@ -2,21 +2,26 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records
+from analyzer.capture.records import Direction, LineRecord
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
-from analyzer.protocol.spec import ApiSpec, Severity
+from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity
 
 if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) never imports: 0.5 s of its start
     from analyzer.capture.session import Session
     from analyzer.capture.summary import Progress
     from analyzer.checks.specdiff import SpecDiff
+
+
+_MOVE = re.compile(rb"topic\s*:\s*['\"]?(?:Move|CombinedMove)\b")
 
 
 def tune_gc_for_batch() -> None:
@@ -45,6 +50,15 @@ class CheckResult:
     last_ns: int | None = None
     problems: tuple[str, ...] = ()  # one line per damaged file (RP503 says the same as a finding)
     spec_diff: SpecDiff | None = None  # with check_capture(spec_diff=True): the same pass's spec-diff
+    report: ReadReport | None = None  # what reading the files found: damage, a lost tail, bytes unread
+    moves_unchecked: bool = False  # the capture holds Move/CombinedMove requests and no cell was given
+
+    def skipped_rules(self) -> list[RuleMeta]:
+        """The kinematic rules (RP4xx) that did not run because no cell model was given, when there were moves
+        for them to check: `check` says so rather than let a clean result read as "the moves were fine"."""
+        if not self.moves_unchecked:
+            return []
+        return [m for m in self.spec.catalog.rules if m.code.startswith("RP4")]
 
     def counts(self) -> dict[Severity, int]:
         return self.groups.counts()
@@ -92,13 +106,15 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     records = read_records(paths, report)
     if progress is not None:
         records = iter(progress(paths, records))
+    look_for_moves = cell is None  # until the first one: the note costs one search per client line before it
+    moves = False
     first_ns = None
-    for r in records:  # the first record alone, for its time; the loop below stays as lean as it was
-        first_ns = r.time_ns
-        for f in feed(r):
-            add(f)
-        break
     for r in records:
+        if first_ns is None:
+            first_ns = r.time_ns
+        if (look_for_moves and type(r) is LineRecord and r.direction is Direction.CLIENT
+                and _MOVE.search(r.line.data) is not None):
+            look_for_moves, moves = False, True
         for f in feed(r):
             add(f)
     for f in checker.finish(report):
@@ -107,4 +123,4 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     name = capture or ", ".join(str(p) for p in paths)
     return CheckResult(name, spec, groups, checker.lines, checker.requests, len(checker.connections), sess, replay,
                        first_ns, checker.last_time_ns if first_ns is not None else None, tuple(report.problems),
-                       collector.result(name, report) if collector is not None else None)
+                       collector.result(name, report) if collector is not None else None, report, moves)

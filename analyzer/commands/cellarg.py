@@ -33,12 +33,17 @@ class CellChoice:
 
 
 def _load(path: Path, what: str) -> Any:
+    import typer
+
     from analyzer.cell import CellError, load_cell
 
     try:
-        return load_cell(path)
+        model = load_cell(path)
     except CellError as e:
         fail(f"{what}{e}")
+    for w in model.warnings:  # loads, but looks like a unit mistake: one line each, before any finding
+        typer.echo(f"rapidplan-analyzer: WARNING: {w}", err=True)
+    return model
 
 
 @contextlib.contextmanager

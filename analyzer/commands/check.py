@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -57,6 +58,9 @@ def check(
             fail(str(e))
         except OSError as e:
             fail(f"{capture}: cannot read ({e.strerror or e})")
+    nothing = result.report.nothing_read() if result.report is not None else None
+    if nothing is not None:  # no verdict on a file with nothing readable in it: not "OK, 0 lines"
+        fail(nothing)
     try:
         if output is None:
             write(result, fmt, sys.stdout, color=use_color(sys.stdout))
@@ -68,7 +72,14 @@ def check(
         pass
     except OSError as e:
         fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
-    raise typer.Exit(1 if result.failed else 0)
+    skipped = [m for m in result.skipped_rules() if cfg.enabled(m)]
+    if skipped:  # one line on stderr, so json/junit/sarif on stdout stay clean
+        typer.echo(f"rapidplan-analyzer: note: the capture has moves, but without --cell the kinematic rules did "
+                   f"not run ({skipped[0].code}-{skipped[-1].code}: {', '.join(m.symbol for m in skipped[:3])}, "
+                   f"...); run them with: rapidplan-analyzer check {shlex.quote(capture)} --cell CELL.yaml "
+                   "(docs/cell-format.md)", err=True)
+    damaged = result.report is not None and result.report.damaged  # exit 2: the input could not all be read
+    raise typer.Exit(1 if result.failed else 2 if damaged else 0)
 
 
 def spec_diff(
@@ -87,7 +98,7 @@ def spec_diff(
     tune_gc_for_batch()
     import sys
 
-    from analyzer.capture import CaptureError, resolve_capture_paths
+    from analyzer.capture import CaptureError, read_metadata, resolve_capture_paths
     from analyzer.checks.specdiff import FORMATS, write
     from analyzer.checks.specdiff import spec_diff as diff_capture
     from analyzer.protocol.spec import SpecError
@@ -97,13 +108,15 @@ def spec_diff(
     spec = load_rules(rules_overlay)
     try:
         paths = resolve_capture_paths(capture)
+        read_metadata(paths)  # refuses what is not a capture (another tool's MCAP) or mixes sessions
         diff = diff_capture(paths, spec, capture)
     except (CaptureError, SpecError) as e:
         fail(str(e))
     except OSError as e:
         fail(f"{capture}: cannot read ({e.strerror or e})")
-    if diff.report.problems and not diff.report.records:  # nothing readable at all (e.g. not an MCAP file)
-        fail(diff.report.problems[0])
+    nothing = diff.report.nothing_read()
+    if nothing is not None:  # nothing readable at all
+        fail(nothing)
     if write_overlay is not None:
         _write_overlay(diff, spec, write_overlay)
     try:
@@ -117,7 +130,7 @@ def spec_diff(
         pass
     except OSError as e:
         fail(f"cannot write {output or 'stdout'}: {e.strerror or e}")
-    raise typer.Exit(1 if diff.disagrees else 0)
+    raise typer.Exit(1 if diff.disagrees else 2 if diff.report.damaged else 0)
 
 
 def _write_overlay(diff: Any, spec: Any, path: Path) -> None:

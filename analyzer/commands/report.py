@@ -41,7 +41,14 @@ def report(
             doc = json.loads(findings.read_text("utf-8"))
         except (OSError, ValueError) as e:
             fail(f"{findings}: cannot read findings JSON: {e}")
-        given = doc.get("findings", []) if isinstance(doc, dict) else list(doc)
+        given = doc.get("findings", []) if isinstance(doc, dict) else doc
+        if not isinstance(given, list):
+            fail(f"{findings}: not `check --format json` output (no list of findings)")
+        for i, f in enumerate(given):
+            if not (isinstance(f, dict) and isinstance(f.get("code"), str)
+                    and f.get("severity") in ("error", "warning", "info")
+                    and isinstance(f.get("count", 1), int | None)):
+                fail(f"{findings}: finding {i} is not a `check --format json` finding (code, severity, count)")
     from analyzer.capture import resolve_capture_paths
     from analyzer.commands.cellarg import choose_cell
 
@@ -59,6 +66,8 @@ def report(
                                      spec=load_rules(rules_overlay) if rules_overlay is not None else None)
         except CaptureError as e:
             fail(str(e))
+    if data.problems and not len(data.lines):  # damaged with nothing readable: no report of nothing
+        fail(f"{data.problems[0]}; no record could be read")
     if baseline is not None:
         from analyzer.protocol.spec import SpecError
         from analyzer.report.diffsection import compare_captures
@@ -74,7 +83,8 @@ def report(
         fail(f"cannot write {out}: {e.strerror or e}")
     counts = {s: sum(int(f.get("count") or 1) for f in data.findings if f.get("severity") == s)
               for s in ("error", "warning", "info")}
-    verdict = "FAIL" if counts["error"] else "PASS"
+    damaged = any(f.get("code") == "RP503" for f in data.findings)  # never PASS on a file not read whole
+    verdict = "FAIL" if counts["error"] else "INCOMPLETE" if damaged else "PASS"
     diffed = ""
     if data.diff is not None:
         n = int(data.diff["summary"]["differences"])
