@@ -218,6 +218,41 @@ class CollisionChecker:
         k = pin.computeDistances(self.model, self.data, cm, gd, q)
         return ConfigResult(False, gd.distanceResults[k].min_distance * MM_PER_M, self._pair_names[k])
 
+    def contact_point_mm(self, config: Sequence[float] | np.ndarray, pair: Pair | None = None) -> np.ndarray | None:
+        """Where the robot meets `pair` (default: the pair `check` names) at `config`, in the cell frame (mm):
+        coal's contact position when the pair overlaps, else the midpoint of its nearest points (a near miss
+        or a clearance violation). None when the robot has no such pair."""
+        self._ensure()
+        q = self.robot.to_q(config)
+        if pair is None:
+            pair = self._check_q(q).pair
+        ks = [k for k, p in enumerate(self._pair_names) if p == pair]
+        if not ks:
+            return None
+        cm = self.collision_model
+        gd = _geometry_data(cm)
+        for req in gd.collisionRequests:
+            req.enable_contact = True
+            req.num_max_contacts = 1
+        pin.updateGeometryPlacements(self.model, self.data, cm, gd, q)
+        best: tuple[float, np.ndarray] | None = None
+        for k in ks:
+            if pin.computeCollision(cm, gd, k):
+                contacts = gd.collisionResults[k].getContacts()
+                if contacts:
+                    p = np.asarray(contacts[0].pos, dtype=float)
+                    best = (-1.0, p)
+                    break
+            pin.computeDistance(cm, gd, k)
+            r = gd.distanceResults[k]
+            mid = (np.asarray(r.getNearestPoint1(), dtype=float) + np.asarray(r.getNearestPoint2(), dtype=float)) / 2
+            if best is None or r.min_distance < best[0]:
+                best = (float(r.min_distance), mid)
+        if best is None:
+            return None
+        p_mm = best[1] * MM_PER_M
+        return np.asarray(self.robot.base[:3, :3] @ p_mm + self.robot.base[:3, 3], dtype=float)
+
     # --- batches ---------------------------------------------------------------------------------------
     def check_many(self, configs: np.ndarray) -> BatchResult:
         """Check (N, n_joints) API configurations; see the module comment for the passes."""

@@ -557,6 +557,27 @@ def current_mode(ctx: Context) -> str | None:
     return t.api.mode.value
 
 
+@dataclass(frozen=True, slots=True)
+class TrackedState:
+    """What the RP3xx tracker follows, for viewers (the Foxglove export): the mode (None while unknown or a
+    change waits for its DelayedResponse) and, per robot a command named, its state words and preset.
+    `robots_known`: False while the words are the tracker's optimistic defaults (no LoadProject seen)."""
+
+    mode: str | None
+    robots: tuple[tuple[str, RobotState, str | None], ...]
+    robots_known: bool
+
+
+def tracked_state(ctx: Context) -> TrackedState | None:
+    """This run's mode and robot state as the RP3xx rules see them; None before the first reply."""
+    t = ctx.state.get(__name__)
+    if not isinstance(t, _Tracker):
+        return None
+    names = sorted(set(t.api.robots) | set(t.presets) | set(t.open_by_robot) | set(t.done_cmds) | t.acquired)
+    robots = tuple((n, t.api.robot(n), t.presets.get(n)) for n in names)
+    return TrackedState(current_mode(ctx), robots, t.robots_known)
+
+
 # The nine RP3xx rules share one state machine, so one unit implements them all and runs once per reply;
 # emit() drops the findings of rules the configuration turned off.
 @rule("command-not-allowed-in-mode", "reply")

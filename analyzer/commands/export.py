@@ -14,6 +14,12 @@ def export(
     connection: Annotated[int | None, typer.Option(help="connection number (with --raw)")] = None,
     direction: Annotated[str, typer.Option(help="client (client→controller) or controller")] = "client",
     output: Annotated[Path | None, typer.Option("-o", "--output", help="output file (raw) or .csv/.parquet base")] = None,
+    foxglove: Annotated[Path | None, typer.Option("--foxglove", metavar="OUT.mcap", help="write a Foxglove MCAP"
+                                                  " (lines, findings, mode, robot state; see docs/foxglove.md)")] = None,
+    cell: Annotated[Path | None, typer.Option(help="cell.yaml (with --foxglove): the robots' motion, geometry,"
+                                              " obstacles and contacts in 3-D")] = None,
+    foxglove_rate: Annotated[float, typer.Option(metavar="HZ", help="robot samples per second along each move"
+                                                 " (with --foxglove --cell)")] = 30.0,
 ) -> None:
     """Export a capture as tables (lines, connections; CSV or Parquet), or with --raw one byte stream exactly."""
     import sys
@@ -33,6 +39,9 @@ def export(
         paths = [p for arg in capture for p in resolve_capture_paths(arg)]
     except CaptureError as e:
         fail(str(e))
+    if foxglove is not None or cell is not None:
+        _foxglove(capture, paths, foxglove, cell, foxglove_rate, raw)
+        return
     report = ReadReport()
     if raw:
         if connection is None:
@@ -103,4 +112,33 @@ def export(
                 fail(f"cannot write {target}: {e}")
             typer.echo(f"{name}: {len(df)} rows -> {target}")
     for p in report.problems:
+        typer.echo(f"rapidplan-analyzer: INCOMPLETE: {p}", err=True)
+
+
+def _foxglove(capture: list[str], paths: list[Path], out: Path | None, cell_path: Path | None, rate: float,
+              raw: bool) -> None:
+    """export --foxglove OUT.mcap [--cell cell.yaml]: the derived Foxglove MCAP (analyzer/foxglove/export.py)."""
+    if out is None:
+        fail("--cell needs --foxglove OUT.mcap")
+        return
+    if raw:
+        fail("--raw and --foxglove are separate exports: choose one")
+    from analyzer.cell import CellError, load_cell
+    from analyzer.foxglove.export import ExportError, export_capture
+    from analyzer.protocol.spec import load_spec
+
+    try:
+        cell = load_cell(cell_path) if cell_path is not None else None
+    except CellError as e:
+        fail(str(e))
+    try:
+        stats = export_capture(paths, out, load_spec(), cell, rate_hz=rate)
+    except ExportError as e:
+        fail(str(e))
+    typer.echo(f"foxglove: {stats.lines} lines, {stats.findings} findings, {stats.moves} moves "
+               f"({stats.robot_samples} robot samples), {stats.contacts} contacts -> {out}")
+    if stats.findings_dropped:
+        typer.echo(f"rapidplan-analyzer: WARNING: {stats.findings_dropped} findings beyond the first "
+                   f"{stats.findings} are not in the export (run `check` for all)", err=True)
+    for p in stats.problems:
         typer.echo(f"rapidplan-analyzer: INCOMPLETE: {p}", err=True)

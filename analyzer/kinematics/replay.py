@@ -85,6 +85,8 @@ class MoveTrace:
     label: str
     collision: tuple[int, np.ndarray, tuple[str, str] | None] | None = None  # time, configuration, pair
     scene: tuple[tuple[str, np.ndarray, np.ndarray], ...] = ()  # boxes: name, size mm, pose 4x4 (cell frame)
+    direct: bool = False  # the samples lie on the checked joint/linear path (else: start, observations, goal only)
+    closest: tuple[int, np.ndarray, tuple[str, str] | None, float] | None = None  # least clearance: time, q, pair, mm
 
 
 @dataclass(slots=True)
@@ -711,7 +713,7 @@ class KinematicReplay:
                            " before it): only its goal was checked", req, Confidence.DOCUMENTED, time_ns=t1,
                            key=f"{st.name}:direct-unknown-start", related_line=delayed_line)
         if self.trace is not None and trace_pts:
-            self._record_trace(st, run, ck, trace_pts, t0, t1, worst, stop)
+            self._record_trace(st, run, ck, trace_pts, t0, t1, worst, stop, direct and a is not None)
         if worst is None:
             return
         collision, dist, q, t, pair, how = worst
@@ -736,7 +738,8 @@ class KinematicReplay:
             self._speed(st, run, g, a, b, observed, t0, t1, delayed_line, conf)
 
     def _record_trace(self, st: RobotState, run: MoveRun, ck: CollisionChecker,
-                      pts: Sequence[tuple[float, np.ndarray]], t0: int, t1: int, worst: Any, stop: bool) -> None:
+                      pts: Sequence[tuple[float, np.ndarray]], t0: int, t1: int, worst: Any, stop: bool,
+                      direct: bool = False) -> None:
         assert self.trace is not None
         times = [int(t0 + f * (t1 - t0)) for f, _ in pts]
         configs = np.array([q for _, q in pts], dtype=float)
@@ -744,15 +747,17 @@ class KinematicReplay:
         for q in configs:
             r = ck.check(q)
             clear.append(0.0 if r.collision else float(r.min_distance_mm))
-        coll = None
+        coll = closest = None
         if worst is not None and worst[0]:
             coll = (int(t0 + worst[3] * (t1 - t0)), np.asarray(worst[2]), worst[4])
+        elif worst is not None:
+            closest = (int(t0 + worst[3] * (t1 - t0)), np.asarray(worst[2]), worst[4], float(worst[1]))
         g = run.goals[0].spec if run.goals else {}
         goal = g.get("target") or ("pose" if "pose" in g else "config" if "config" in g else "?")
         label = f"{st.name} seq {run.seq} -> {goal}" + (" (stopped)" if stop else "")
         scene = tuple((n, sz, pose) for n, (sz, pose) in run.scene.items())
         self.trace.append(MoveTrace(st.name, run.seq, run.req.connection, times, configs, clear,
-                                    self.safety.clearance_margin_mm, label, coll, scene))
+                                    self.safety.clearance_margin_mm, label, coll, scene, direct, closest))
 
     def _alt_interp_conf(self, st: RobotState, run: MoveRun, a: np.ndarray, b: np.ndarray, conf: Confidence,
                          t0: int, t1: int, delayed_line: int, c: Confidence) -> Confidence:
