@@ -39,6 +39,8 @@ def record(
                                                     " see docs/proxy.md)")] = False,
     site: Annotated[str | None, typer.Option(help="site name, stored in the capture's metadata (fleet batch)")] = None,
     cell_id: Annotated[str | None, typer.Option(help="cell id, stored in the capture's metadata (fleet batch)")] = None,
+    foxglove_ws: Annotated[str | None, typer.Option("--foxglove-ws", metavar="HOST:PORT", help="serve the"
+                                                    " traffic live to Foxglove (WebSocket; binds only there)")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.format import check_label
@@ -84,6 +86,7 @@ def record(
     unique = out is None
     if out is None:  # microseconds, and a -N suffix if taken (O_EXCL): two runs never share a file
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%S.%fZ") + ".mcap")
+    fox = _foxglove_live(foxglove_ws) if foxglove_ws is not None else None
     try:
         writer = open_writer(
             out, listen, upstream,
@@ -100,6 +103,9 @@ def record(
 
     err, stdout = ConsoleOut(sys.stderr, name="stderr"), ConsoleOut(sys.stdout, name="stdout")
     try:
+        if fox is not None:
+            from analyzer.foxglove.live import wrap_checker
+            live_checker = wrap_checker(fox, live_checker)
         result = run_record(listen_addr, upstream_addr, writer, live, networks,
                             live_checker=live_checker, observe_hz=observe_joints,
                             max_connections=max_connections, idle_timeout=idle_timeout,
@@ -153,3 +159,16 @@ def _live_checker(enabled: bool, overlay: Path | None = None, per_client_source:
     spec = load_rules(overlay)
     meta = {"listen": "", "client_source": "per-client" if per_client_source else "shared"}
     return lambda console: LiveChecker(console, spec, metadata=meta)
+
+
+def _foxglove_live(hostport: str):  # type: ignore[no-untyped-def]
+    """The Foxglove WebSocket tap (analyzer/foxglove/live.py): binds now, before anything listens for the cell."""
+    from analyzer.foxglove.live import start_live
+
+    try:
+        fox = start_live(hostport)
+    except ValueError as e:
+        fail(str(e))
+        raise
+    typer.echo(f"rapidplan-analyzer: foxglove: serving {fox.url}", err=True)
+    return fox

@@ -1,0 +1,248 @@
+"""`record --foxglove-ws HOST:PORT`: the proxy's traffic served live over the Foxglove WebSocket protocol.
+
+How this works: `FoxgloveLive` is a proxy tap (analyzer/proxy/taps.py). Its hooks only append the record to a
+bounded deque (O(1), never blocks, never raises); a sender thread wakes every 20 ms, turns what is queued into
+the same `/rapidplan/log` messages the export writes (topics.Conversation) and logs them on a foxglove.Context
+of its own, which the SDK's WebSocket server (Rust threads, subprotocol foxglove.websocket.v1) serves to every
+subscribed client. The server binds only to the HOST:PORT given, when the command starts, before anything
+listens for the cell (so a port in use fails the command at once, with nothing recorded yet).
+
+Findings and mode come from the live checker: `wrap_checker` hands the live checker a console that is also this
+tap's (`_TeeConsole`), so every note it prints (a finding's first occurrence in full, then the counts at 10,
+100, ...) is also a foxglove.Log on `/rapidplan/findings`, and every mode it reports is a `/rapidplan/mode`
+value. The robot state and the robot's motion need the checker's tracker and replay, which live in the checker's
+own process: they are in the export (`export --foxglove`), not live.
+
+Bounds: the deque holds at most `queue_size` records; beyond that lines are skipped and counted (said once in
+the console, and the total at stop); each client's backlog is the SDK's (`message_backlog_size`, oldest dropped).
+Forwarding and recording never wait for any of this; a failure in the sender is said once and the tap goes quiet.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import foxglove
+
+from analyzer.capture.records import ConnectionEvent, LineRecord
+from analyzer.foxglove.topics import Conversation, mode_message, timestamp
+from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
+
+_SEND_SECONDS = 0.02
+_SLICE = 64  # messages built between voluntary GIL releases
+_FINDING = re.compile(r"^(RP\d{3}) (\S+)(?: \[(\w+)\])?(?: conn (\d+)(?: (client|controller))?(?: line (\d+))?)?")
+_LEVELS = {NoteLevel.INFO: foxglove.messages.LogLevel.Info, NoteLevel.WARNING: foxglove.messages.LogLevel.Warning,
+           NoteLevel.ERROR: foxglove.messages.LogLevel.Error}
+_NOTE = object()  # queue tag: (tag, text, level, time)
+_MODE = object()
+
+
+class FoxgloveLive(Tap):
+    """Serves lines (and, through `wrap_checker`, findings and mode) to Foxglove clients."""
+
+    def __init__(self, host: str, port: int, queue_size: int = 100_000, message_backlog: int = 4096) -> None:
+        self.context = foxglove.Context()
+        self.conv = Conversation(self.context)
+        # Binds now (raises OSError-like errors the command reports): only where told, before the proxy listens.
+        self.server = foxglove.start_server(name="rapidplan-analyzer", host=host, port=port, context=self.context,
+                                            message_backlog_size=message_backlog)
+        self.port = self.server.port
+        self.host = host
+        self.queue_size = queue_size
+        self.skipped = 0
+        self.console: Console | None = None
+        self._q: deque[Any] = deque()
+        self._stop = threading.Event()
+        self._off = False
+        self._said_behind = False
+        self._thread = threading.Thread(target=self._send_loop, name="foxglove-live", daemon=True)
+        self._thread.start()
+
+    @property
+    def url(self) -> str:
+        return f"ws://{self.host}:{self.port}"
+
+    # ------------------------------------------------------------------------------------------ hooks (loop)
+
+    def line(self, record: LineRecord) -> None:
+        if self._off:
+            return
+        if len(self._q) >= self.queue_size:
+            self.skipped += 1
+            return
+        self._q.append(record)
+
+    def connection(self, event: ConnectionEvent) -> None:
+        if not self._off:
+            self._q.append(event)  # rare; kept so a viewer sees every connection open and close
+
+    def running(self, info: ProxyInfo) -> None:
+        self._note(f"foxglove: serving {self.url} (Foxglove: Open connection -> Foxglove WebSocket)",
+                   NoteLevel.INFO)
+
+    def done(self) -> None:
+        """The proxy stopped: deliver what is queued (briefly), then stop the server."""
+        self._stop.set()
+        self._thread.join(2.0)
+        with contextlib.suppress(Exception):
+            self.server.stop()
+        if self.skipped:
+            self._note(f"foxglove: {self.skipped:,} lines were not sent live (the viewer was behind; the capture "
+                       "holds them all)", NoteLevel.WARNING)
+
+    # ------------------------------------------------------------------------------------------ from the checker
+
+    def finding_note(self, text: str, level: NoteLevel) -> None:
+        """A live checker note (any thread): queued like a record, published in order with the lines."""
+        if not self._off:
+            self._q.append((_NOTE, text, level, time.time_ns()))
+
+    def set_mode(self, mode: str) -> None:
+        if not self._off:
+            self._q.append((_MODE, mode, None, time.time_ns()))
+
+    # ------------------------------------------------------------------------------------------ sender thread
+
+    def _send_loop(self) -> None:
+        q = self._q
+        try:
+            while True:
+                stopping = self._stop.is_set()
+                if not q:
+                    if stopping:
+                        return
+                    time.sleep(_SEND_SECONDS)
+                    continue
+                n = 0
+                while q:
+                    self._publish(q.popleft())
+                    n += 1
+                    if n % _SLICE == 0:
+                        time.sleep(0)  # let the event loop have the GIL
+                if self.skipped and not self._said_behind:
+                    self._said_behind = True
+                    self._note("foxglove: the live view is behind the traffic; some lines were not sent (the "
+                               "capture holds them all)", NoteLevel.WARNING)
+                if not stopping:
+                    time.sleep(_SEND_SECONDS)
+        except Exception as e:  # never reaches the proxy
+            self._off = True
+            q.clear()
+            self._note(f"FOXGLOVE LIVE VIEW STOPPED ({e!r}); still forwarding and recording", NoteLevel.ERROR)
+
+    def _publish(self, item: Any) -> None:
+        if type(item) is tuple:
+            tag, text, level, t = item
+            if tag is _MODE:
+                self.conv.mode.log(_json(mode_message(text)), log_time=t)
+                return
+            m = _FINDING.match(text)
+            if m is None:  # a note about the checker itself: in the conversation, where it happened
+                self.conv.log.log(foxglove.messages.Log(timestamp=timestamp(t), level=_LEVELS[level], message=text,
+                                                        name="rapidplan-analyzer"), log_time=t)
+                return
+            code, rule, _, conn, direction, line = m.groups()
+            where = f"#{conn} {direction}" if conn and direction else (f"#{conn}" if conn else "capture")
+            self.conv.findings.log(foxglove.messages.Log(
+                timestamp=timestamp(t), level=_LEVELS[level], message=text, name=f"{code} {rule}", file=where,
+                line=int(line) if line else 0), log_time=t)
+            return
+        self.conv.record(item)
+
+    def _note(self, text: str, level: NoteLevel) -> None:
+        if self.console is not None:
+            with contextlib.suppress(Exception):
+                self.console.note(text, level)
+
+
+def _json(value: dict[str, Any]) -> bytes:
+    from orjson import dumps
+
+    return dumps(value)
+
+
+class _TeeConsole:
+    """The console the live checker reports to: the run's console, and the Foxglove view."""
+
+    def __init__(self, console: Console, live: FoxgloveLive) -> None:
+        self.console = console
+        self.live = live
+
+    def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None:
+        self.console.note(text, level)
+        self.live.finding_note(text, level)
+
+    def set_mode(self, mode: str) -> None:
+        set_mode = getattr(self.console, "set_mode", None)
+        if set_mode is not None:
+            set_mode(mode)
+        self.live.set_mode(mode)
+
+
+class _Both(Tap):
+    """The live checker (when on) and the Foxglove view as one tap: the proxy's taps list is built in one place
+    (analyzer/proxy/taps.build_taps), which takes one checking tap. The view's hooks never raise."""
+
+    def __init__(self, checker: Tap | None, live: FoxgloveLive) -> None:
+        self.checker = checker
+        self.live = live
+
+    def start(self) -> None:
+        start = getattr(self.checker, "start", None)
+        if callable(start):
+            start()
+
+    def running(self, info: ProxyInfo) -> None:
+        if self.checker is not None:
+            self.checker.running(info)
+        self.live.running(info)
+
+    def line(self, record: LineRecord) -> None:
+        if self.checker is not None:
+            self.checker.line(record)
+        self.live.line(record)
+
+    def connection(self, event: ConnectionEvent) -> None:
+        if self.checker is not None:
+            self.checker.connection(event)
+        self.live.connection(event)
+
+    def done(self) -> None:
+        try:
+            if self.checker is not None:
+                self.checker.done()
+        finally:
+            self.live.done()
+
+
+def start_live(hostport: str) -> FoxgloveLive:
+    """Serve on HOST:PORT (port 0: any free one). ValueError with one line when it cannot."""
+    from analyzer.proxy.server import parse_hostport
+
+    host, port = parse_hostport(hostport)
+    try:
+        return FoxgloveLive(host, port)
+    except Exception as e:  # the SDK's own error type, with the OS reason
+        raise ValueError(f"--foxglove-ws: cannot serve on {hostport}: {e}") from None
+
+
+def wrap_checker(live: FoxgloveLive, checker_factory: Callable[[Console], Tap] | None
+                 ) -> Callable[[Console], Tap]:
+    """The `live_checker` factory `record` passes to the proxy run: the checker (if any) on a tee console, and
+    the Foxglove view, as one tap."""
+
+    def build(console: Console) -> Tap:
+        live.console = console
+        checker = checker_factory(_TeeConsole(console, live)) if checker_factory is not None else None
+        return _Both(checker, live)
+
+    return build
+
+
+__all__ = ["FoxgloveLive", "start_live", "wrap_checker"]

@@ -1,0 +1,169 @@
+"""record --foxglove-ws: a client speaking the Foxglove WebSocket protocol watches a scripted session live.
+
+The client offers both subprotocol names as the Foxglove app does: `foxglove.websocket.v1` (the protocol's
+original name) and `foxglove.sdk.v1`, the only one the foxglove-sdk server accepts (0.30: a client offering
+just the old name gets HTTP 400). The messages (serverInfo, advertise, subscribe, binary MessageData) are the
+protocol's.
+
+Real parts: `rapidplan-analyzer sim` as the controller, `rapidplan-analyzer record` as the proxy (subprocesses),
+a TCP client sending the script, and a `websockets` client with subprotocol foxglove.websocket.v1 that subscribes
+and decodes each message with the protobuf schema the server advertised.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import json
+import os
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+from analyzer.capture import Direction, LineRecord, read_records
+from tests.conftest import ROOT
+
+websockets = pytest.importorskip("websockets")
+from websockets.asyncio.client import connect  # noqa: E402
+from websockets.typing import Subprotocol  # noqa: E402
+
+SCRIPT = [b"{topic: GetMode, id: 1}\r\n", b"{topic: ClearFaults, id: 2, data: {reset_connection: maybe}}\r\n",
+          b"{topic: GetMode, id: 3}\r\n", b"{topic: EnterOperationMode, id: 4}\r\n", b"{topic: GetMode, id: 5}\r\n"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _wait_port(port: int, proc: subprocess.Popen[str]) -> None:
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+            return
+        except OSError:
+            if proc.poll() is not None:
+                raise AssertionError(proc.communicate()) from None
+            time.sleep(0.05)
+    raise AssertionError(f"nothing listens on {port}")
+
+
+def _spawn(*args: str, cwd: Path) -> subprocess.Popen[str]:
+    return subprocess.Popen([sys.executable, "-m", "analyzer", *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+def _decoder(channel: dict[str, Any]) -> Any:
+    fds = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(channel["schema"]))
+    pool = descriptor_pool.DescriptorPool()
+    for fd in fds.file:
+        pool.Add(fd)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(channel["schemaName"]))
+
+
+async def _watch(ws_port: int, proxy_port: int) -> tuple[list[Any], list[Any], list[dict[str, Any]], bytes]:
+    url = f"ws://127.0.0.1:{ws_port}"
+    offered = [Subprotocol("foxglove.websocket.v1"), Subprotocol("foxglove.sdk.v1")]
+    async with connect(url, subprotocols=offered, max_size=None) as ws:
+        assert ws.subprotocol in offered
+        info = json.loads(await asyncio.wait_for(ws.recv(), 10))
+        assert info["op"] == "serverInfo" and info["name"] == "rapidplan-analyzer"
+        channels: dict[str, dict[str, Any]] = {}
+        while not {"/rapidplan/log", "/rapidplan/findings", "/rapidplan/mode"} <= set(channels):
+            msg = json.loads(await asyncio.wait_for(ws.recv(), 10))
+            if msg["op"] == "advertise":
+                channels.update({c["topic"]: c for c in msg["channels"]})
+        subs = {1: "/rapidplan/log", 2: "/rapidplan/findings", 3: "/rapidplan/mode"}
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": i, "channelId": channels[t]["id"]} for i, t in subs.items()]}))
+        await asyncio.sleep(0.3)
+        log_cls, find_cls = _decoder(channels["/rapidplan/log"]), _decoder(channels["/rapidplan/findings"])
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy_port)
+        received = b""
+        for line in SCRIPT:
+            writer.write(line)
+            await writer.drain()
+            received += await asyncio.wait_for(reader.readline(), 10)
+        lines: list[Any] = []
+        findings: list[Any] = []
+        modes: list[dict[str, Any]] = []
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not (
+                len([m for m in lines if m.name.endswith(("client", "controller"))]) >= 2 * len(SCRIPT)
+                and findings and modes):
+            try:
+                data = await asyncio.wait_for(ws.recv(), 2)
+            except TimeoutError:
+                continue
+            if isinstance(data, str):
+                continue
+            assert data[0] == 0x01  # MessageData: opcode, subscription id, log time, payload
+            sub, _t = struct.unpack_from("<IQ", data, 1)
+            payload = data[13:]
+            if subs[sub] == "/rapidplan/log":
+                lines.append(log_cls.FromString(payload))
+            elif subs[sub] == "/rapidplan/findings":
+                findings.append(find_cls.FromString(payload))
+            else:
+                modes.append(json.loads(payload))
+        writer.close()
+        return lines, findings, modes, received
+
+
+def test_a_foxglove_client_sees_the_session_live_and_the_bytes_pass_unchanged(tmp_path: Path) -> None:
+    sim_port, proxy_port, ws_port = _free_port(), _free_port(), _free_port()
+    sim = _spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path)
+    rec = None
+    try:
+        _wait_port(sim_port, sim)
+        rec = _spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
+                     "--out", "live.mcap", "--no-live", "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path)
+        _wait_port(proxy_port, rec)
+        lines, findings, modes, received = asyncio.run(_watch(ws_port, proxy_port))
+        rec.send_signal(signal.SIGINT)
+        out, err = rec.communicate(timeout=30)
+        assert rec.returncode == 0, err
+        assert f"foxglove: serving ws://127.0.0.1:{ws_port}" in err
+    finally:
+        for p in (rec, sim):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.communicate()
+    # the bytes went through unchanged, and the capture holds them
+    records = [r for r in read_records([tmp_path / "live.mcap"]) if isinstance(r, LineRecord)]
+    client = b"".join(r.line.wire for r in records if r.direction is Direction.CLIENT)
+    controller = b"".join(r.line.wire for r in records if r.direction is Direction.CONTROLLER)
+    assert client == b"".join(SCRIPT) and controller == received
+    # the viewer got every line, in the order the proxy forwarded them, named by connection and direction
+    conv = [m for m in lines if m.name.endswith(("client", "controller"))]
+    assert any(m.message.startswith("connection open") for m in lines)  # and the connection events
+    want = [(f"#{r.connection} {r.direction.value}", r.line.data.decode("latin-1"), r.line.index) for r in records]
+    assert [(m.name, m.message, m.line) for m in conv] == want
+    sent = [m.message for m in conv if m.name.endswith("client")]
+    assert sent == [s.decode().rstrip("\r\n") for s in SCRIPT]
+    # and the live checker's finding, at ERROR, pointing at the line
+    rp113 = [f for f in findings if f.name == "RP113 invalid-boolean"]
+    assert rp113 and rp113[0].level == 4 and rp113[0].line == 2 and rp113[0].file.endswith("client")
+    assert modes and modes[0] == {"mode": "CONFIG", "value": 0}, modes  # the mode the live checker follows
+
+
+def test_foxglove_ws_port_in_use_fails_before_listening(tmp_path: Path) -> None:
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        proc = subprocess.run([sys.executable, "-m", "analyzer", "record", "--listen", "127.0.0.1:0", "--upstream",
+                               "127.0.0.1:9", "--no-live", "--out", "x.mcap", "--foxglove-ws", f"127.0.0.1:{port}"],
+                              cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "--foxglove-ws" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "x.mcap").exists()
