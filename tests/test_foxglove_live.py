@@ -131,7 +131,7 @@ def test_a_foxglove_client_sees_the_session_live_and_the_bytes_pass_unchanged(tm
         _wait_port(proxy_port, rec)
         lines, findings, modes, received = asyncio.run(_watch(ws_port, proxy_port))
         rec.send_signal(signal.SIGINT)
-        out, err = rec.communicate(timeout=30)
+        _out, err = rec.communicate(timeout=30)
         assert rec.returncode == 0, err
         assert f"foxglove: serving ws://127.0.0.1:{ws_port}" in err
     finally:
