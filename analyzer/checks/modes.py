@@ -568,14 +568,26 @@ class TrackedState:
     robots_known: bool
 
 
+_VIEW = __name__ + ".view"
+
+
 def tracked_state(ctx: Context) -> TrackedState | None:
     """This run's mode and robot state as the RP3xx rules see them; None before the first reply."""
     t = ctx.state.get(__name__)
     if not isinstance(t, _Tracker):
         return None
+    # Called after every reply by a viewer: rebuilt only when something it shows may have changed (ApiState is
+    # replaced, never mutated; the robot tables only grow by new names).
+    key = (t.mode_known, bool(t.transitions_open), t.robots_known, len(t.open_by_robot), len(t.done_cmds),
+           len(t.acquired), tuple(t.presets.items()))
+    cached = ctx.state.get(_VIEW)
+    if cached is not None and cached[0] is t.api and cached[1] == key:
+        return cached[2]  # type: ignore[no-any-return]
     names = sorted(set(t.api.robots) | set(t.presets) | set(t.open_by_robot) | set(t.done_cmds) | t.acquired)
     robots = tuple((n, t.api.robot(n), t.presets.get(n)) for n in names)
-    return TrackedState(current_mode(ctx), robots, t.robots_known)
+    view = TrackedState(current_mode(ctx), robots, t.robots_known)
+    ctx.state[_VIEW] = (t.api, key, view)
+    return view
 
 
 # The nine RP3xx rules share one state machine, so one unit implements them all and runs once per reply;

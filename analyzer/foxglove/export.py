@@ -47,6 +47,7 @@ from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
 from analyzer.checks.modes import tracked_state
+from analyzer.checks.run import tune_gc_for_batch
 from analyzer.foxglove import scene as sc
 from analyzer.foxglove.topics import Conversation, timestamp
 from analyzer.kinematics.replay import KinematicReplay, MoveTrace
@@ -334,6 +335,7 @@ def export_capture(paths: Sequence[Path], out: Path, spec: ApiSpec, cell: Cell |
         raise ExportError(f"{out}: is a rapidplan-analyzer capture; it is never overwritten (choose another name)")
     tmp = out.with_name(f".{out.name}.partial")
     started = time.perf_counter()
+    tune_gc_for_batch()  # as `check` runs: one pass over a capture, few long-lived objects
     ctx = foxglove.Context()
     try:
         writer = foxglove.open_mcap(tmp, allow_overwrite=True, context=ctx,

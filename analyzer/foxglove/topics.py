@@ -84,13 +84,22 @@ def where(connection: int | None, direction: str | None) -> str:
     return f"#{connection} {direction}" if direction else f"#{connection}"
 
 
+_WHERE: dict[tuple[int, Direction], str] = {}
+
+
 def line_log(r: LineRecord) -> Log:
     line = r.line
     text = line.data.decode("latin-1")
     if not line.complete:
         text += " …"
-    w = f"#{r.connection} {_NAME[r.direction]}"
-    return Log(timestamp=timestamp(r.time_ns), level=LogLevel.Info, message=text, name=w, file=w, line=line.index)
+    w = _WHERE.get((r.connection, r.direction))
+    if w is None:
+        w = _WHERE[(r.connection, r.direction)] = f"#{r.connection} {_NAME[r.direction]}"
+        if len(_WHERE) > 100_000:
+            _WHERE.clear()
+    t = r.time_ns
+    return Log(timestamp=Timestamp(t // 1_000_000_000, t % 1_000_000_000), level=LogLevel.Info, message=text,
+               name=w, file=w, line=line.index)
 
 
 def event_log(e: ConnectionEvent) -> Log:
@@ -141,6 +150,8 @@ class Conversation:
         self.robots: dict[str, foxglove.Channel] = {}
         self._last: dict[int, int] = {}
         self._mode: object = None
+        self._last_log = 0
+        self._state: TrackedState | None = None
         self._robot_msgs: dict[str, dict[str, Any]] = {}
         self.messages = 0
 
@@ -159,7 +170,11 @@ class Conversation:
             msg = event_log(r)  # type: ignore[arg-type]
         else:
             msg = gap_log(r)  # type: ignore[arg-type]
-        self.log.log(msg, log_time=self._time(1, r.time_ns))
+        when = r.time_ns
+        if when < self._last_log:
+            when = self._last_log
+        self._last_log = when
+        self.log.log(msg, log_time=when)
         self.messages += 1
 
     def finding(self, f: Finding, time_ns: int) -> None:
@@ -168,8 +183,9 @@ class Conversation:
 
     def state(self, state: TrackedState | None, time_ns: int) -> None:
         """Publish the mode and each robot's state where they changed."""
-        if state is None:
+        if state is None or state is self._state:
             return
+        self._state = state
         if state.mode != self._mode:
             self._mode = state.mode
             self.mode.log(dumps(mode_message(state.mode)), log_time=self._time(3, time_ns))
