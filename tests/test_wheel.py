@@ -34,7 +34,8 @@ def test_wheel_ships_rules_and_demo_cell(tmp_path: Path) -> None:
         names = set(z.namelist())
         z.extractall(site)
     for name in ("analyzer/_rules/rapidplan-2.4.yaml", "analyzer/_rules/catalog.yaml",
-                 "analyzer/data/cells/demo/cell.yaml", "analyzer/report/templates/report.js"):
+                 "analyzer/data/cells/demo/cell.yaml", "analyzer/report/templates/report.js",
+                 "analyzer/foxglove/layout.json"):
         assert name in names, name
     assert (site / "analyzer/_rules/rapidplan-2.4.yaml").read_bytes() == (ROOT / "rules/rapidplan-2.4.yaml").read_bytes()
     # Run from outside the checkout with the unpacked wheel first on the path.
