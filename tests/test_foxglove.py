@@ -231,3 +231,14 @@ def test_shipped_layout_is_the_generated_one_and_names_real_topics(demo_export: 
     text = json.dumps(shipped)
     for topic in re.findall(r'"(/rapidplan/[a-z0-9_/]+)', text):
         assert any(t.startswith(topic) for t in d.by_topic), topic
+
+
+def test_export_findings_follow_the_check_configuration(demo_capture: Path, tmp_path: Path) -> None:
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text("ignore: [RP113]\n")
+    out = tmp_path / "o.mcap"
+    proc = _run("export", str(demo_capture), "--foxglove", str(out), "--config", str(cfg))
+    assert proc.returncode == 0, proc.stderr
+    codes = {m.name.split()[0] for m in Decoded(out).messages("/rapidplan/findings")}
+    assert "RP115" in codes and "RP113" not in codes
+    assert not any(c.startswith("RP4") for c in codes)  # no cell: no kinematic rules

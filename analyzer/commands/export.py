@@ -20,6 +20,10 @@ def export(
                                               " obstacles and contacts in 3-D")] = None,
     foxglove_rate: Annotated[float, typer.Option(metavar="HZ", help="robot samples per second along each move"
                                                  " (with --foxglove --cell)")] = 30.0,
+    config: Annotated[Path | None, typer.Option("--config", help="with --foxglove: the check configuration (YAML:"
+                                                " select, ignore, severity, thresholds) for its findings")] = None,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help="with --foxglove: a site's rules"
+                                                       " overlay, as for check")] = None,
 ) -> None:
     """Export a capture as tables (lines, connections; CSV or Parquet), or with --raw one byte stream exactly."""
     import sys
@@ -40,7 +44,7 @@ def export(
     except CaptureError as e:
         fail(str(e))
     if foxglove is not None or cell is not None:
-        _foxglove(capture, paths, foxglove, cell, foxglove_rate, raw)
+        _foxglove(capture, paths, foxglove, cell, foxglove_rate, raw, config, rules_overlay)
         return
     report = ReadReport()
     if raw:
@@ -116,7 +120,7 @@ def export(
 
 
 def _foxglove(capture: list[str], paths: list[Path], out: Path | None, cell_path: Path | None, rate: float,
-              raw: bool) -> None:
+              raw: bool, config: Path | None, overlay: Path | None) -> None:
     """export --foxglove OUT.mcap [--cell cell.yaml]: the derived Foxglove MCAP (analyzer/foxglove/export.py)."""
     if out is None:
         fail("--cell needs --foxglove OUT.mcap")
@@ -124,15 +128,23 @@ def _foxglove(capture: list[str], paths: list[Path], out: Path | None, cell_path
     if raw:
         fail("--raw and --foxglove are separate exports: choose one")
     from analyzer.cell import CellError, load_cell
+    from analyzer.checks.config import ConfigError, load_config
+    from analyzer.commands import load_rules
     from analyzer.foxglove.export import ExportError, export_capture
-    from analyzer.protocol.spec import load_spec
 
+    spec = load_rules(overlay)
+    try:
+        cfg = load_config(config)
+        cfg.validate(spec.catalog.rules)
+    except ConfigError as e:
+        fail(str(e))
+        return
     try:
         cell = load_cell(cell_path) if cell_path is not None else None
     except CellError as e:
         fail(str(e))
     try:
-        stats = export_capture(paths, out, load_spec(), cell, rate_hz=rate)
+        stats = export_capture(paths, out, spec, cell, cfg, rate_hz=rate)
     except ExportError as e:
         fail(str(e))
     typer.echo(f"foxglove: {stats.lines} lines, {stats.findings} findings, {stats.moves} moves "
