@@ -20,6 +20,16 @@ def export(
     table: Annotated[list[str] | None, typer.Option(
         "--table", help="only these tables (repeat): lines, connections, gaps, or replies (each request's "
                         "Response and DelayedResponse with its latency)")] = None,
+    foxglove: Annotated[Path | None, typer.Option("--foxglove", metavar="OUT.mcap", help="write a Foxglove MCAP"
+                                                  " (lines, findings, mode, robot state; see docs/foxglove.md)")] = None,
+    cell: Annotated[Path | None, typer.Option(help="cell.yaml (with --foxglove): the robots' motion, geometry,"
+                                              " obstacles and contacts in 3-D")] = None,
+    foxglove_rate: Annotated[float, typer.Option(metavar="HZ", help="robot samples per second along each move"
+                                                 " (with --foxglove --cell)")] = 30.0,
+    config: Annotated[Path | None, typer.Option("--config", help="with --foxglove: the check configuration (YAML:"
+                                                " select, ignore, severity, thresholds) for its findings")] = None,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help="with --foxglove: a site's rules"
+                                                       " overlay, as for check")] = None,
 ) -> None:
     """Export a capture as tables (lines, connections; CSV or Parquet), or with --raw one byte stream exactly."""
     import sys
@@ -42,6 +52,9 @@ def export(
         read_metadata(paths)  # refuses what is not a capture (another tool's MCAP) or mixes sessions
     except CaptureError as e:
         fail(str(e))
+    if foxglove is not None or cell is not None:
+        _foxglove(capture, paths, foxglove, cell, foxglove_rate, raw, config, rules_overlay)
+        return
     report = ReadReport()
     bar = progress("exporting")
 
@@ -147,3 +160,40 @@ def export(
         typer.echo(printable(f"rapidplan-analyzer: {state}: {p}", newlines=False), err=True)
     if report.damaged:
         raise typer.Exit(2)
+
+
+def _foxglove(capture: list[str], paths: list[Path], out: Path | None, cell_path: Path | None, rate: float,
+              raw: bool, config: Path | None, overlay: Path | None) -> None:
+    """export --foxglove OUT.mcap [--cell cell.yaml]: the derived Foxglove MCAP (analyzer/foxglove/export.py)."""
+    if out is None:
+        fail("--cell needs --foxglove OUT.mcap")
+        return
+    if raw:
+        fail("--raw and --foxglove are separate exports: choose one")
+    from analyzer.cell import CellError, load_cell
+    from analyzer.checks.config import ConfigError, load_config
+    from analyzer.commands import load_rules
+    from analyzer.foxglove.export import ExportError, export_capture
+
+    spec = load_rules(overlay)
+    try:
+        cfg = load_config(config)
+        cfg.validate(spec.catalog.rules)
+    except ConfigError as e:
+        fail(str(e))
+        return
+    try:
+        cell = load_cell(cell_path) if cell_path is not None else None
+    except CellError as e:
+        fail(str(e))
+    try:
+        stats = export_capture(paths, out, spec, cell, cfg, rate_hz=rate)
+    except ExportError as e:
+        fail(str(e))
+    typer.echo(f"foxglove: {stats.lines} lines, {stats.findings} findings, {stats.moves} moves "
+               f"({stats.robot_samples} robot samples), {stats.contacts} contacts -> {out}")
+    if stats.findings_dropped:
+        typer.echo(f"rapidplan-analyzer: WARNING: {stats.findings_dropped} findings beyond the first "
+                   f"{stats.findings} are not in the export (run `check` for all)", err=True)
+    for p in stats.problems:
+        typer.echo(f"rapidplan-analyzer: INCOMPLETE: {p}", err=True)
