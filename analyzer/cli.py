@@ -10,7 +10,21 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import batch, check, demo, diff, docs, export, info, record, replay, report, rules, sim
+from analyzer.commands import (
+    batch,
+    check,
+    demo,
+    diff,
+    docs,
+    export,
+    importpcap,
+    info,
+    record,
+    replay,
+    report,
+    rules,
+    sim,
+)
 
 app = typer.Typer(
     name="rapidplan-analyzer",
@@ -33,6 +47,7 @@ app.command("spec-diff")(check.spec_diff)
 app.command("replay")(replay.replay)
 app.command("diff")(diff.diff)
 app.command("batch")(batch.batch)
+app.command("import-pcap")(importpcap.import_pcap)
 app.command("docs")(docs.docs)
 
 

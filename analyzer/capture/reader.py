@@ -89,9 +89,16 @@ class ReadReport:
 
 
 def resolve_capture_paths(arg: str) -> list[Path]:
-    """A capture file, a directory of .mcap files, or a glob -> the files of one session, in order."""
+    """A capture file, a directory of .mcap files, or a glob -> the files of one session, in order. A .pcap or
+    .pcapng file is imported on the fly (analyzer.capture.pcapimport)."""
     p = Path(arg)
     if p.is_file():
+        from analyzer.capture.pcap import is_pcap_path
+
+        if is_pcap_path(p):  # a passive capture: imported into a temporary MCAP capture, removed at exit
+            from analyzer.capture.pcapimport import imported_on_the_fly
+
+            return [imported_on_the_fly(p)]
         return [p]
     if p.is_dir():
         found = sorted(x for x in p.glob("*.mcap") if x.is_file())

@@ -28,6 +28,11 @@ class ConnectionEventKind(Enum):
     REJECTED = "rejected"  # the client's address is not in --allow; it was reset
 
 
+# `reason` of the `open` event of a connection already open when a passive capture (pcap) started: its first
+# lines may be the tails of lines sent before, and replies may answer requests the capture never saw.
+MIDSTREAM = "already open when the capture started"
+
+
 class ClosedBy(Enum):
     CLIENT = "client"
     CONTROLLER = "controller"

@@ -227,6 +227,11 @@ class CaptureWriter:
         except Exception as e:  # a recorder bug must never reach the forwarding path
             self._fail(f"recorder: {e!r}")
 
+    def backlog(self) -> tuple[int, int]:
+        """(records, bytes) queued and not yet written. A producer faster than the disk (the pcap importer, not
+        the proxy) waits while it is high, so nothing it submits is dropped."""
+        return len(self._q), self._submitted_bytes - self._consumed_bytes
+
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
         """Store a file in the capture (an MCAP attachment), in this file and in every later rotated one.
         Called before traffic starts (record --cell); written by the writer thread like everything else."""

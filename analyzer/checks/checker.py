@@ -36,6 +36,7 @@ from mypy_extensions import mypyc_attr
 
 from analyzer.capture.reader import ReadReport
 from analyzer.capture.records import (
+    MIDSTREAM,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -170,7 +171,7 @@ class _Hole:
 
 
 class _Conn:
-    __slots__ = ("closed", "fmt", "fmt_conf", "gapped", "id", "ip", "last_ns", "oversize", "pending",
+    __slots__ = ("closed", "fmt", "fmt_conf", "fragment", "gapped", "id", "ip", "last_ns", "oversize", "pending",
                  "reset_reported", "suspended")
 
     def __init__(self, cid: int, ip: str | None, fmt: ReplyFormat, fmt_conf: Confidence) -> None:
@@ -187,6 +188,9 @@ class _Conn:
         self.suspended = False
         self.gapped = False  # a gap happened on it once: a Feedback/DelayedResponse whose seq we never saw is no finding
         self.last_ns = 0  # the last line or gap on it
+        # Directions (bit 1 client, 2 controller) whose lines up to the next terminated one are fragments of
+        # lines a gap cut (or that began before a passive capture did): not requests or replies to check.
+        self.fragment = 0
 
 
 def _ip(hostport: str) -> str:
@@ -364,11 +368,23 @@ class Checker:
             cache[key] = c
         return c
 
+    def _fragment(self, conn: _Conn, rec: LineRecord, bit: int) -> None:
+        line = rec.line
+        if line.terminator is not Terminator.NONE:
+            conn.fragment &= ~bit
+        self.lines += 1
+        if self.observer is not None:
+            self.observer.on_line(rec.connection, rec.direction.value, line, rec.time_ns,
+                                  line.data.decode("latin-1"), "fragment", None, None, None, None, None)
+
     def _client(self, rec: LineRecord) -> None:
         line = rec.line
         if line.offset:
             return  # a later piece of a line longer than 64 KiB: the first piece carried the checks
         conn = self._conn(rec.connection)
+        if conn.fragment & 1:
+            self._fragment(conn, rec, 1)
+            return
         self.lines += 1
         text = decode(line.data) if line.data.isascii() else line.data.decode("latin-1")
         checked = self._check(line)
@@ -481,6 +497,9 @@ class Checker:
         if line.offset:
             return
         conn = self._conn(rec.connection)
+        if conn.fragment & 2:
+            self._fragment(conn, rec, 2)
+            return
         self.lines += 1
         conn.last_ns = rec.time_ns
         data = line.data
@@ -726,6 +745,9 @@ class Checker:
             c = _Conn(ev.connection, ip, fmt, conf)
             if old is not None:  # lines seen before the open event (should not happen): keep their state
                 c.pending = old.pending
+            if ev.reason == MIDSTREAM:  # a passive capture began inside this connection
+                c.fragment = 3
+                c.resync = True
             self._conns[ev.connection] = c
             self.connections.add(ev.connection)
             self.ctx.state.setdefault("clients", {})[ev.connection] = ev.client  # open ones, for RP218
@@ -805,3 +827,5 @@ class Checker:
         c.gapped = True
         c.last_ns = max(c.last_ns, g.time_ns)
         c.oversize = None
+        if g.direction is not None:
+            c.fragment |= 1 if g.direction is Direction.CLIENT else 2
