@@ -23,6 +23,9 @@ def _topic(text: bytes) -> str | None:
     return None
 
 
+_PCAP_SUFFIXES = (".pcap", ".pcapng", ".cap", ".dmp")
+
+
 def info(capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")]) -> None:
     """Summarise a capture: duration, connections, lines, topics."""
     from collections import Counter
@@ -50,7 +53,7 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
     conns: set[int] = set()
     kinds: Counter[str] = Counter()
     topics: Counter[str] = Counter()
-    gaps = lost = 0
+    gaps = lost = lost_bytes = 0
     for r in read_records(paths, report):
         first = r.time_ns if first is None else min(first, r.time_ns)
         last = r.time_ns if last is None else max(last, r.time_ns)
@@ -67,17 +70,32 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
         elif isinstance(r, GapRecord):
             gaps += 1
             lost += r.lines_lost
+            lost_bytes += r.bytes_lost
     nothing = report.nothing_read()
     if nothing is not None:
         fail(nothing)
     m = metas[0] if metas else {}
     duration = (last - first) / 1e9 if first is not None and last is not None else 0.0
     echo = _echo
-    echo(f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
-    echo(
-        f"format: v{m.get('format_version', '?')}  tool: {m.get('tool_version', '?')}  "
-        f"api: {m.get('api_version', '?')}  listen: {m.get('listen', '?')}  upstream: {m.get('upstream', '?')}"
-    )
+    pcap = m.get("source") == "pcap"
+    if pcap:  # a passive capture: say so, and what the capture itself reported
+        echo(f"files: 1\n  {capture} (imported)" if capture.lower().endswith(_PCAP_SUFFIXES)
+             else f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
+        echo(
+            f"source: pcap {m.get('pcap_file', '?')} ({m.get('pcap_format', '?')}, link {m.get('pcap_link_type', '?')}"
+            f", snaplen {m.get('pcap_snaplen', '?')}; packets {m.get('pcap_packets', '?')}, truncated "
+            f"{m.get('pcap_truncated', '?')}, dropped by the capture: "
+            f"{'not stated' if m.get('pcap_dropped') == 'unknown' else m.get('pcap_dropped', '?')}); "
+            f"controller: {m.get('pcap_controller', '?')}"
+        )
+        echo(f"format: v{m.get('format_version', '?')}  tool: {m.get('tool_version', '?')}  "
+             f"api: {m.get('api_version', '?')}")
+    else:
+        echo(f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
+        echo(
+            f"format: v{m.get('format_version', '?')}  tool: {m.get('tool_version', '?')}  "
+            f"api: {m.get('api_version', '?')}  listen: {m.get('listen', '?')}  upstream: {m.get('upstream', '?')}"
+        )
     echo(f"site: {m.get('site', '-')}  cell id: {m.get('cell_id', '-')}")
     echo(f"start: {m.get('start_time', '?')}  duration: {duration:.3f} s")
     echo(f"connections: {len(conns)}  " + "  ".join(f"{k}: {v}" for k, v in sorted(kinds.items())))
@@ -86,7 +104,8 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
     )
     # A recorder gap and a lost tail are both lines not in the file: never "gaps: 0" alone on a cut-off file.
     state = "DAMAGED" if report.damaged else "INCOMPLETE"
-    echo(f"gaps: {gaps} ({lost} lines not recorded)" + (f"; {state}: see below" if report.incomplete else ""))
+    what = f"{lost_bytes} bytes not in the capture" if pcap else f"{lost} lines not recorded"
+    echo(f"gaps: {gaps} ({what})" + (f"; {state}: see below" if report.incomplete else ""))
     from analyzer.capture.attachments import read_attachments
 
     atts = read_attachments(paths[0]) if paths else []
