@@ -277,3 +277,6 @@ def test_damaged_pcap_reassembly_equals_tsharks_follow(session: tuple[Path, Path
     # the cell beyond the capture-gap finding itself
     r = _cli("check", str(bad), "--format", "json", cwd=tmp_path)
     assert r.returncode in (0, 1), r.stderr
+    if how == "midstream":  # joining late explains nothing new: only findings the whole session has too
+        full = {(f[0], f[4]) for f in _findings(session[0], tmp_path)}
+        assert {(f["code"], f["topic"]) for f in json.loads(r.stdout)["findings"]} <= full

@@ -254,14 +254,14 @@ class _Walker:
                 if len(fixed) < 20:
                     return
                 iface_id, ts_hi, ts_lo, caplen, wirelen = epb.unpack(fixed)
-                remaining = blen - 28
+                remaining = blen - 28  # data, padding, options, the trailing length
                 if want_data:
-                    block = read(remaining + 4)
-                    if len(block) < remaining + 4:
+                    block = read(remaining)
+                    if len(block) < remaining or caplen > remaining:
                         return
                     data = block[:caplen]
                 else:
-                    f.seek(remaining + 4, 1)
+                    f.seek(remaining, 1)
                     data = b""
                 if iface_id >= len(self.ifaces):
                     raise CaptureError(f"{info.path}: packet of undeclared interface {iface_id}")

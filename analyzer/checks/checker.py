@@ -190,6 +190,7 @@ class _Conn:
         self.last_ns = 0  # the last line or gap on it
         # Directions (bit 1 client, 2 controller) whose lines up to the next terminated one are fragments of
         # lines a gap cut (or that began before a passive capture did): not requests or replies to check.
+        # Bit 4: a passive capture joined this connection late (seqs announced before it are unknowable).
         self.fragment = 0
 
 
@@ -712,8 +713,8 @@ class Checker:
                 status = SeqStatus.AFTER_DELAYED
             else:
                 status = SeqStatus.ORPHAN
-        if status is SeqStatus.ORPHAN and conn.gapped:
-            return  # its Response may have been in the gap
+        if status is SeqStatus.ORPHAN and (conn.gapped or conn.fragment & 4):
+            return  # its Response may have been in a gap, or announced before a passive capture began
         self._dispatch("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r,
                                            state.request if state is not None else None, state, status, conn.fmt,
                                            conn.fmt_conf, None))
@@ -746,7 +747,7 @@ class Checker:
             if old is not None:  # lines seen before the open event (should not happen): keep their state
                 c.pending = old.pending
             if ev.reason == MIDSTREAM:  # a passive capture began inside this connection
-                c.fragment = 3
+                c.fragment = 7
                 c.resync = True
             self._conns[ev.connection] = c
             self.connections.add(ev.connection)
