@@ -12,7 +12,7 @@ from analyzer.term import plural
 
 def _default_out(capture: str) -> Path:
     p = Path(capture)
-    stem = p.stem if p.suffix == ".mcap" else (p.name or "capture").replace("*", "_")
+    stem = p.stem if p.suffix in (".mcap", ".pcap", ".pcapng") else (p.name or "capture").replace("*", "_")
     return Path("reports") / f"{stem}.html"
 
 
