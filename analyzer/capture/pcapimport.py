@@ -121,6 +121,7 @@ class _Conn:
     closed_by: ClosedBy | None = None
     reason: str | None = None
     overlaps: int = 0
+    lines: list[int] = field(default_factory=lambda: [0, 0])  # lines (and pieces) of side 0, side 1
 
 
 @dataclass(slots=True)
@@ -239,6 +240,7 @@ class _Importer:
                 c = conns.pop(ev.flow)
                 self._flush(c, 0, ev.time_ns)
                 self._flush(c, 1, ev.time_ns)
+                self._count(c)
                 self.submit(ConnectionEvent(c.number, ev.time_ns, ConnectionEventKind.CLOSE, c.client, c.upstream,
                                             c.closed_by, c.reason or "eof"))
             elif t is tcp.Overlap:
@@ -254,12 +256,17 @@ class _Importer:
     def finish(self) -> None:
         """The capture ended: lines still in progress are not lines yet (no terminator seen); count them."""
         for c in self.conns.values():
+            self._count(c)
             for s in (0, 1):
                 self.result.unterminated_bytes += c.framers[s].buffered
         if self.result.unterminated_bytes:
             self.note(f"{self.result.unterminated_bytes} bytes of lines still in progress when the capture ended"
                       " were not imported")
         self.conns.clear()
+
+    def _count(self, c: _Conn) -> None:
+        for side in (0, 1):
+            self.result.lines[c.dirs[side]] += c.lines[side]
 
     @staticmethod
     def _role(c: _Conn, side: int) -> ClosedBy:
@@ -282,12 +289,11 @@ class _Importer:
         if not lines:
             return
         d = c.dirs[side]
-        n = 0
+        number = c.number
+        submit = self.submit
         for line in lines:
-            self.submit(LineRecord(c.number, d, t, line))
-            if line.complete:
-                n += 1
-        self.result.lines[d] += n
+            submit(LineRecord(number, d, t, line))
+        c.lines[side] += len(lines)
 
     def _flush(self, c: _Conn, side: int, t: int) -> None:
         self._lines(c, side, t, c.framers[side].close())

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from bisect import bisect_left
 from collections import deque
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from analyzer.capture.pcap import Segment
 
@@ -45,8 +45,7 @@ TRUNCATED = "cut by the capture's snap length"
 OVERFLOW = "not in the capture (reassembly buffer full)"
 
 
-@dataclass(frozen=True, slots=True)
-class Opened:
+class Opened(NamedTuple):
     flow: int
     time_ns: int
     a: Endpoint  # the sender of the flow's first segment (side 0)
@@ -54,16 +53,14 @@ class Opened:
     initiator: int | None  # the side that sent the SYN; None: already open when the capture started
 
 
-@dataclass(frozen=True, slots=True)
-class Data:
+class Data(NamedTuple):
     flow: int
     side: int  # 0: bytes a -> b, 1: b -> a
     time_ns: int
     data: bytes
 
 
-@dataclass(frozen=True, slots=True)
-class Gap:
+class Gap(NamedTuple):
     flow: int
     side: int
     time_ns: int
@@ -71,8 +68,7 @@ class Gap:
     reason: str
 
 
-@dataclass(frozen=True, slots=True)
-class Overlap:
+class Overlap(NamedTuple):
     """A retransmitted or overlapping copy whose bytes differ from the first copy (which was kept)."""
 
     flow: int
@@ -81,26 +77,25 @@ class Overlap:
     nbytes: int
 
 
-@dataclass(frozen=True, slots=True)
-class Fin:
+class Fin(NamedTuple):
     flow: int
     side: int
     time_ns: int
 
 
-@dataclass(frozen=True, slots=True)
-class Reset:
+class Reset(NamedTuple):
     flow: int
     side: int
     time_ns: int
 
 
-@dataclass(frozen=True, slots=True)
-class Closed:
+class Closed(NamedTuple):
     flow: int
     time_ns: int
 
 
+# Events are NamedTuples, not frozen dataclasses: one is built per segment, and a frozen dataclass's
+# object.__setattr__ per field costs more than the rest of the in-order path.
 Event = Opened | Data | Gap | Overlap | Fin | Reset | Closed
 
 
@@ -119,7 +114,7 @@ class _Stream:
     """One direction: offsets are bytes from the direction's start (the byte after the SYN, or the first
     segment seen)."""
 
-    __slots__ = ("acked", "base", "buffered", "done", "fin", "nxt", "spans", "started", "tail")
+    __slots__ = ("acked", "base", "buffered", "done", "fin", "nxt", "recent", "recent_len", "spans", "started")
 
     def __init__(self) -> None:
         self.started = False
@@ -127,7 +122,10 @@ class _Stream:
         self.nxt = 0  # next offset to deliver
         self.spans: list[_Span] = []  # sorted, not overlapping
         self.buffered = 0
-        self.tail = bytearray()  # the last delivered bytes, for comparing retransmissions
+        # The last delivered chunks (at least `tail` bytes when there are), for comparing retransmissions;
+        # kept as references: copying them into one buffer per segment cost more than the rest of delivery.
+        self.recent: deque[bytes] = deque()
+        self.recent_len = 0
         self.fin: int | None = None  # offset of the FIN
         self.acked = 0  # highest offset the peer acknowledged
         self.done = False
@@ -250,10 +248,11 @@ class Reassembler:
 
     def _deliver(self, flow: _Flow, side: int, st: _Stream, data: bytes, t: int) -> None:
         st.nxt += len(data)
-        tail = st.tail
-        tail += data
-        if len(tail) > 2 * self.tail:
-            del tail[: len(tail) - self.tail]
+        recent = st.recent
+        recent.append(data)
+        st.recent_len += len(data)
+        while st.recent_len - len(recent[0]) >= self.tail:
+            st.recent_len -= len(recent.popleft())
         self._out.append(Data(flow.id, side, t, data))
 
     def _gap(self, flow: _Flow, side: int, st: _Stream, upto: int, t: int, reason: str) -> None:
@@ -261,7 +260,8 @@ class Reassembler:
         if n <= 0:
             return
         st.nxt = upto
-        st.tail.clear()  # the bytes before the hole cannot be compared with anything after it
+        st.recent.clear()  # the bytes before the hole cannot be compared with anything after it
+        st.recent_len = 0
         self._out.append(Gap(flow.id, side, t, n, reason))
 
     def _insert(self, flow: _Flow, side: int, off: int, payload: bytes, wire_len: int, t: int) -> None:
@@ -271,12 +271,13 @@ class Reassembler:
         end = off + wire_len
         cap_end = off + len(payload)
         nxt = st.nxt
-        if off < nxt:  # all or part already delivered: compare what the tail still holds
-            lo = max(off, nxt - len(st.tail))
+        if off < nxt:  # all or part already delivered: compare what the recent chunks still hold
+            lo = max(off, nxt - st.recent_len)
             hi = min(cap_end, nxt)
             if lo < hi:
-                tl = len(st.tail)
-                old = st.tail[tl - (nxt - lo) : tl - (nxt - hi)]
+                tail = b"".join(st.recent)
+                tl = len(tail)
+                old = tail[tl - (nxt - lo) : tl - (nxt - hi)]
                 if old != payload[lo - off : hi - off]:
                     self._out.append(Overlap(flow.id, side, t, hi - lo))
             if end <= nxt:
@@ -396,7 +397,8 @@ class Reassembler:
         their buffers are released now."""
         for st in flow.streams:
             st.spans = []
-            st.tail = bytearray()
+            st.recent = deque()
+            st.recent_len = 0
         self._closed.append(flow.key)
         while len(self._closed) > CLOSED_KEPT:
             key = self._closed.popleft()
