@@ -280,3 +280,26 @@ def test_damaged_pcap_reassembly_equals_tsharks_follow(session: tuple[Path, Path
     if how == "midstream":  # joining late explains nothing new: only findings the whole session has too
         full = {(f[0], f[4]) for f in _findings(session[0], tmp_path)}
         assert {(f["code"], f["topic"]) for f in json.loads(r.stdout)["findings"]} <= full
+
+
+@needs_tcpdump
+def test_joining_the_session_late_at_any_packet_adds_no_finding(session: tuple[Path, Path], tmp_path: Path) -> None:
+    """A capture started mid-connection: whatever packet it starts at, no finding beyond the whole session's
+    (replies to requests sent before it, unknown seqs and reply format are not judged)."""
+    from analyzer.checks.run import check_capture
+    from analyzer.protocol.spec import load_spec
+
+    spec = load_spec()
+
+    def codes(pcap: Path) -> set[tuple[str, str | None]]:
+        out = tmp_path / "late.mcap"
+        import_pcap(pcap, out)
+        result = check_capture([out], spec, None, str(pcap), session=False)
+        return {(g.first.code, g.first.topic) for g in result.groups}
+
+    packets, link = pcapdamage.read(session[0])
+    full = codes(session[0])
+    for cut in range(1, len(packets) - 3, 3):
+        late = tmp_path / "late.pcap"
+        pcapdamage.write(late, packets[cut:], link)
+        assert codes(late) <= full, f"capture starting at packet {cut}"

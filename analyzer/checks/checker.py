@@ -190,7 +190,8 @@ class _Conn:
         self.last_ns = 0  # the last line or gap on it
         # Directions (bit 1 client, 2 controller) whose lines up to the next terminated one are fragments of
         # lines a gap cut (or that began before a passive capture did): not requests or replies to check.
-        # Bit 4: a passive capture joined this connection late (seqs announced before it are unknowable).
+        # Bit 4: a passive capture joined this connection late (seqs announced before it are unknowable);
+        # bit 8: and its reply format is unknown until a SetResponseType is seen.
         self.fragment = 0
 
 
@@ -653,7 +654,7 @@ class Checker:
                 assert isinstance(q, PendingRequest)
                 p = q
         status, state = self._announce(conn, rec, text, r, p, False)
-        expected: ReplyFormat | None = conn.fmt
+        expected: ReplyFormat | None = None if conn.fragment & 8 else conn.fmt
         if p is not None and p.command is not None and p.command.name == "SetResponseType":
             expected = None  # the switch's own reply may come in either format
         self._dispatch("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r, p, state, status,
@@ -680,6 +681,7 @@ class Checker:
             arg = p.command.arg("response_type")
             conf = min(Confidence.INFERRED, arg.confidence if arg is not None else Confidence.ASSUMED)
             conn.fmt, conn.fmt_conf = fmt, conf
+            conn.fragment &= ~8
             if a.get("set_ip_default") and conn.ip is not None:
                 self._ip_default[conn.ip] = (fmt, conf)
             if self.observer is not None:
@@ -716,7 +718,8 @@ class Checker:
         if status is SeqStatus.ORPHAN and (conn.gapped or conn.fragment & 4):
             return  # its Response may have been in a gap, or announced before a passive capture began
         self._dispatch("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r,
-                                           state.request if state is not None else None, state, status, conn.fmt,
+                                           state.request if state is not None else None, state, status,
+                                           None if conn.fragment & 8 else conn.fmt,
                                            conn.fmt_conf, None))
         if state is None or status is not SeqStatus.KNOWN:
             return
@@ -747,8 +750,8 @@ class Checker:
             if old is not None:  # lines seen before the open event (should not happen): keep their state
                 c.pending = old.pending
             if ev.reason == MIDSTREAM:  # a passive capture began inside this connection
-                c.fragment = 7
-                c.resync = True
+                c.fragment = 15
+                c.suspended = c.gapped = True  # as after a gap: replies may answer requests it never saw
             self._conns[ev.connection] = c
             self.connections.add(ev.connection)
             self.ctx.state.setdefault("clients", {})[ev.connection] = ev.client  # open ones, for RP218
