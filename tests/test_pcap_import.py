@@ -24,7 +24,7 @@ import pcapdamage
 import pytest
 
 from analyzer.capture import ConnectionEvent, GapRecord, LineRecord, read_metadata, read_records
-from analyzer.capture.pcapimport import import_pcap
+from analyzer.capture.pcapimport import ControllerSide, import_pcap
 
 TCPDUMP = shutil.which("tcpdump")
 TSHARK = shutil.which("tshark")
@@ -240,8 +240,16 @@ def _streams(capture: Path) -> tuple[dict[tuple[str, str], bytes], dict[tuple[st
     return {k: bytes(v) for k, v in data.items()}, dict(lost)
 
 
-def _assert_matches_tshark(pcap: Path, out: Path) -> dict[tuple[str, str], int]:
-    res = import_pcap(pcap, out)
+def _controller_port(pcap: Path, tmp: Path) -> int:
+    """The port that accepted the SYNs of the whole session: the test's proxy port is a random one, not 9999,
+    so a capture that joins late needs `--port`, as docs/pcap.md tells a user."""
+    import_pcap(pcap, tmp / "whole.mcap")
+    opened = next(r for r in read_records([tmp / "whole.mcap"]) if isinstance(r, ConnectionEvent))
+    return int(opened.upstream.rsplit(":", 1)[1])
+
+
+def _assert_matches_tshark(pcap: Path, out: Path, port: int | None = None) -> dict[tuple[str, str], int]:
+    res = import_pcap(pcap, out, ControllerSide(port))
     ours, lost = _streams(out)
     theirs = _tshark_streams(pcap)
     theirs = {k: v for k, v in theirs.items() if v[0] or v[1]}
@@ -269,13 +277,17 @@ def test_damaged_pcap_reassembly_equals_tsharks_follow(session: tuple[Path, Path
     damaged, removed = pcapdamage.damage(packets, how, random.Random(7))
     bad = tmp_path / f"{how}.pcap"
     pcapdamage.write(bad, damaged, link)
-    lost = _assert_matches_tshark(bad, tmp_path / f"{how}.mcap")
+    lost = _assert_matches_tshark(bad, tmp_path / f"{how}.mcap", _controller_port(session[0], tmp_path))
     assert sum(lost.values()) == removed
     if how == "drop":
         assert removed > 0
     # the checker keeps working across the gaps: no finding that only the damage explains is an error about
     # the cell beyond the capture-gap finding itself
-    r = _cli("check", str(bad), "--format", "json", cwd=tmp_path)
+    out = tmp_path / f"{how}-checked.mcap"
+    r = _cli("import-pcap", str(bad), "--out", str(out), "--port", str(_controller_port(session[0], tmp_path)),
+             cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    r = _cli("check", str(out), "--format", "json", cwd=tmp_path)
     assert r.returncode in (0, 1), r.stderr
     if how == "midstream":  # joining late explains nothing new: only findings the whole session has too
         full = {(f[0], f[4]) for f in _findings(session[0], tmp_path)}
@@ -290,10 +302,11 @@ def test_joining_the_session_late_at_any_packet_adds_no_finding(session: tuple[P
     from analyzer.protocol.spec import load_spec
 
     spec = load_spec()
+    side = ControllerSide(_controller_port(session[0], tmp_path))
 
     def codes(pcap: Path) -> set[tuple[str, str | None]]:
         out = tmp_path / "late.mcap"
-        import_pcap(pcap, out)
+        import_pcap(pcap, out, side)
         result = check_capture([out], spec, None, str(pcap), session=False)
         return {(g.first.code, g.first.topic) for g in result.groups}
 
