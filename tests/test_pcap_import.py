@@ -243,8 +243,9 @@ def _streams(capture: Path) -> tuple[dict[tuple[str, str], bytes], dict[tuple[st
 def _controller_port(pcap: Path, tmp: Path) -> int:
     """The port that accepted the SYNs of the whole session: the test's proxy port is a random one, not 9999,
     so a capture that joins late needs `--port`, as docs/pcap.md tells a user."""
-    import_pcap(pcap, tmp / "whole.mcap")
-    opened = next(r for r in read_records([tmp / "whole.mcap"]) if isinstance(r, ConnectionEvent))
+    out = tmp / f"whole-{len(list(tmp.glob('whole-*.mcap')))}.mcap"
+    import_pcap(pcap, out)
+    opened = next(r for r in read_records([out]) if isinstance(r, ConnectionEvent))
     return int(opened.upstream.rsplit(":", 1)[1])
 
 
@@ -305,7 +306,7 @@ def test_joining_the_session_late_at_any_packet_adds_no_finding(session: tuple[P
     side = ControllerSide(_controller_port(session[0], tmp_path))
 
     def codes(pcap: Path) -> set[tuple[str, str | None]]:
-        out = tmp_path / "late.mcap"
+        out = tmp_path / f"{pcap.stem}.mcap"
         import_pcap(pcap, out, side)
         result = check_capture([out], spec, None, str(pcap), session=False)
         return {(g.first.code, g.first.topic) for g in result.groups}
@@ -313,6 +314,6 @@ def test_joining_the_session_late_at_any_packet_adds_no_finding(session: tuple[P
     packets, link = pcapdamage.read(session[0])
     full = codes(session[0])
     for cut in range(1, len(packets) - 3, 3):
-        late = tmp_path / "late.pcap"
+        late = tmp_path / f"late-{cut}.pcap"
         pcapdamage.write(late, packets[cut:], link)
         assert codes(late) <= full, f"capture starting at packet {cut}"
