@@ -831,5 +831,5 @@ class Checker:
         c.gapped = True
         c.last_ns = max(c.last_ns, g.time_ns)
         c.oversize = None
-        if g.direction is not None:
+        if g.direction is not None and g.lines_lost == 0:  # a hole in the bytes (a pcap's): a line was cut
             c.fragment |= 1 if g.direction is Direction.CLIENT else 2
