@@ -36,6 +36,7 @@ from mypy_extensions import mypyc_attr
 
 from analyzer.capture.reader import ReadReport
 from analyzer.capture.records import (
+    MIDSTREAM,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -170,7 +171,7 @@ class _Hole:
 
 
 class _Conn:
-    __slots__ = ("closed", "fmt", "fmt_conf", "gapped", "id", "ip", "last_ns", "oversize", "pending",
+    __slots__ = ("closed", "fmt", "fmt_conf", "fragment", "gapped", "id", "ip", "last_ns", "oversize", "pending",
                  "reset_reported", "suspended")
 
     def __init__(self, cid: int, ip: str | None, fmt: ReplyFormat, fmt_conf: Confidence) -> None:
@@ -187,6 +188,11 @@ class _Conn:
         self.suspended = False
         self.gapped = False  # a gap happened on it once: a Feedback/DelayedResponse whose seq we never saw is no finding
         self.last_ns = 0  # the last line or gap on it
+        # Directions (bit 1 client, 2 controller) whose lines up to the next terminated one are fragments of
+        # lines a gap cut (or that began before a passive capture did): not requests or replies to check.
+        # Bit 4: a passive capture joined this connection late (seqs announced before it are unknowable);
+        # bit 8: and its reply format is unknown until a SetResponseType is seen.
+        self.fragment = 0
 
 
 def _ip(hostport: str) -> str:
@@ -364,11 +370,23 @@ class Checker:
             cache[key] = c
         return c
 
+    def _fragment(self, conn: _Conn, rec: LineRecord, bit: int) -> None:
+        line = rec.line
+        if line.terminator is not Terminator.NONE:
+            conn.fragment &= ~bit
+        self.lines += 1
+        if self.observer is not None:
+            self.observer.on_line(rec.connection, rec.direction.value, line, rec.time_ns,
+                                  line.data.decode("latin-1"), "fragment", None, None, None, None, None)
+
     def _client(self, rec: LineRecord) -> None:
         line = rec.line
         if line.offset:
             return  # a later piece of a line longer than 64 KiB: the first piece carried the checks
         conn = self._conn(rec.connection)
+        if conn.fragment & 1:
+            self._fragment(conn, rec, 1)
+            return
         self.lines += 1
         text = decode(line.data) if line.data.isascii() else line.data.decode("latin-1")
         checked = self._check(line)
@@ -481,6 +499,9 @@ class Checker:
         if line.offset:
             return
         conn = self._conn(rec.connection)
+        if conn.fragment & 2:
+            self._fragment(conn, rec, 2)
+            return
         self.lines += 1
         conn.last_ns = rec.time_ns
         data = line.data
@@ -633,7 +654,7 @@ class Checker:
                 assert isinstance(q, PendingRequest)
                 p = q
         status, state = self._announce(conn, rec, text, r, p, False)
-        expected: ReplyFormat | None = conn.fmt
+        expected: ReplyFormat | None = None if conn.fragment & 8 else conn.fmt
         if p is not None and p.command is not None and p.command.name == "SetResponseType":
             expected = None  # the switch's own reply may come in either format
         self._dispatch("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r, p, state, status,
@@ -660,6 +681,7 @@ class Checker:
             arg = p.command.arg("response_type")
             conf = min(Confidence.INFERRED, arg.confidence if arg is not None else Confidence.ASSUMED)
             conn.fmt, conn.fmt_conf = fmt, conf
+            conn.fragment &= ~8
             if a.get("set_ip_default") and conn.ip is not None:
                 self._ip_default[conn.ip] = (fmt, conf)
             if self.observer is not None:
@@ -693,10 +715,11 @@ class Checker:
                 status = SeqStatus.AFTER_DELAYED
             else:
                 status = SeqStatus.ORPHAN
-        if status is SeqStatus.ORPHAN and conn.gapped:
-            return  # its Response may have been in the gap
+        if status is SeqStatus.ORPHAN and (conn.gapped or conn.fragment & 4):
+            return  # its Response may have been in a gap, or announced before a passive capture began
         self._dispatch("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r,
-                                           state.request if state is not None else None, state, status, conn.fmt,
+                                           state.request if state is not None else None, state, status,
+                                           None if conn.fragment & 8 else conn.fmt,
                                            conn.fmt_conf, None))
         if state is None or status is not SeqStatus.KNOWN:
             return
@@ -726,6 +749,9 @@ class Checker:
             c = _Conn(ev.connection, ip, fmt, conf)
             if old is not None:  # lines seen before the open event (should not happen): keep their state
                 c.pending = old.pending
+            if ev.reason == MIDSTREAM:  # a passive capture began inside this connection
+                c.fragment = 15
+                c.suspended = c.gapped = True  # as after a gap: replies may answer requests it never saw
             self._conns[ev.connection] = c
             self.connections.add(ev.connection)
             self.ctx.state.setdefault("clients", {})[ev.connection] = ev.client  # open ones, for RP218
@@ -805,3 +831,5 @@ class Checker:
         c.gapped = True
         c.last_ns = max(c.last_ns, g.time_ns)
         c.oversize = None
+        if g.direction is not None and g.lines_lost == 0:  # a hole in the bytes (a pcap's): a line was cut
+            c.fragment |= 1 if g.direction is Direction.CLIENT else 2
