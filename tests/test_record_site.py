@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 from analyzer.capture import read_metadata
+from analyzer.capture.format import FORMAT_VERSION
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "captures" / "golden"
@@ -47,7 +48,7 @@ def test_site_and_cell_id_are_recorded_and_shown(tmp_path: Path) -> None:
         peer.close()
     assert proc.returncode == 0, err
     meta = read_metadata([tmp_path / "s.mcap"])[0]
-    assert meta["site"] == "plant-3" and meta["cell_id"] == "weld_07" and meta["format_version"] == "1"
+    assert meta["site"] == "plant-3" and meta["cell_id"] == "weld_07" and meta["format_version"] == FORMAT_VERSION
     res = _cli("info", "s.mcap", cwd=tmp_path)
     assert res.returncode == 0 and "site: plant-3  cell id: weld_07" in res.stdout
 
