@@ -153,6 +153,8 @@ def import_pcap(
     meta = {**info.metadata(), "pcap_controller": side.describe()}
     meta["listen"] = "(pcap)"
     meta["upstream"] = _hostport((side.host, side.port)) if side.host and side.port else "(pcap)"
+    # A passive capture sees each client's own address, as the controller did: no proxy in between (RP218)
+    meta["client_source"] = "per-client"
     meta.update(extra_metadata or {})
     result = ImportResult(Path(out), info)
 
