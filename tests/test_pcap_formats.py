@@ -264,3 +264,20 @@ def test_cli_bad_input_exit_2(tmp_path: Path) -> None:
         assert r.returncode == 2, (cmd, r.stdout, r.stderr)
         assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
 
+
+
+def test_cli_site_and_cell_id_go_into_the_metadata(tmp_path: Path) -> None:
+    import sys
+
+    from analyzer.capture import read_metadata
+
+    pcap = tmp_path / "site.pcap"
+    write_pcap(pcap, dpkt.pcap.DLT_EN10MB, [_frame(dpkt.pcap.DLT_EN10MB, p, False) for p in conversation(False)])
+    r = subprocess.run([sys.executable, "-m", "analyzer", "import-pcap", str(pcap), "--out", "s.mcap", "--site",
+                        "plant-3", "--cell-id", "weld_07"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert r.returncode == 0, r.stderr
+    meta = read_metadata([tmp_path / "s.mcap"])[0]
+    assert meta["site"] == "plant-3" and meta["cell_id"] == "weld_07" and meta["client_source"] == "per-client"
+    bad = subprocess.run([sys.executable, "-m", "analyzer", "import-pcap", str(pcap), "--out", "t.mcap", "--site",
+                          "a b"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and not (tmp_path / "t.mcap").exists()

@@ -16,9 +16,12 @@ def import_pcap(
     controller: Annotated[str | None, typer.Option("--controller", metavar="HOST:PORT",
                                                    help="the controller's address: only its connections")] = None,
     out: Annotated[Path | None, typer.Option("--out", help="capture file (default captures/<pcap name>.mcap)")] = None,
+    site: Annotated[str | None, typer.Option(help="site name, stored in the capture's metadata (fleet batch)")] = None,
+    cell_id: Annotated[str | None, typer.Option(help="cell id, stored in the capture's metadata (fleet batch)")] = None,
 ) -> None:
     """Import a passive capture: reassemble its TCP connections into the same MCAP capture `record` writes.
     Bytes the capture missed become gap records; see docs/pcap.md."""
+    from analyzer.capture.format import check_label
     from analyzer.capture.pcapimport import ControllerSide
     from analyzer.capture.pcapimport import import_pcap as run_import
     from analyzer.capture.records import Direction
@@ -33,7 +36,11 @@ def import_pcap(
     target = out or Path("captures") / f"{pcap.stem}.mcap"
     if target.resolve() == pcap.resolve():
         fail(f"--out {target}: would overwrite the pcap")
-    metadata: dict[str, str] = {}  # options that describe the site or cell go here
+    try:  # who recorded what, as `record --site/--cell-id` stores it: the fleet's `batch` groups by these
+        metadata = {k: check_label(v, f"--{k.replace('_', '-')}") for k, v in (("site", site), ("cell_id", cell_id))
+                    if v is not None}
+    except ValueError as e:
+        fail(str(e))
     try:
         result = run_import(pcap, target, side, metadata,
                             on_note=lambda text: typer.echo(f"rapidplan-analyzer: {text}", err=True))
