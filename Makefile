@@ -38,7 +38,7 @@ $(WHEEL_VENV)/.venv: pyproject.toml
 	touch $@
 
 # Build the wheel (the compiled core: a minute or more) and install it, with its test extra, into the clean venv.
-$(NATIVE): $(WHEEL_VENV)/.venv $(WHEEL_SRC)
+$(NATIVE): $(STAMP) $(WHEEL_VENV)/.venv $(WHEEL_SRC)
 	@echo "building the wheel with the compiled core (mypyc; a few minutes on a slow machine)"
 	@touch $@.new  # before the build: a source saved during it is newer, and is built next time
 	rm -rf dist
