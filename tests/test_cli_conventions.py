@@ -89,4 +89,6 @@ def test_progress_passes_every_item_through_and_draws_only_on_a_terminal() -> No
     assert list(bar.track(range(5000))) == list(range(5000))
     assert bar.count == 5000 and bar.total == 5000
     r = _cli("check", str(GOLDEN / "clean.mcap"), "--format", "json")
-    assert r.stderr == ""  # stderr is a pipe here: no bar, no escape codes
+    # stderr is a pipe here: no bar, no escape codes; only the plain note that the RP4xx rules need a cell
+    assert "\x1b" not in r.stderr and "\r" not in r.stderr
+    assert [ln for ln in r.stderr.splitlines() if "kinematic rules did not run" not in ln] == []

@@ -226,10 +226,12 @@ def _streams(capture: Path) -> tuple[dict[tuple[str, str], bytes], dict[tuple[st
     ends: dict[int, tuple[str, str]] = {}
     data: dict[tuple[str, str], bytearray] = defaultdict(bytearray)
     lost: dict[tuple[str, str], int] = defaultdict(int)
-    for r in read_records([capture]):
+    records = list(read_records([capture]))
+    for r in records:  # first the ends: a proxy capture may record a line before its connection's open event
         if isinstance(r, ConnectionEvent):
             ends.setdefault(r.connection, (r.client, r.upstream))
-        elif isinstance(r, LineRecord | GapRecord):
+    for r in records:
+        if isinstance(r, LineRecord | GapRecord):
             c, u = ends[r.connection]
             assert r.direction is not None
             key = (c, u) if r.direction.value == "client" else (u, c)

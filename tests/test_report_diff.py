@@ -120,7 +120,7 @@ def test_cli_report_baseline_and_diff_html(captures: dict[str, Path], tmp_path: 
     out = tmp_path / "b.html"
     r = CliRunner().invoke(app, ["report", str(captures["wrong"]), "--baseline", str(captures["orig"]), "-o", str(out)])
     assert r.exit_code == 0, r.output
-    assert "replay diff:" in r.output and "difference(s)" in r.output
+    assert "replay diff:" in r.output and re.search(r"\d+ differences?\b", r.output)
     assert _payload(out.read_text())["diff"]["summary"]["by_kind"].keys() == {"id"}
     html = tmp_path / "d.html"
     r = CliRunner().invoke(app, ["diff", str(captures["orig"]), str(captures["same"]), "--html", str(html)])

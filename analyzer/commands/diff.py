@@ -60,7 +60,7 @@ def diff(
                                 old, new, a.notes + b.notes)
     from analyzer.term import printable
 
-    text = json.dumps(result.to_json(), indent=2) if format is DiffFormat.JSON else printable(format_text(result))
+    text = json.dumps(result.to_json(), indent=2) if format == DiffFormat.JSON else printable(format_text(result))
     if output is not None:
         try:
             output.write_text(text + "\n")

@@ -48,6 +48,7 @@ FINDING_FIELDS: tuple[tuple[str, pa.DataType], ...] = (
     ("message", pa.string()),
     ("evidence", pa.string()),
     ("confidence", pa.string()),
+    ("responsibility", pa.string()),  # who must fix it (catalog responsibilities): client, controller, ...
     ("count", pa.int64()),
     ("last_connection", pa.int64()),
     ("last_line", pa.int64()),
@@ -119,7 +120,7 @@ def finding_rows(doc: Mapping[str, Any], base: Mapping[str, Any], fallback_day: 
             **base,
             "day": day_of(t) or fallback_day,
             **{k: f.get(k) for k in ("rule", "code", "severity", "connection", "line", "direction", "time_ns",
-                                     "topic", "id", "message", "evidence", "confidence")},
+                                     "topic", "id", "message", "evidence", "confidence", "responsibility")},
             "count": f.get("count", 1),
             "last_connection": last.get("connection"),
             "last_line": last.get("line"),
@@ -146,7 +147,7 @@ def finding_json(row: Mapping[str, Any]) -> dict[str, Any]:
         return str(v)
 
     out = {k: opt(k) for k in ("rule", "code", "severity", "connection", "line", "direction", "time_ns",
-                               "topic", "id", "message", "evidence", "confidence")}
+                               "topic", "id", "message", "evidence", "confidence", "responsibility")}
     out["count"] = opt("count")
     out["first"] = {"connection": out["connection"], "line": out["line"], "time_ns": out["time_ns"]}
     out["last"] = {"connection": opt("last_connection"), "line": opt("last_line"), "time_ns": opt("last_time_ns")}
