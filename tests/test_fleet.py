@@ -71,7 +71,8 @@ def copy_capture(src: Path, dst: Path, days_ago: int | None = None, rotate_bytes
         target = int((datetime.now(UTC) - timedelta(days=days_ago)).timestamp() * 1e9)
         dt = target - recs[0].time_ns
     w = CaptureWriter(dst, {"listen": old["listen"], "upstream": old["upstream"], **meta},
-                      rotate_bytes=rotate_bytes, flush_interval=0.01, chunk_size=chunk_size)
+                      rotate_bytes=rotate_bytes, flush_interval=0.01, chunk_size=chunk_size,
+                      overwrite=True)  # a site uploading a new capture under the same name
     for i, r in enumerate(recs):
         w.submit(_shifted(r, dt))
         if rotate_bytes and i == len(recs) // 2:
