@@ -403,9 +403,13 @@ def test_decompression_bombs_are_capped(tmp_path: Path, chunks: int, size: int, 
 def test_bomb_memory_in_a_real_process(tmp_path: Path) -> None:
     """The probe's 32 KB bomb took 1.2 GB: a real `check` process now stays far below that."""
     path = _bomb(tmp_path / "bomb.mcap", 40, 30 << 20)
+    # The peak of this process's own memory: VmHWM belongs to the address space exec made, whereas ru_maxrss
+    # survives exec and starts at the forking parent's size (a pytest process hundreds of MB into the suite).
     code = ("import resource, sys\nfrom analyzer.cli import app\nsys.argv = ['rapidplan-analyzer', 'check', "
             f"{str(path)!r}]\ntry:\n    app()\nexcept SystemExit as e:\n    rc = e.code\n"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)\nsys.exit(rc)\n")
+            "try:\n    kb = next(int(ln.split()[1]) for ln in open('/proc/self/status') if ln.startswith('VmHWM:'))\n"
+            "except (OSError, StopIteration):\n    kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+            "print(kb, file=sys.stderr)\nsys.exit(rc)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
     peak_mb = int(r.stderr.strip().splitlines()[-1]) / 1024
