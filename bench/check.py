@@ -29,8 +29,8 @@ TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
 
 
 def generate(path: Path, n_lines: int, seed: int = 7) -> None:
-    from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
     from analyzer.protocol.framer import Line, Terminator
+    from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
     from bench.writing import PacedWriter
 
     rng = random.Random(seed)

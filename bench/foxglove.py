@@ -42,10 +42,10 @@ TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
 
 
 def generate(path: Path, n_lines: int, seed: int = 7) -> None:
-    from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
     from analyzer.capture.writer import CaptureWriter
     from analyzer.cell import load_cell
     from analyzer.protocol.framer import Line, Terminator
+    from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 
     targets = {k: [f"{v:.2f}" for v in q] for k, q in load_cell().robot("robot1").targets.items()}
     rng = random.Random(seed)

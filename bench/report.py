@@ -24,9 +24,9 @@ from pathlib import Path
 sys.path.append(str(Path(__file__).resolve().parents[1]))  # after site-packages: an installed analyzer wins
 
 from analyzer import native
-from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.checks.run import tune_gc_for_batch
 from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.report import build_report_data, render_report
 from analyzer.report.sample import CONTROLLER, T0, Step, big_script
 from bench.writing import PacedWriter

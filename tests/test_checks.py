@@ -10,11 +10,11 @@ import pytest
 import yaml
 
 from analyzer.capture.reader import ReadReport, read_records
-from analyzer.capture.records import Direction
 from analyzer.checks import CheckConfig, Checker, FindingGroups, registry, verify_registry
 from analyzer.checks.config import ConfigError, Thresholds, config_from_mapping
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, StepError, write_capture
+from analyzer.protocol.records import Direction
 from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity, load_spec
 
 

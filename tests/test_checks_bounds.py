@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.checks import checker as checker_module
 from analyzer.checks.checker import Checker
 from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec
 
 

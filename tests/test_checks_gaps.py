@@ -3,10 +3,10 @@ segments) suspend pairing on their connection until it resynchronises by id, or 
 
 from __future__ import annotations
 
-from analyzer.capture.records import Direction
 from analyzer.checks import Checker
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script
+from analyzer.protocol.records import Direction
 from analyzer.protocol.spec import ApiSpec
 
 

@@ -35,8 +35,8 @@ def _capture_with_a_bad_message(path: Path) -> None:
 
     from analyzer.capture.codec import encode_line
     from analyzer.capture.format import PROFILE, SCHEMA_ENCODING, SCHEMA_LINE, TOPIC_LINES
-    from analyzer.capture.records import Direction, LineRecord
     from analyzer.protocol.framer import Line, Terminator
+    from analyzer.protocol.records import Direction, LineRecord
 
     def line(i: int, text: bytes) -> bytes:
         return encode_line(LineRecord(1, Direction.CLIENT, i, Line(i, text, Terminator.CRLF)))
@@ -71,8 +71,8 @@ def test_valid_json_of_the_wrong_shape_is_damage(tmp_path: Path, bad: bytes) -> 
 
     from analyzer.capture.codec import encode_line
     from analyzer.capture.format import PROFILE, SCHEMA_ENCODING, SCHEMA_LINE, TOPIC_LINES
-    from analyzer.capture.records import Direction, LineRecord
     from analyzer.protocol.framer import Line, Terminator
+    from analyzer.protocol.records import Direction, LineRecord
 
     good = encode_line(LineRecord(1, Direction.CLIENT, 1, Line(1, b"{topic: GetMode}", Terminator.CRLF)))
     key = bad.split(b":")[0]

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord, Record
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.cli import app
 from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord, Record
 from analyzer.protocol.spec import ApiSpec
 from analyzer.replay.diff import (
     DiffConfig,

@@ -28,7 +28,6 @@ from typing import Any
 import pytest
 import typer
 
-from analyzer.capture.records import Direction, LineRecord
 from analyzer.capture.writer import CaptureWriter
 from analyzer.checks.script import UPSTREAM, Script, write_capture
 from analyzer.commands.check import check, spec_diff
@@ -38,6 +37,7 @@ from analyzer.commands.info import info
 from analyzer.commands.replay import replay
 from analyzer.commands.report import report
 from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import Direction, LineRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 SESSION = "2023-11-14T22:13:20.000Z"
@@ -488,7 +488,7 @@ def test_directory_of_two_sessions_is_refused(tmp_path: Path) -> None:
 
 _WRITER_SCRIPT = """
 import sys, time
-from analyzer.capture.records import Direction, LineRecord, ConnectionEvent, ConnectionEventKind
+from analyzer.protocol.records import Direction, LineRecord, ConnectionEvent, ConnectionEventKind
 from analyzer.capture.writer import CaptureWriter
 from analyzer.protocol.framer import Line, Terminator
 w = CaptureWriter(sys.argv[1], {"listen": "x", "upstream": "y"})

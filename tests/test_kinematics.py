@@ -10,11 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord, Record
 from analyzer.cell import Cell, demo_cell_path, load_cell
 from analyzer.checks.run import CheckResult, check_capture
 from analyzer.checks.script import T0, UPSTREAM, Script, write_capture
 from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord, Record
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.sim.faults import Fault
 from analyzer.sim.state import ControllerState, Send

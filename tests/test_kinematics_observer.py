@@ -9,12 +9,12 @@ import sys
 from pathlib import Path
 
 from analyzer.capture.reader import ReadReport, read_records
-from analyzer.capture.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.cell import demo_cell_path, load_cell
 from analyzer.checks.run import check_capture
 from analyzer.client import LineClient
 from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.protocol.spec import load_spec
 from analyzer.proxy.observer import JointObserver
 from analyzer.proxy.recorder import RecorderTap

@@ -10,9 +10,9 @@ import statistics
 import time
 from typing import Any
 
-from analyzer.capture.records import ConnectionEvent, Direction, LineRecord
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig, Thresholds
+from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.protocol.spec import load_spec
 from analyzer.proxy.livecheck import LiveChecker
 from analyzer.proxy.server import Proxy

@@ -15,8 +15,8 @@ import pytest
 from analyzer.capture import ConnectionEvent, GapRecord, LineRecord, read_metadata, read_records
 from analyzer.capture.pcap import scan
 from analyzer.capture.pcapimport import ControllerSide, import_pcap
-from analyzer.capture.records import MIDSTREAM
 from analyzer.capture.writer import CaptureError
+from analyzer.protocol.records import MIDSTREAM
 
 TSHARK = shutil.which("tshark")
 C4, S4 = b"\x0a\x00\x00\x05", b"\x0a\x00\x00\x09"

@@ -13,7 +13,7 @@ from typing import Any
 
 import pytest
 
-from analyzer.capture.records import (
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from analyzer.capture import ReadReport, read_records
-from analyzer.capture.records import Direction, LineRecord
+from analyzer.protocol.records import Direction, LineRecord
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}

@@ -17,16 +17,16 @@ from test_replay_helpers import SPEEDUP, record_session, run
 from typer.testing import CliRunner
 
 from analyzer.capture.reader import read_metadata, read_records
-from analyzer.capture.records import (
+from analyzer.capture.writer import CaptureWriter, metadata_for
+from analyzer.cli import app
+from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
     Direction,
     LineRecord,
 )
-from analyzer.capture.writer import CaptureWriter, metadata_for
-from analyzer.cli import app
-from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.spec import ApiSpec
 from analyzer.replay.diff import DiffConfig, DiffKind, DiffResult, diff_conversations, parse_replay_map
 from analyzer.replay.driver import ReplayResult, connection_order, event_loop_factory, replay_to

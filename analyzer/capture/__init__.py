@@ -2,7 +2,8 @@
 
 from analyzer.capture.format import FORMAT_VERSION
 from analyzer.capture.reader import ReadReport, read_metadata, read_records, resolve_capture_paths
-from analyzer.capture.records import (
+from analyzer.capture.writer import CaptureError, CaptureWriter, check_writable, metadata_for
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -11,7 +12,6 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.capture.writer import CaptureError, CaptureWriter, check_writable, metadata_for
 
 __all__ = [
     "FORMAT_VERSION",

@@ -9,7 +9,8 @@ from json.encoder import encode_basestring_ascii as _quote  # the C function whe
 from typing import Any
 
 from analyzer.capture.format import LOG_ERROR, LOG_INFO, LOG_WARNING
-from analyzer.capture.records import (
+from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -17,7 +18,6 @@ from analyzer.capture.records import (
     GapRecord,
     LineRecord,
 )
-from analyzer.protocol.framer import Line, Terminator
 
 _loads: Callable[[bytes], Any]
 try:  # orjson decodes these small objects ~4x faster than the stdlib; it is a dependency, the stdlib a fallback

@@ -28,7 +28,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from analyzer.capture import pcap, tcp
-from analyzer.capture.records import (
+from analyzer.capture.writer import CaptureError, CaptureWriter
+from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.records import (
     MIDSTREAM,
     ClosedBy,
     ConnectionEvent,
@@ -38,8 +40,6 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.capture.writer import CaptureError, CaptureWriter
-from analyzer.protocol.framer import LineFramer
 
 WELL_KNOWN_PORT = 9999  # the RapidPlan controller's API port
 _BACKLOG_RECORDS = 20_000

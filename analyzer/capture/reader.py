@@ -32,8 +32,8 @@ import zstandard
 
 from analyzer.capture import codec
 from analyzer.capture.format import METADATA_NAME, PROFILE, TOPIC_CONNECTIONS, TOPIC_GAPS, TOPIC_LINES
-from analyzer.capture.records import Record
 from analyzer.capture.writer import CaptureError
+from analyzer.protocol.records import Record
 
 MAGIC = b"\x89MCAP0\r\n"
 _OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_MESSAGE_INDEX = (

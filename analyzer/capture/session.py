@@ -31,11 +31,11 @@ import pandas as pd
 import pyarrow as pa
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records, resolve_capture_paths
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind
 from analyzer.protocol.framer import Line
+from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind
 
 if TYPE_CHECKING:
-    from analyzer.checks.events import PendingRequest, SeqState
+    from analyzer.protocol.events import PendingRequest, SeqState
     from analyzer.protocol.spec import ApiSpec
 
 _BATCH = 65536

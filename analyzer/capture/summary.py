@@ -10,7 +10,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from analyzer.capture.format import TOPIC_CONNECTIONS, TOPIC_GAPS, TOPIC_LINES
-from analyzer.capture.records import Record
+from analyzer.protocol.records import Record
 
 RECORD_TOPICS = frozenset({TOPIC_LINES, TOPIC_CONNECTIONS, TOPIC_GAPS})  # what read_records yields
 

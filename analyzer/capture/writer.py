@@ -59,7 +59,7 @@ from analyzer.capture.format import (
     TOPIC_LOG,
     schema_bytes,
 )
-from analyzer.capture.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
+from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
 
 MIN_FREE_BYTES = 16 * 1024 * 1024
 RESERVE_BYTES = 64 * 1024 * 1024  # record's --disk-reserve default

@@ -35,18 +35,10 @@ from typing import Any, Protocol
 from mypy_extensions import mypyc_attr
 
 from analyzer.capture.reader import ReadReport
-from analyzer.capture.records import (
-    MIDSTREAM,
-    ClosedBy,
-    ConnectionEvent,
-    ConnectionEventKind,
-    Direction,
-    GapRecord,
-    LineRecord,
-    Record,
-)
 from analyzer.checks.config import CheckConfig
-from analyzer.checks.events import (
+from analyzer.checks.finding import Finding
+from analyzer.checks.registry import RuleImpl, registry
+from analyzer.protocol.events import (
     ConnectionSeen,
     MalformedEvent,
     PendingRequest,
@@ -59,11 +51,19 @@ from analyzer.checks.events import (
     UndelayedEvent,
     ViolationEvent,
 )
-from analyzer.checks.finding import Finding
-from analyzer.checks.registry import RuleImpl, registry
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind
 from analyzer.protocol.parse import decode, parse_reply
+from analyzer.protocol.records import (
+    MIDSTREAM,
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    GapRecord,
+    LineRecord,
+    Record,
+)
 from analyzer.protocol.spec import ApiSpec, Confidence, RuleMeta, Severity
 from analyzer.protocol.validate import CheckedRequest, check_line
 

@@ -7,8 +7,8 @@ units turn its `Violation`s into findings with the request's place, topic and id
 from __future__ import annotations
 
 from analyzer.checks.checker import Context
-from analyzer.checks.events import ViolationEvent
 from analyzer.checks.registry import rule
+from analyzer.protocol.events import ViolationEvent
 from analyzer.protocol.spec import Severity
 from analyzer.protocol.validate import FORMATION_RULES
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 from analyzer.checks.checker import Context
-from analyzer.checks.events import ReplyEvent
 from analyzer.checks.registry import rule
+from analyzer.protocol.events import ReplyEvent
 from analyzer.protocol.messages import ReplyKind
 
 _SETTERS = ("SetResponseType", "SetUnits")

@@ -14,8 +14,8 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from analyzer.checks.checker import Context
-from analyzer.checks.events import ReplyEvent, RequestEvent, SettingEvent
 from analyzer.checks.registry import rule
+from analyzer.protocol.events import ReplyEvent, RequestEvent, SettingEvent
 
 if TYPE_CHECKING:  # loaded by install(), only when a cell is given: it brings numpy, pinocchio and coal
     from analyzer.kinematics.replay import KinematicReplay

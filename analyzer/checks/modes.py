@@ -40,8 +40,8 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from analyzer.checks.checker import Context
-from analyzer.checks.events import PendingRequest, ReplyEvent, SeqStatus
 from analyzer.checks.registry import rule
+from analyzer.protocol.events import PendingRequest, ReplyEvent, SeqStatus
 from analyzer.protocol.messages import MOVE_TOPICS, Mode, ReplyKind
 from analyzer.protocol.modes import (
     MODE_TRANSITIONS,

@@ -4,7 +4,8 @@ checker's reply lifecycle (analyzer/checks/checker.py) and reports one rule."""
 from __future__ import annotations
 
 from analyzer.checks.checker import Context
-from analyzer.checks.events import (
+from analyzer.checks.registry import rule
+from analyzer.protocol.events import (
     MalformedEvent,
     PendingRequest,
     ReplyEvent,
@@ -12,7 +13,6 @@ from analyzer.checks.events import (
     UnansweredEvent,
     UndelayedEvent,
 )
-from analyzer.checks.registry import rule
 from analyzer.protocol.messages import ReplyFormat, ReplyKind
 from analyzer.protocol.spec import Confidence
 

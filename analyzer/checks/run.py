@@ -9,10 +9,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records
-from analyzer.capture.records import Direction, LineRecord
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
+from analyzer.protocol.records import Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity
 
 if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) never imports: 0.5 s of its start

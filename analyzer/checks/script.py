@@ -19,7 +19,9 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from analyzer.capture.records import (
+from analyzer.capture.writer import CaptureWriter
+from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -28,8 +30,6 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.capture.writer import CaptureWriter
-from analyzer.protocol.framer import LineFramer
 
 T0 = 1_700_000_000_000_000_000
 UPSTREAM = "127.0.0.1:9999"

@@ -40,16 +40,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from analyzer.capture.reader import ReadReport, read_records
-from analyzer.capture.records import ConnectionEvent
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.modes import current_mode
 from analyzer.protocol.framer import Line
 from analyzer.protocol.messages import Mode, Reply, ReplyKind
+from analyzer.protocol.records import ConnectionEvent
 from analyzer.protocol.spec import ApiSpec, CommandSpec, Confidence, ReplySpec
 
 if TYPE_CHECKING:
-    from analyzer.checks.events import PendingRequest, SeqState
+    from analyzer.protocol.events import PendingRequest, SeqState
 
 YES, NO, UNOBSERVED = "yes", "no", "unobserved"
 FORMATS = ("text", "json")

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from analyzer.capture.reader import ReadReport
-from analyzer.capture.records import ConnectionEventKind, GapRecord
 from analyzer.checks.checker import Context
-from analyzer.checks.events import ConnectionSeen
 from analyzer.checks.registry import rule
+from analyzer.protocol.events import ConnectionSeen
+from analyzer.protocol.records import ConnectionEventKind, GapRecord
 from analyzer.protocol.spec import Confidence
 
 _ORDERLY = (None, "eof", "shutdown")

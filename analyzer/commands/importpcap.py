@@ -24,8 +24,8 @@ def import_pcap(
     from analyzer.capture.format import check_label
     from analyzer.capture.pcapimport import ControllerSide
     from analyzer.capture.pcapimport import import_pcap as run_import
-    from analyzer.capture.records import Direction
     from analyzer.capture.writer import CaptureError
+    from analyzer.protocol.records import Direction
 
     if not pcap.is_file():
         fail(f"{pcap}: no such file")

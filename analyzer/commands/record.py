@@ -125,7 +125,7 @@ def record(
     except OSError as e:  # cannot bind
         writer.close()
         fail(f"cannot listen on {listen}: {e.strerror or e}")
-    from analyzer.capture.records import Direction
+    from analyzer.protocol.records import Direction
 
     s = result.stats
     for text in (

@@ -41,7 +41,6 @@ from orjson import dumps
 from analyzer import __version__
 from analyzer.capture import CaptureError
 from analyzer.capture.reader import ReadReport, read_records
-from analyzer.capture.records import ConnectionEvent, Direction, LineRecord
 from analyzer.cell import Cell, CollisionChecker, Shape
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
@@ -51,6 +50,7 @@ from analyzer.checks.run import tune_gc_for_batch
 from analyzer.foxglove import scene as sc
 from analyzer.foxglove.topics import Conversation, timestamp
 from analyzer.kinematics.replay import KinematicReplay, MoveTrace
+from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec
 
 TOPIC_DESCRIPTION = "/robot_description"

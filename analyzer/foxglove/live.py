@@ -30,8 +30,8 @@ from typing import Any
 
 import foxglove
 
-from analyzer.capture.records import ConnectionEvent, LineRecord
 from analyzer.foxglove.topics import Conversation, mode_message, timestamp
+from analyzer.protocol.records import ConnectionEvent, LineRecord
 from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
 
 _SEND_SECONDS = 0.02

@@ -24,10 +24,10 @@ from foxglove.channels import LogChannel
 from foxglove.messages import Log, LogLevel, Timestamp
 from orjson import dumps
 
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, GapRecord, LineRecord
 from analyzer.checks.finding import Finding
 from analyzer.checks.modes import TrackedState
 from analyzer.protocol.messages import Mode
+from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, GapRecord, LineRecord
 from analyzer.protocol.spec import Severity
 
 TOPIC_LOG = "/rapidplan/log"

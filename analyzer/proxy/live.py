@@ -22,7 +22,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from analyzer.capture.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.proxy.taps import NoteLevel, ProxyInfo, Tap
 
 

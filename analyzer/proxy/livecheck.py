@@ -86,11 +86,11 @@ from typing import Any
 from orjson import dumps, loads
 
 from analyzer.capture import codec
-from analyzer.capture.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
 from analyzer.checks.modes import current_mode
+from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
 

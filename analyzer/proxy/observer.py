@@ -24,7 +24,12 @@ import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from analyzer.capture.records import (
+from analyzer.checks.checker import Checker
+from analyzer.checks.config import CheckConfig
+from analyzer.protocol.framer import Line, LineFramer
+from analyzer.protocol.messages import MOVE_TOPICS, Request
+from analyzer.protocol.parse import parse_request
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -32,16 +37,11 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.checks.checker import Checker
-from analyzer.checks.config import CheckConfig
-from analyzer.protocol.framer import Line, LineFramer
-from analyzer.protocol.messages import MOVE_TOPICS, Request
-from analyzer.protocol.parse import parse_request
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.taps import ProxyInfo, Tap
 
 if TYPE_CHECKING:
-    from analyzer.checks.events import PendingRequest, SeqState
+    from analyzer.protocol.events import PendingRequest, SeqState
 
 TAIL_S = 0.2  # keep polling this long after the last move ended (the stop position)
 REPLY_TIMEOUT_S = 1.0

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from analyzer.capture.records import ConnectionEvent, LineRecord
 from analyzer.capture.writer import CaptureWriter
+from analyzer.protocol.records import ConnectionEvent, LineRecord
 from analyzer.proxy.taps import Tap
 
 

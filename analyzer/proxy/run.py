@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from analyzer.capture.records import Direction
 from analyzer.capture.writer import CaptureWriter, metadata_for
+from analyzer.protocol.records import Direction
 from analyzer.proxy.live import ConsoleOut, LiveView, PlainLog, Repeats
 from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Network, Proxy, ProxyStats

@@ -38,14 +38,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from analyzer.capture.records import (
+from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
     Direction,
     LineRecord,
 )
-from analyzer.protocol.framer import LineFramer
 from analyzer.proxy.taps import ProxyInfo, Tap, hooks_of
 
 HIGH_WATER = 256 * 1024

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Protocol
 
-from analyzer.capture.records import ConnectionEvent, LineRecord
+from analyzer.protocol.records import ConnectionEvent, LineRecord
 
 HOOKS = ("running", "connection", "line", "done")
 

@@ -21,7 +21,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from analyzer.capture.records import (
+from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.messages import MOVE_TOPICS, ParseError, Reply
+from analyzer.protocol.parse import parse_reply
+from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -29,14 +32,11 @@ from analyzer.capture.records import (
     LineRecord,
     Record,
 )
-from analyzer.protocol.framer import Line, Terminator
-from analyzer.protocol.messages import MOVE_TOPICS, ParseError, Reply
-from analyzer.protocol.parse import parse_reply
 from analyzer.protocol.spec import ApiSpec
 
 if TYPE_CHECKING:
     from analyzer.checks.checker import Checker
-    from analyzer.checks.events import PendingRequest, SeqState
+    from analyzer.protocol.events import PendingRequest, SeqState
 
 _OVERLONG = ParseError("malformed-response", "reply longer than 64 KiB")  # the checker's verdict on such a line
 

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
 
-from analyzer.capture.records import ClosedBy
+from analyzer.protocol.records import ClosedBy
 from analyzer.replay.pairing import Conversation, RequestLine
 
 _NS = 1_000_000_000

@@ -19,7 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from analyzer.capture.records import (  # noqa: E402
+from analyzer.protocol.records import (  # noqa: E402
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,

@@ -10,9 +10,9 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any, NamedTuple
 
-from analyzer.capture.records import ConnectionEvent
 from analyzer.protocol.framer import Line
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat
+from analyzer.protocol.records import ConnectionEvent
 from analyzer.protocol.spec import CommandSpec, Confidence
 from analyzer.protocol.validate import CheckedRequest, Violation
 
