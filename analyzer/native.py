@@ -32,8 +32,9 @@ from types import ModuleType
 MODULES: tuple[str, ...] = (
     "analyzer.protocol.framer", "analyzer.protocol.inline_yaml", "analyzer.protocol.messages",
     "analyzer.protocol.parse", "analyzer.protocol.validate", "analyzer.protocol.modes", "analyzer.protocol.spec",
-    "analyzer.capture.codec", "analyzer.capture.reader", "analyzer.protocol.records",
-    "analyzer.checks.checker", "analyzer.protocol.events", "analyzer.checks.finding", "analyzer.checks.pairing",
+    "analyzer.protocol.records", "analyzer.protocol.events", "analyzer.protocol.lifecycle",
+    "analyzer.capture.codec", "analyzer.capture.reader",
+    "analyzer.checks.checker", "analyzer.checks.context", "analyzer.checks.finding", "analyzer.checks.pairing",
     "analyzer.checks.formation", "analyzer.checks.transport", "analyzer.checks.modes", "analyzer.checks.registry",
 )
 GROUP = "analyzer._native"  # the shared library's module name: inside the package, found wherever it is

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from analyzer.checks import checker as checker_module
 from analyzer.checks.checker import Checker
+from analyzer.protocol import lifecycle as lifecycle_module
 from analyzer.protocol.framer import LineFramer
 from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec
@@ -14,14 +14,14 @@ def _open(c: Checker) -> None:
 
 
 def test_a_silent_controller_does_not_grow_pending_forever(spec: ApiSpec, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    monkeypatch.setattr(checker_module, "_PENDING_MAX", 50)
+    monkeypatch.setattr(lifecycle_module, "_PENDING_MAX", 50)
     c = Checker(spec)
     _open(c)
     framer = LineFramer()
     found = []
     for i, line in enumerate(framer.feed(b"{topic: GetMode}\r\n" * 80), 1):
         found += c.feed(LineRecord(1, Direction.CLIENT, i * 1000, line))
-    assert len(c._conns[1].pending) == 51  # 50 requests and one count of the 30 folded
+    assert len(c.lifecycle._conns[1].pending) == 51  # 50 requests and one count of the 30 folded
     assert not found and c.unpaired == 30
     found = c.feed(ConnectionEvent(1, 10**6, ConnectionEventKind.CLOSE, "10.0.0.1:5000", "10.0.0.2:9999",
                                    ClosedBy.CONTROLLER, "eof"))
@@ -31,7 +31,7 @@ def test_a_silent_controller_does_not_grow_pending_forever(spec: ApiSpec, monkey
 def test_a_deep_pipeline_over_the_bound_pairs_exactly(spec: ApiSpec, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """Probe 5: more requests outstanding than the bound, then every reply in order: not one finding (the old
     bound dropped the oldest as unanswered and paired every later reply with the wrong request)."""
-    monkeypatch.setattr(checker_module, "_PENDING_MAX", 50)
+    monkeypatch.setattr(lifecycle_module, "_PENDING_MAX", 50)
     c = Checker(spec)
     _open(c)
     client, controller = LineFramer(), LineFramer()
@@ -57,11 +57,11 @@ def test_oversize_lines_are_not_cached(spec: ApiSpec) -> None:
         payload = b"{topic: UserLog, data: {message: " + bytes([65 + i % 26]) * 70_000 + b"}}\r\n"
         for line in framer.feed(payload):
             c.feed(LineRecord(1, Direction.CLIENT, i, line))
-    assert len(c._req_cache) == 0
+    assert len(c.lifecycle._req_cache) == 0
 
 
 def test_seq_memory_is_a_window(spec: ApiSpec, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    monkeypatch.setattr(checker_module, "_SEQ_WINDOW", 10)
+    monkeypatch.setattr(lifecycle_module, "_SEQ_WINDOW", 10)
     c = Checker(spec)
     _open(c)
     client, controller = LineFramer(), LineFramer()
@@ -72,4 +72,4 @@ def test_seq_memory_is_a_window(spec: ApiSpec, monkeypatch) -> None:  # type: ig
         c.feed(LineRecord(1, Direction.CONTROLLER, i * 10 + 1, rep))
         (dl,) = controller.feed(f"{{topic: Move, type: DelayedResponse, data: {{seq: {i}}}}}\r\n".encode())
         c.feed(LineRecord(1, Direction.CONTROLLER, i * 10 + 2, dl))
-    assert len(c._seen_seqs) == 10 and 30 in c._seen_seqs and 1 not in c._seen_seqs
+    assert len(c.lifecycle._seen_seqs) == 10 and 30 in c.lifecycle._seen_seqs and 1 not in c.lifecycle._seen_seqs

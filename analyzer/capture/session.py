@@ -1,7 +1,7 @@
 """A capture loaded into pandas tables: lines, connections, request<->reply links and settings.
 
 How this works: `Session.load(capture)` streams the records once through the checker's reply lifecycle
-(`analyzer.checks.Checker` with no rule enabled: the one place that pairs requests and replies) with a
+(`analyzer.protocol.lifecycle.Lifecycle`: the one place that pairs requests and replies) with a
 `SessionBuilder` as its observer. The builder keeps rows as small tuples and turns every 65,536 of them into a
 pyarrow record batch, so memory holds packed columns, not Python objects per line; `build()` concatenates the
 batches into DataFrames (strings as pyarrow-backed `string` columns). `analyzer.checks.run.check_capture`
@@ -162,18 +162,17 @@ class Session:
     @classmethod
     def load(cls, capture: str | Path | Sequence[Path], spec: ApiSpec | None = None) -> Session:
         """Read a capture (a file, a directory, a glob, or a list of files) into tables."""
-        from analyzer.checks.checker import Checker
-        from analyzer.checks.config import CheckConfig
+        from analyzer.protocol.lifecycle import Lifecycle
         from analyzer.protocol.spec import load_spec
 
         paths = resolve_capture_paths(str(capture)) if isinstance(capture, (str, Path)) else list(capture)
         meta = read_metadata(paths)
         builder = SessionBuilder()
         report = ReadReport()
-        checker = Checker(spec or load_spec(), CheckConfig(select=()), builder)
+        lifecycle = Lifecycle(spec or load_spec(), observer=builder)
         for r in read_records(paths, report):
-            checker.feed(r)
-        checker.finish(report)
+            lifecycle.feed(r)
+        lifecycle.finish()
         return builder.build(paths, report, meta)
 
     def replies(self) -> pd.DataFrame:

@@ -8,8 +8,9 @@ Public API:
 - `check_capture(paths, spec, config) -> CheckResult` (Session + grouped findings in one pass)
 """
 
-from analyzer.checks.checker import Checker, Context
+from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig, ConfigError, Thresholds, load_config
+from analyzer.checks.context import Context
 from analyzer.checks.finding import Finding, FindingGroup, FindingGroups
 from analyzer.checks.registry import RegistryError, registry, rule, verify_registry
 

@@ -25,6 +25,7 @@ from typing import Any
 
 import yaml
 
+from analyzer.protocol.lifecycle import Thresholds
 from analyzer.protocol.spec import RuleMeta, Severity
 
 
@@ -33,19 +34,12 @@ class ConfigError(Exception):
 
 
 @dataclass(frozen=True, slots=True)
-class Thresholds:
-    slow_response_s: float = 1.0
-    response_timeout_s: float = 5.0
-    delayed_timeout_s: float = 300.0
-
-
-@dataclass(frozen=True, slots=True)
 class CheckConfig:
     select: tuple[str, ...] = ("ALL",)
     ignore: tuple[str, ...] = ()
     severity: Mapping[str, Severity] = field(default_factory=dict)  # code or symbol -> severity
     strict: bool = False
-    thresholds: Thresholds = Thresholds()
+    thresholds: Thresholds = field(default_factory=Thresholds)
 
     def with_options(
         self,

@@ -6,7 +6,7 @@ units turn its `Violation`s into findings with the request's place, topic and id
 
 from __future__ import annotations
 
-from analyzer.checks.checker import Context
+from analyzer.checks.context import Context
 from analyzer.checks.registry import rule
 from analyzer.protocol.events import ViolationEvent
 from analyzer.protocol.spec import Severity

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
-from analyzer.checks.checker import Context
+from analyzer.checks.context import Context
 from analyzer.checks.registry import rule
 from analyzer.protocol.events import ReplyEvent, RequestEvent, SettingEvent
 

@@ -39,7 +39,7 @@ from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from analyzer.checks.checker import Context
+from analyzer.checks.context import Context
 from analyzer.checks.registry import rule
 from analyzer.protocol.events import PendingRequest, ReplyEvent, SeqStatus
 from analyzer.protocol.messages import MOVE_TOPICS, Mode, ReplyKind

@@ -3,7 +3,7 @@ checker's reply lifecycle (analyzer/checks/checker.py) and reports one rule."""
 
 from __future__ import annotations
 
-from analyzer.checks.checker import Context
+from analyzer.checks.context import Context
 from analyzer.checks.registry import rule
 from analyzer.protocol.events import (
     MalformedEvent,

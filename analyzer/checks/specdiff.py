@@ -151,7 +151,7 @@ class _Collector:
         if direction != "controller" or kind not in ("Response", "Feedback", "DelayedResponse") or topic is None:
             return
         assert self.checker is not None
-        r = self.checker._parse(text)  # the checker just parsed this line: a cache hit, not a second parser
+        r = self.checker.lifecycle.parse(text)  # the checker just parsed this line: a cache hit, not a second parser
         if not isinstance(r, Reply):
             return
         t = self._topic(r.topic)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from analyzer.capture.reader import ReadReport
-from analyzer.checks.checker import Context
+from analyzer.checks.context import Context
 from analyzer.checks.registry import rule
 from analyzer.protocol.events import ConnectionSeen
 from analyzer.protocol.records import ConnectionEventKind, GapRecord

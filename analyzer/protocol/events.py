@@ -1,4 +1,4 @@
-"""What the checker's reply lifecycle hands to rule units: small records of one request, one reply, one close.
+"""What the reply lifecycle (lifecycle.py) hands to rule units: small records of one request, one reply, one close.
 
 `PendingRequest` and `SeqState` are the lifecycle's own mutable state (slots classes, one per outstanding
 request / seq); events are frozen snapshots given to rules, which must not keep them beyond the call.
@@ -42,7 +42,7 @@ class PendingRequest:
         self.reported = reported  # a live timeout already reported it as missing its Response
         self.answer_conf = answer_conf  # how sure we are that it gets a Response at all
         # Rejecting violations of facts we only inferred or assumed: reported once the controller has answered,
-        # because its acceptance outweighs our guess (analyzer.checks.checker.Checker._settle).
+        # because its acceptance outweighs our guess (analyzer.checks.checker.Checker.settle).
         self.deferred: tuple[ViolationEvent, ...] = ()
 
     def __repr__(self) -> str:

@@ -1,8 +1,8 @@
 """`record --observe-joints HZ`: a joint observer on its own connection to the controller.
 
 How this works: the observer is a tap. From the traffic it forwards it learns which robots are moving: the
-traffic goes through the checker's reply lifecycle (a `Checker` with no rule enabled, the one pairing `check`,
-`diff` and `replay` use) with `_Moves` as its observer; a Move/CombinedMove (read with the shared
+traffic goes through the reply lifecycle (analyzer.protocol.lifecycle, the one pairing `check`, `diff` and
+`replay` use) with `_Moves` as its observer; a Move/CombinedMove (read with the shared
 `parse_request` + `spec.command()`, so topics match case-insensitively) whose Response announced a seq runs
 until that seq's DelayedResponse (or the connection's close). While any move runs (and 0.2 s after), it polls GetJointConfiguration for those robots at HZ
 on a second TCP connection it opened itself (never on a client's socket), and records that connection like any
@@ -24,9 +24,8 @@ import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from analyzer.checks.checker import Checker
-from analyzer.checks.config import CheckConfig
 from analyzer.protocol.framer import Line, LineFramer
+from analyzer.protocol.lifecycle import Lifecycle
 from analyzer.protocol.messages import MOVE_TOPICS, Request
 from analyzer.protocol.parse import parse_request
 from analyzer.protocol.records import (
@@ -59,7 +58,7 @@ class JointObserver(Tap):
         self.spec = spec
         self.polls = 0
         self._active: dict[int, str] = {}  # seq -> robot
-        self._checker = Checker(spec, CheckConfig(select=()), _Moves(self))
+        self._lifecycle = Lifecycle(spec, observer=_Moves(self))
         self._overlong_said = False
         self._last_active = 0.0
         self._task: asyncio.Task[None] | None = None
@@ -76,10 +75,10 @@ class JointObserver(Tap):
         self._task = asyncio.get_running_loop().create_task(self._run())
 
     def line(self, record: LineRecord) -> None:
-        self._checker.feed(record)
+        self._lifecycle.feed(record)
 
     def connection(self, event: ConnectionEvent) -> None:
-        self._checker.feed(event)
+        self._lifecycle.feed(event)
 
     def move_started(self, seq: int, robot: str) -> None:
         self._active[seq] = robot

@@ -1,18 +1,18 @@
 """Requests and the replies they got, per connection, as paired by the checker's reply lifecycle (sans-IO).
 
-How this works: there is one pairing, `analyzer.checks.checker.Checker`'s (the oldest pending request of a
+How this works: there is one pairing, `analyzer.protocol.lifecycle.Lifecycle` (the oldest pending request of a
 connection gets the next Response, resynchronising by topic over requests the controller dropped; Feedback and
 DelayedResponse follow by the session-wide `seq`). This module only *listens* to it: `ConversationBuilder` is
-the checker's observer (`on_line` / `on_link`, like `analyzer.capture.session.SessionBuilder`, plus
+the lifecycle's observer (`on_line` / `on_link`, like `analyzer.capture.session.SessionBuilder`, plus
 `on_announce` for a Response that announced a seq, so a live wait learns of it before the DelayedResponse) and
 turns what it hears into the `Conversation` the diff and the replay plan read: per connection the requests in
 order with their Response / Feedback times / DelayedResponse, texts and times.
 
-- `pair_records()`: a capture's records through a Checker (no rule enabled) with a builder; so `diff`, `replay`
+- `pair_records()`: a capture's records through the lifecycle with a builder; so `diff`, `replay`
   and `check` pair one capture the same way (a request the controller skipped is unanswered in all three).
-- `LivePairing`: the same Checker fed incrementally by a live client (replay's driver, `analyzer.client`):
+- `LivePairing`: the same lifecycle fed incrementally by a live client (replay's driver, `analyzer.client`):
   `sent()` for each line written, `received()` for each line framed from the socket; the `RequestLine`s fill
-  in as the checker links replies.
+  in as the lifecycle links replies.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.lifecycle import Lifecycle
 from analyzer.protocol.messages import MOVE_TOPICS, ParseError, Reply
 from analyzer.protocol.parse import parse_reply
 from analyzer.protocol.records import (
@@ -35,7 +36,6 @@ from analyzer.protocol.records import (
 from analyzer.protocol.spec import ApiSpec
 
 if TYPE_CHECKING:
-    from analyzer.checks.checker import Checker
     from analyzer.protocol.events import PendingRequest, SeqState
 
 _OVERLONG = ParseError("malformed-response", "reply longer than 64 KiB")  # the checker's verdict on such a line
@@ -186,24 +186,17 @@ class ConversationBuilder:
         self._replies.clear()
 
 
-def _checker(spec: ApiSpec, builder: ConversationBuilder) -> Checker:
-    from analyzer.checks.checker import Checker
-    from analyzer.checks.config import CheckConfig
-
-    return Checker(spec, CheckConfig(select=()), builder)
-
-
 def pair_records(records: Iterable[Record], spec: ApiSpec) -> Conversation:
     """Every connection's requests with the replies they got, from records in capture order."""
     builder = ConversationBuilder(spec)
-    checker = _checker(spec, builder)
+    lifecycle = Lifecycle(spec, observer=builder)
     conv = builder.conversation
     for rec in records:
         if isinstance(rec, LineRecord):
             if conv.start_ns is None:
                 conv.start_ns = rec.time_ns
             conv.connection(rec.connection).last_ns = rec.time_ns
-            checker.feed(rec)
+            lifecycle.feed(rec)
             if rec.direction is Direction.CLIENT and rec.line.offset:
                 rl = builder.requests.get((rec.connection, rec.line.index))
                 if rl is not None:  # a later piece of a line longer than 64 KiB: the replay sends it too
@@ -211,8 +204,8 @@ def pair_records(records: Iterable[Record], spec: ApiSpec) -> Conversation:
         else:
             if isinstance(rec, ConnectionEvent) and conv.start_ns is None:
                 conv.start_ns = rec.time_ns
-            checker.feed(rec)
-    checker.finish()
+            lifecycle.feed(rec)
+    lifecycle.finish()
     builder.count_orphans()
     return conv
 
@@ -226,11 +219,11 @@ def _line(index: int, wire: bytes, limit: int) -> Line:
 
 
 class LivePairing:
-    """The checker's lifecycle fed as a live client sends and receives, for waits while sending."""
+    """The reply lifecycle fed as a live client sends and receives, for waits while sending."""
 
     def __init__(self, spec: ApiSpec) -> None:
         self.builder = ConversationBuilder(spec)
-        self.checker = _checker(spec, self.builder)
+        self.lifecycle = Lifecycle(spec, observer=self.builder)
 
     @property
     def conversation(self) -> Conversation:
@@ -248,10 +241,10 @@ class LivePairing:
         log = self.conversation.connection(connection)
         log.requests.append(rl)
         log.last_ns = time_ns
-        self.checker.feed(LineRecord(connection, Direction.CLIENT, time_ns, line))
+        self.lifecycle.feed(LineRecord(connection, Direction.CLIENT, time_ns, line))
         return rl
 
     def received(self, connection: int, line: Line, time_ns: int) -> None:
         """One controller line (or piece) framed from the socket."""
         self.conversation.connection(connection).last_ns = time_ns
-        self.checker.feed(LineRecord(connection, Direction.CONTROLLER, time_ns, line))
+        self.lifecycle.feed(LineRecord(connection, Direction.CONTROLLER, time_ns, line))
