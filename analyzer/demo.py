@@ -20,9 +20,9 @@ from analyzer.cell import demo_cell_path
 from analyzer.client import LineClient
 from analyzer.demo_script import HMI_SESSION, PLC_SESSION, Step
 from analyzer.protocol.spec import ApiSpec, load_spec
-from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Proxy
 from analyzer.sim.server import start_sim
+from analyzer.taps.recorder import RecorderTap
 
 # Simulated motion runs this many times faster than a real robot, so the demo takes seconds, not minutes.
 DEMO_SPEEDUP = 20.0

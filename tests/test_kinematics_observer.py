@@ -16,10 +16,10 @@ from analyzer.client import LineClient
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.protocol.spec import load_spec
-from analyzer.proxy.observer import JointObserver
-from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Proxy
 from analyzer.sim.server import start_sim
+from analyzer.taps.joints import JointPoller
+from analyzer.taps.recorder import RecorderTap
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -31,8 +31,8 @@ async def _session(capture: Path, hz: float | None) -> int:
     taps: list = [RecorderTap(writer)]
     proxy: Proxy
     observer = None
-    if hz:  # as analyzer.proxy.run wires it
-        observer = JointObserver((sim.host, sim.port), hz, writer.submit, lambda: proxy.reserve_connection_number(),
+    if hz:  # as analyzer.taps.run wires it
+        observer = JointPoller((sim.host, sim.port), hz, writer.submit, lambda: proxy.reserve_connection_number(),
                                  spec)
         taps.insert(1, observer)
     proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), taps)
@@ -89,7 +89,7 @@ def _rec(conn: int, d: Direction, index: int, text: str, t: int = 0) -> LineReco
 
 def test_observer_sees_a_move_whatever_the_topic_case_and_pairs_it_like_the_checker():
     spec = load_spec()
-    obs = JointObserver(("127.0.0.1", 9), 10.0, lambda r: None, lambda: 99, spec)
+    obs = JointPoller(("127.0.0.1", 9), 10.0, lambda r: None, lambda: 99, spec)
     obs.connection(ConnectionEvent(1, 0, ConnectionEventKind.OPEN, "127.0.0.1:5000", "u"))
     obs.line(_rec(1, Direction.CLIENT, 1, "{topic: GetMode, id: 1}"))
     obs.line(_rec(1, Direction.CLIENT, 2, "{topic: move, id: 2, data: {robot_name: robot1, target: home}}"))
@@ -117,7 +117,7 @@ async def _overlong(capsys) -> tuple[int, list]:
     port = server.sockets[0].getsockname()[1]
     recs: list = []
     numbers = iter(range(100, 200))
-    obs = JointObserver(("127.0.0.1", port), 50.0, recs.append, lambda: next(numbers), load_spec())
+    obs = JointPoller(("127.0.0.1", port), 50.0, recs.append, lambda: next(numbers), load_spec())
     obs.running(None)  # type: ignore[arg-type]
     obs.move_started(7, "robot1")
     await asyncio.sleep(0.5)

@@ -14,10 +14,11 @@ from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig, Thresholds
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.protocol.spec import load_spec
-from analyzer.proxy.livecheck import LiveChecker
 from analyzer.proxy.server import Proxy
-from analyzer.proxy.taps import NoteLevel, Tap, build_taps
+from analyzer.proxy.tap import NoteLevel, Tap
 from analyzer.sim.server import start_sim
+from analyzer.taps import build_taps
+from analyzer.taps.livecheck import LiveChecker
 
 SPEC = load_spec()
 
@@ -276,7 +277,7 @@ def test_the_console_follows_the_controller_mode() -> None:
     """The live view's header shows the mode as the checker follows it from the replies (issue #4: 'mode')."""
     import io
 
-    from analyzer.proxy.live import LiveView, PlainLog
+    from analyzer.proxy.console import LiveView, PlainLog
 
     async def run() -> str:
         sim = await start_sim(speedup=50.0)

@@ -21,7 +21,7 @@ from analyzer.protocol.records import (
     LineRecord,
 )
 from analyzer.proxy.server import HIGH_WATER, Proxy, default_allow, loops_back, parse_allow, parse_hostport
-from analyzer.proxy.taps import Tap
+from analyzer.proxy.tap import Tap
 
 Handler = Callable[[asyncio.StreamReader, asyncio.StreamWriter], Awaitable[None]]
 

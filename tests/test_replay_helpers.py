@@ -10,10 +10,10 @@ from typing import Any
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.client import LineClient
 from analyzer.protocol.spec import ApiSpec
-from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Proxy
 from analyzer.sim.faults import Fault
 from analyzer.sim.server import start_sim
+from analyzer.taps.recorder import RecorderTap
 
 SPEEDUP = 50.0  # moves take tens of milliseconds
 R = "robot_name: robot1"

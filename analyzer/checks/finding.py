@@ -96,18 +96,20 @@ class FindingGroups:
         self.total = 0
         self._every = every  # keep each occurrence (FindingGroup.every)
 
-    def add(self, finding: Finding) -> None:
+    def add(self, finding: Finding) -> FindingGroup:
+        """Count `finding` in its group; returns the group."""
         self.total += 1
         k = finding.group_key
         g = self._groups.get(k)
         occ = Occurrence(finding.connection, finding.line, finding.time_ns)
         if g is None:
-            self._groups[k] = FindingGroup(finding, 1, occ, [occ] if self._every else None)
+            g = self._groups[k] = FindingGroup(finding, 1, occ, [occ] if self._every else None)
         else:
             g.count += 1
             g.last = occ
             if g.every is not None:
                 g.every.append(occ)
+        return g
 
     def extend(self, findings: Iterable[Finding]) -> None:
         for f in findings:
@@ -118,6 +120,10 @@ class FindingGroups:
 
     def __len__(self) -> int:
         return len(self._groups)
+
+    def in_order(self) -> list[FindingGroup]:
+        """In order of first occurrence."""
+        return list(self._groups.values())
 
     def sorted(self) -> list[FindingGroup]:
         """Most severe first, then in order of first occurrence."""

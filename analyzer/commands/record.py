@@ -48,7 +48,6 @@ def record(
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.format import check_label
     from analyzer.capture.writer import CaptureError
-    from analyzer.proxy.run import open_writer, run_record
     from analyzer.proxy.server import (
         default_allow,
         loops_back,
@@ -56,6 +55,7 @@ def record(
         parse_hostport,
         per_client_source_unavailable,
     )
+    from analyzer.taps.run import open_writer, run_record
 
     try:
         listen_addr = parse_hostport(listen)
@@ -111,7 +111,7 @@ def record(
         attach_cell(writer, bundle)
     import sys
 
-    from analyzer.proxy.live import ConsoleOut
+    from analyzer.proxy.console import ConsoleOut
 
     err, stdout = ConsoleOut(sys.stderr, name="stderr"), ConsoleOut(sys.stdout, name="stdout")
     try:
@@ -149,7 +149,7 @@ def _exit_quietly(*outs: object) -> None:
     """Let the last lines out (2 s at most on a blocked terminal); a broken one must not end in a traceback."""
     import os
 
-    from analyzer.proxy.live import ConsoleOut
+    from analyzer.proxy.console import ConsoleOut
 
     broken = False
     for o in outs:
@@ -166,7 +166,7 @@ def _live_checker(enabled: bool, overlay: Path | None = None, per_client_source:
     """The live checking tap factory for the proxy run (the proxy itself knows no rule)."""
     if not enabled:
         return None
-    from analyzer.proxy.livecheck import LiveChecker
+    from analyzer.taps.livecheck import LiveChecker
 
     spec = load_rules(overlay)
     meta = {"listen": "", "client_source": "per-client" if per_client_source else "shared"}

@@ -1,6 +1,6 @@
 """`record --foxglove-ws HOST:PORT`: the proxy's traffic served live over the Foxglove WebSocket protocol.
 
-How this works: `FoxgloveLive` is a proxy tap (analyzer/proxy/taps.py). Its hooks only append the record to a
+How this works: `FoxgloveLive` is a proxy tap (analyzer/proxy/tap.py). Its hooks only append the record to a
 bounded deque (O(1), never blocks, never raises); a sender thread wakes every 20 ms, turns what is queued into
 the same `/rapidplan/log` messages the export writes (topics.Conversation) and logs them on a foxglove.Context
 of its own, which the SDK's WebSocket server (Rust threads, subprotocol foxglove.websocket.v1) serves to every
@@ -32,7 +32,7 @@ import foxglove
 
 from analyzer.foxglove.topics import Conversation, mode_message, timestamp
 from analyzer.protocol.records import ConnectionEvent, LineRecord
-from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
+from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 
 _SEND_SECONDS = 0.02
 _SLICE = 64  # messages built between voluntary GIL releases

@@ -46,7 +46,7 @@ from analyzer.protocol.records import (
     Direction,
     LineRecord,
 )
-from analyzer.proxy.taps import ProxyInfo, Tap, hooks_of
+from analyzer.proxy.tap import ProxyInfo, Tap, hooks_of
 
 HIGH_WATER = 256 * 1024
 LOW_WATER = 64 * 1024

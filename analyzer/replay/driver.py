@@ -30,12 +30,13 @@ from dataclasses import dataclass, field
 from analyzer.capture.writer import CaptureWriter
 from analyzer.client import ClientError, LineClient
 from analyzer.protocol.spec import ApiSpec
-from analyzer.proxy.recorder import RecorderTap
 from analyzer.proxy.server import Proxy
-from analyzer.proxy.taps import Tap, build_taps
+from analyzer.proxy.tap import Tap
 from analyzer.replay.pairing import LivePairing, RequestLine
 from analyzer.replay.plan import PlannedConnection, ReplayPlan, Step, Timing, Wait, WaitKind
 from analyzer.sim.faults import Fault
+from analyzer.taps import build_taps
+from analyzer.taps.recorder import RecorderTap
 
 _NS = 1_000_000_000
 _SPIN_S = 0.0003  # the last stretch before a deadline is spent yielding to the loop, not sleeping

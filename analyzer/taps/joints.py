@@ -37,7 +37,7 @@ from analyzer.protocol.records import (
     Record,
 )
 from analyzer.protocol.spec import ApiSpec
-from analyzer.proxy.taps import ProxyInfo, Tap
+from analyzer.proxy.tap import ProxyInfo, Tap
 
 if TYPE_CHECKING:
     from analyzer.protocol.events import PendingRequest, SeqState
@@ -46,7 +46,7 @@ TAIL_S = 0.2  # keep polling this long after the last move ended (the stop posit
 REPLY_TIMEOUT_S = 1.0
 
 
-class JointObserver(Tap):
+class JointPoller(Tap):
     def __init__(self, upstream: tuple[str, int], hz: float, submit: Callable[[Record], None],
                  number: Callable[[], int], spec: ApiSpec) -> None:
         if hz <= 0:
@@ -192,7 +192,7 @@ class _Moves:
     """The checker's observer for the joint observer: a move starts when its Response announces a seq and ends
     when the checker links that seq for good (its DelayedResponse, or the connection's close)."""
 
-    def __init__(self, owner: JointObserver) -> None:
+    def __init__(self, owner: JointPoller) -> None:
         self.owner = owner
 
     def on_line(self, connection: int, direction: str, line: Line, time_ns: int, text: str, kind: str | None,

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any, TextIO
 
 from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
-from analyzer.proxy.taps import NoteLevel, ProxyInfo, Tap
+from analyzer.proxy.tap import NoteLevel, ProxyInfo, Tap
 
 
 class ConsoleOut:
@@ -115,7 +115,7 @@ class ConnectionView:
 
 class _Counting(Tap):
     """Line counters and the controller mode, shared by both consoles. Findings arrive as notes from the live
-    checker (analyzer/proxy/livecheck.py): the consoles parse nothing themselves."""
+    checker (analyzer/taps/livecheck.py): the consoles parse nothing themselves."""
 
     def __init__(self) -> None:
         self.conns: dict[int, ConnectionView] = {}

@@ -5,9 +5,9 @@ A tap is a plain object whose method names are hook names (as mitmproxy addons):
 on the event loop thread *after* the bytes concerned have been forwarded. A tap must be quick and must not block
 (the recorder only appends to a queue). A tap that raises is switched off with a loud message; forwarding goes on.
 
-`build_taps()` is the one explicit list of taps a `record` run uses. A live checker (later) is one more tap that
-reports through the `Console` it is given (`console.note(...)`), which the live view shows as findings lines
-and `--no-live` prints one per line.
+The taps themselves (recorder, joint poller, live checker) live in analyzer/taps/, whose `build_taps()` is the
+one explicit list of them. A tap reports through the `Console` it is given (`console.note(...)`), which the live
+view shows as findings lines and `--no-live` prints one per line.
 """
 
 from __future__ import annotations
@@ -53,19 +53,6 @@ class Console(Protocol):
     """Where taps report human-readable lines: findings of a live checker, recorder trouble."""
 
     def note(self, text: str, level: NoteLevel = NoteLevel.INFO) -> None: ...
-
-
-def build_taps(recorder: Tap | None, console: Tap, live_checker: Tap | None = None) -> list[Tap]:
-    """The taps of a `record` run, in call order: recorder first (it sees every line), then the live checker
-    (analyzer.proxy.livecheck.LiveChecker, built by the command layer: the proxy knows no rule), then the console.
-    """
-    taps: list[Tap] = []
-    if recorder is not None:
-        taps.append(recorder)
-    if live_checker is not None:
-        taps.append(live_checker)
-    taps.append(console)
-    return taps
 
 
 def hooks_of(taps: list[Tap], name: str) -> list[tuple[Tap, object]]:

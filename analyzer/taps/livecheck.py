@@ -2,24 +2,22 @@
 
 Why a process: the rules cost ~100 us of CPU per round trip. Inline on the event loop that is on the forwarding
 path; on a worker thread it still competes with the loop for the GIL, so a reply arriving while the worker
-feeds waited up to a switch interval (measured below). In a child process the checker has a GIL of its own.
+feeds waits up to a switch interval. In a child process (at the lowest priority: the checker is advisory) the
+checker has a GIL of its own and never shows in the forwarding tail (bench/proxy.py measures it).
 
 How this works: the proxy calls the tap's `line` / `connection` hooks on its event loop after forwarding. The
 tap only appends the record to a bounded deque (O(1), never blocks, never raises) -- exactly the capture
-records the recorder writes (LineRecord, ConnectionEvent), which is what `Checker.feed` consumes, so the live
-findings are the offline ones. A sender thread wakes every `_SEND_SECONDS` (20 ms), encodes what is queued with
-the capture's own codec (`codec.encode_line` / `encode_event` / `encode_gap`: the JSON the MCAP holds, framed
-as `<tag><time_ns> <json>` lines, since the MCAP keeps the time outside the JSON) and writes the batch to the
-child with one `Connection.send_bytes` -- about one syscall per 20 ms whatever the line rate, encoding in
-slices of 64 with a GIL release between. The child (`spawn` start method: no fork, works on Windows and
-macOS; started by `start()`, which `run.record_session` calls before the proxy accepts, and `running` as a
-fallback) decodes with the codec's decode functions, feeds `Checker.feed`, calls `Checker.tick(now)` every
-`tick_s` so missing-reply rules fire while the wire is quiet, and groups findings into console notes; at the
-end marker it runs `Checker.finish()`, sends the group summaries and an end message, and exits. A reader thread
-in the proxy process hands each note (small JSON) to the `Console`. `done` queues the end marker, joins
-sender and reader, joins the child within the timeout, and kills it if it is stuck. The child ignores
-SIGINT/SIGTERM (Ctrl-C hits the whole process group; the proxy stops it) and exits when its input pipe closes,
-so it never outlives the proxy.
+records the recorder writes, which is what `Checker.feed` consumes, so the live findings are the offline ones.
+A sender thread wakes every `_SEND_SECONDS` (20 ms), encodes what is queued (livechild.py: the capture's own
+codec, framed) and writes the batch to the child with one `Connection.send_bytes` -- about one syscall per 20 ms
+whatever the line rate, encoding in slices of 64 with a GIL release between. The child (`spawn` start method: no
+fork, works on Windows and macOS; started by `start()`, which the record run calls before the proxy accepts, and
+`running` as a fallback) feeds `Checker.feed`, calls `Checker.tick(now)` every `tick_s` so missing-reply rules
+fire while the wire is quiet, and groups findings into console notes; at the end marker it runs
+`Checker.finish()`, sends the group summaries and an end message, and exits. A reader thread here hands each
+note to the `Console`. `done` queues the end marker, joins sender and reader, joins the child within the
+timeout, and kills it if it is stuck. The child ignores SIGINT/SIGTERM (Ctrl-C hits the whole process group; the
+proxy stops it) and exits when its input pipe closes, so it never outlives the proxy.
 
 Failure: a checker that raises is switched off in the child with one loud note. A child that dies, or cannot
 start, is said loudly once ("LIVE CHECK STOPPED" / "COULD NOT START"); the hooks then do nothing more, and
@@ -31,51 +29,25 @@ is preceded by a GapRecord, and the checker suspends pairing findings on that co
 resynchronises it, instead of reporting the skipped lines as missing replies (the checker's own gap finding is
 discarded: the MCAP is the record and holds every line). The first skipped line says at once, on the loop
 thread and so before any finding the child reports later, that the live check is behind; `done` prints the
-total. The child's timer (`tick`) runs on the sender's horizon (`H<time_ns>`: everything recorded up to then
-has been sent), never on the wall clock alone: a reply still queued behind our own backlog never makes its
-request look overdue. The live view is advisory.
+total. The child's timer (`tick`) runs on the sender's horizon (everything recorded up to then has been sent),
+never on the wall clock alone: a reply still queued behind our own backlog never makes its request look
+overdue. The live view is advisory.
 
 Thread safety of the console: `LiveView.note` appends to a deque (atomic in CPython; rich's refresh thread
 already reads it from another thread) and `PlainLog.note` prints under a lock, so the sender and reader threads
 call `note` directly. Without `start`/`running` (no proxy, e.g. a test feeding records by hand) the hooks feed
 an in-process checker inline (`checker`).
 
-Findings go to the `Console` (`note(text, level)`) grouped by `Finding.group_key`: the first occurrence is
-printed in full, repeats only at 10, 100, 1000, ... occurrences, and `done` prints one summary line per group that
-repeated.
-
-Measured (2000 sequential GetMode round trips client -> proxy -> `rapidplan-analyzer sim` on loopback, three
-separate processes plus the checker's, 2 cores of which another job kept one 70-95 % busy throughout; switch
-interval 0.5 ms as in `run_record`; added latency = round trip through `record --no-live` minus the direct round
-trip, paired per request, interleaved direct/proxy; one configuration at a time, rotated; 5 runs of 2000 each):
-
-    proxy, no live checker:              added p50 135 us (runs 53-140)   added p99  586 us (runs 535-639)
-    checker on a worker thread (before): added p50 133 us (runs 63-143)   added p99 1338 us (runs 1207-1416)
-    checker in this child process:       added p50 134 us (runs 114-136)  added p99  589 us (runs 549-692)
-
-(medians over runs; p50 is bimodal with the other job's load, so compare within a row set.) The checker no
-longer shows in the tail. A first cut of the child at normal priority was no better than the thread (5 runs:
-p50 115-173 us, p99 1217-1404 us): with a core taken by other work the child competed with the proxy for the
-remaining core at the OS level as the thread had for the GIL. At SCHED_IDLE it runs only when a core is free.
-Earlier figures on a quieter machine: no checker p50 69 / p99 802 us; inline on the loop p50 166 / p99 696 us;
-worker thread p50 97 / p99 1030 us.
-
-Priority: nice 10 instead of SCHED_IDLE was measured too and is worse in the tail (4 runs: p99 794-1762 us vs
-411-1572 us without a checker in the same rotation; median 895 vs 490).
-
-Limits: on a machine whose cores are all busy for long the idle-class child starves (seen with two CPU hogs on
-the 2 cores: a tiny session's findings took > 30 s). It then falls behind (lines skipped, said once) and at
-stop `done` waits up to its 5 s timeout before killing it with the summary incomplete -- the capture is
-unaffected, but the stop is that much slower. Windows has no idle class here (normal priority), and `spawn` there re-imports the
-main module (the console-script entry point guards it) -- not tested on Windows or macOS.
+Limits: on a machine whose cores are all busy for long the idle-class child starves; it then falls behind (lines
+skipped, said once) and at stop `done` waits up to its 5 s timeout before killing it with the summary
+incomplete -- the capture is unaffected. Windows has no idle class here (normal priority), and `spawn` there
+re-imports the main module (the console-script entry point guards it).
 """
 
 from __future__ import annotations
 
 import contextlib
 import multiprocessing
-import os
-import signal
 import threading
 import time
 from collections import deque
@@ -83,201 +55,22 @@ from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
 
-from orjson import dumps, loads
+from orjson import loads
 
-from analyzer.capture import codec
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
-from analyzer.checks.modes import current_mode
-from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
-from analyzer.protocol.spec import ApiSpec, Severity
-from analyzer.proxy.taps import Console, NoteLevel, ProxyInfo, Tap
+from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord
+from analyzer.protocol.spec import ApiSpec
+from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
+from analyzer.taps.livechild import END, LEVELS, LiveRun, child_main, encode, format_finding, horizon_entry
 
-_LEVEL = {Severity.ERROR: NoteLevel.ERROR, Severity.WARNING: NoteLevel.WARNING, Severity.INFO: NoteLevel.INFO}
-_LEVELS = {lv.value: lv for lv in NoteLevel}
 _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20 ms, whatever the line rate
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
 _MAX_BATCH_BYTES = 1 << 20  # encoded bytes per pipe message
 _SLICE = 64  # records encoded between voluntary GIL releases of the sender, so the event loop is never held up
 _HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
 _DONE = object()  # end marker on the queue
-_END = b""  # end of input for the child: finish() and report
-_TAG = {LineRecord: b"L", ConnectionEvent: b"E", GapRecord: b"G"}
-_DECODE: dict[int, Callable[[bytes, int], Record]] = {
-    ord("L"): codec.decode_line, ord("E"): codec.decode_event, ord("G"): codec.decode_gap,
-}
-
-
-def format_finding(f: Finding) -> str:
-    where = f"conn {f.connection}" if f.connection is not None else "capture"
-    if f.line is not None:
-        where += f" {f.direction or ''} line {f.line}".rstrip()
-    return f"{f.code} {f.rule} [{f.severity.label}] {where}: {f.message}"
-
-
-def _encode(rec: object) -> bytes:
-    """One record as `<tag><time_ns> <the MCAP message JSON>`: the capture's own encoding (codec), framed."""
-    t = type(rec)
-    if t is LineRecord:
-        return b"L%d %b" % (rec.time_ns, codec.encode_line(rec))  # type: ignore[attr-defined, arg-type]
-    if t is ConnectionEvent:
-        return b"E%d %b" % (rec.time_ns, codec.encode_event(rec))  # type: ignore[attr-defined, arg-type]
-    return b"G%d %b" % (rec.time_ns, codec.encode_gap(rec))  # type: ignore[attr-defined, arg-type]
-
-
-def _horizon(entry: bytes) -> int | None:
-    """`H<time_ns>`: everything recorded up to this time has been sent (the child's timer never runs ahead)."""
-    return int(entry[1:]) if entry[:1] == b"H" else None
-
-
-def _decode(entry: bytes) -> Record:
-    sp = entry.index(b" ", 1)
-    return _DECODE[entry[0]](entry[sp + 1:], int(entry[1:sp]))
-
-
-class _Grouper:
-    """Findings -> console notes, grouped by `Finding.group_key` (first in full, repeats at 10, 100, ...)."""
-
-    def __init__(self, note: Callable[[str, NoteLevel], None]) -> None:
-        self.note = note
-        self.counts: dict[tuple[str, str | None, str], int] = {}
-        self.firsts: dict[tuple[str, str | None, str], Finding] = {}
-        self.findings = 0
-
-    def report(self, findings: list[Finding]) -> None:
-        for f in findings:
-            self.findings += 1
-            key = f.group_key
-            n = self.counts.get(key, 0) + 1
-            self.counts[key] = n
-            if n == 1:
-                self.firsts[key] = f
-                self.note(format_finding(f), _LEVEL[f.severity])
-            elif _is_power_of_ten(n):
-                self.note(f"{f.code} {f.rule}: {n} times so far (latest conn {f.connection} line {f.line})",
-                          _LEVEL[f.severity])
-
-    def summary(self) -> None:
-        for key, n in self.counts.items():
-            if n > 1:
-                f = self.firsts[key]
-                self.note(f"{f.code} {f.rule}: {n} times in all ({f.topic or 'no topic'})", _LEVEL[f.severity])
-
-
-class _Session:
-    """A `Checker` with the live semantics: our own gap markers give no finding, a checker that raises is switched
-    off with one loud note. Used in the child process, and inline when there is no proxy."""
-
-    def __init__(self, checker: Checker | None, note: Callable[[str, NoteLevel], None]) -> None:
-        self.checker = checker
-        self.note = note
-        self.grouper = _Grouper(note)
-        self.failed = checker is None
-        self.said_unpaired = False
-
-    def feed(self, record: Record) -> None:
-        if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
-            self.guarded(lambda c: c.feed(record), report=False)
-        else:
-            self.guarded(lambda c: c.feed(record))
-
-    def guarded(self, fn: Callable[[Checker], list[Finding]], report: bool = True) -> None:
-        if self.failed or self.checker is None:
-            return
-        try:
-            findings = fn(self.checker)
-        except Exception as e:  # a checker bug must never reach the proxy; say so once and stop checking
-            self.failed = True
-            self.note(f"LIVE CHECK FAILED and is switched off ({e!r}); still forwarding and recording",
-                      NoteLevel.ERROR)
-            return
-        if report:
-            self.grouper.report(findings)
-        if not self.said_unpaired and self.checker.unpaired:
-            self.said_unpaired = True
-            self.note("pairing suspended: more requests outstanding on one connection than the checker tracks; "
-                      "their replies are counted, not checked (no finding is made of them)", NoteLevel.WARNING)
-
-    def finish(self) -> None:
-        self.guarded(lambda c: c.finish())
-        self.grouper.summary()
-
-
-def _lowest_priority() -> None:
-    """The checker is advisory: let the proxy (and the OS's other work) preempt it at once. On a busy machine a
-    child at normal priority competes for the cores at the OS level much as a thread competes for the GIL."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # type: ignore[attr-defined]
-        return
-    except (AttributeError, OSError):  # not Linux
-        pass
-    with contextlib.suppress(AttributeError, OSError):
-        os.nice(19)  # macOS; Windows has neither (the child runs at normal priority there)
-
-
-def _child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
-                clock: Callable[[], int], checker_class: type[Checker],
-                metadata: dict[str, str] | None = None) -> None:
-    """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
-    marker (after finish) or when the proxy process is gone (its end of the pipe closes)."""
-    for n in ("SIGINT", "SIGTERM", "SIGHUP"):  # Ctrl-C (a closed terminal) reaches the whole group: the proxy stops us
-        sig = getattr(signal, n, None)
-        if sig is None:
-            continue
-        with contextlib.suppress(ValueError, OSError, AttributeError):
-            signal.signal(sig, signal.SIG_IGN)
-    _lowest_priority()
-    def note(text: str, level: NoteLevel) -> None:
-        outbox.send_bytes(dumps({"note": text, "level": level.value}))
-
-    checker: Checker | None = None
-    try:
-        checker = checker_class(spec, config)
-        if metadata:
-            checker.describe_capture(metadata)
-    except Exception as e:
-        note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
-    live = _Session(checker, note)
-    outbox.send_bytes(b'{"ready":true}')
-    monotonic = time.monotonic
-    next_tick = monotonic() + tick_s
-    mode: str | None = None
-    # The timer's "now" is never later than what the proxy has sent us: while we (or the sender) are behind, a
-    # request whose reply is still in the pipe must not look overdue. Our own lag is never a missing-response.
-    horizon = 0
-
-    def now() -> int:
-        return min(clock(), horizon)
-
-    while True:
-        wait = next_tick - monotonic()
-        if wait <= 0 or not inbox.poll(wait):
-            next_tick = monotonic() + tick_s
-            live.guarded(lambda c: c.tick(now()))
-            continue
-        try:
-            msg = inbox.recv_bytes()
-        except (EOFError, OSError):  # the proxy process is gone
-            return
-        if msg == _END:
-            live.finish()
-            outbox.send_bytes(dumps({"end": {"findings": live.grouper.findings}}))
-            return
-        for entry in msg.split(b"\n"):
-            h = _horizon(entry)
-            if h is not None:
-                horizon = max(horizon, h)
-            elif not live.failed:
-                live.feed(_decode(entry))
-            if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
-                next_tick = monotonic() + tick_s
-                live.guarded(lambda c: c.tick(now()))
-        if checker is not None and not live.failed:  # the mode the RP3xx rules follow, for the console's header
-            now_mode = current_mode(checker.ctx)
-            if now_mode is not None and now_mode != mode:
-                mode = now_mode
-                outbox.send_bytes(dumps({"mode": mode}))
 
 
 class LiveChecker(Tap):
@@ -304,7 +97,7 @@ class LiveChecker(Tap):
         self.skipped = 0  # lines not checked because the child was behind (loop thread writes)
         self._lost: dict[tuple[int, Direction], list[int]] = {}  # (conn, dir) -> [lines, bytes, first time]
         self._q: deque[object] = deque()
-        self._inline: _Session | None = None
+        self._inline: LiveRun | None = None
         self._started = False
         self._off = False  # the child is gone or could not start: the hooks do nothing more
         self._stopped = False
@@ -327,12 +120,12 @@ class LiveChecker(Tap):
         """The in-process checker used when there is no proxy (hooks fed by hand)."""
         return self._session().checker  # type: ignore[return-value]
 
-    def _session(self) -> _Session:
+    def _session(self) -> LiveRun:
         if self._inline is None:
             checker = self.checker_class(self.spec, self.config)
             if self.metadata:
                 checker.describe_capture(self.metadata)
-            self._inline = _Session(checker, self._note)
+            self._inline = LiveRun(checker, self._note)
         return self._inline
 
     def _report(self, findings: list[Finding]) -> None:
@@ -351,7 +144,7 @@ class LiveChecker(Tap):
             child_in, self._inbox = ctx.Pipe(duplex=False)
             self._outbox, child_out = ctx.Pipe(duplex=False)
             self._proc = ctx.Process(
-                target=_child_main, name="rapidplan-live-check", daemon=True,
+                target=child_main, name="rapidplan-live-check", daemon=True,
                 args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class,
                       self.metadata),
             )
@@ -477,7 +270,7 @@ class LiveChecker(Tap):
                         break
                     if type(item) is LineRecord:
                         taken += len(item.line.data) + 64
-                    part = _encode(item)
+                    part = encode(item)
                     encoded += len(part)
                     parts.append(part)
                     if len(parts) % _SLICE == 0:
@@ -485,13 +278,13 @@ class LiveChecker(Tap):
                 if not q and not end:
                     now = self.clock()
                     if parts or now - last_horizon >= _HORIZON_SECONDS * 1e9:
-                        parts.append(b"H%d" % now)  # all recorded up to now is in this message
+                        parts.append(horizon_entry(now))  # all recorded up to now is in this message
                         last_horizon = now
                 if parts:
                     conn.send_bytes(b"\n".join(parts))
                 self._consumed_bytes += taken
                 if end:
-                    conn.send_bytes(_END)
+                    conn.send_bytes(END)
                     return
                 if self._off:
                     return
@@ -506,7 +299,7 @@ class LiveChecker(Tap):
             while True:
                 msg = loads(conn.recv_bytes())
                 if "note" in msg:
-                    self._note(msg["note"], _LEVELS.get(msg.get("level"), NoteLevel.INFO))
+                    self._note(msg["note"], LEVELS.get(msg.get("level"), NoteLevel.INFO))
                 elif "ready" in msg:
                     self._ready.set()
                 elif "mode" in msg:
@@ -555,12 +348,6 @@ class LiveChecker(Tap):
     def _note(self, text: str, level: NoteLevel) -> None:
         with contextlib.suppress(Exception):
             self.console.note(text, level)
-
-
-def _is_power_of_ten(n: int) -> bool:
-    while n >= 10 and n % 10 == 0:
-        n //= 10
-    return n == 1
 
 
 __all__ = ["LiveChecker", "format_finding"]

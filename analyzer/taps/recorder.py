@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from analyzer.capture.writer import CaptureWriter
 from analyzer.protocol.records import ConnectionEvent, LineRecord
-from analyzer.proxy.taps import Tap
+from analyzer.proxy.tap import Tap
 
 
 class RecorderTap(Tap):

@@ -2,7 +2,7 @@
 
 SIGHUP (the terminal closed) is a clean stop like Ctrl-C: the file is finished. A second signal during the
 stop tells the writer to give up waiting (what is written stays readable). Everything the run prints goes
-through `ConsoleOut` queues (analyzer/proxy/live.py), so a closed or blocked terminal never holds up the loop;
+through `ConsoleOut` queues (analyzer/proxy/console.py), so a closed or blocked terminal never holds up the loop;
 errors the event loop itself reports (accept failures, transport errors) are one line each, rate-limited.
 """
 
@@ -20,10 +20,11 @@ from typing import Any
 
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.protocol.records import Direction
-from analyzer.proxy.live import ConsoleOut, LiveView, PlainLog, Repeats
-from analyzer.proxy.recorder import RecorderTap
+from analyzer.proxy.console import ConsoleOut, LiveView, PlainLog, Repeats
 from analyzer.proxy.server import Network, Proxy, ProxyStats
-from analyzer.proxy.taps import Console, NoteLevel, Tap, build_taps
+from analyzer.proxy.tap import Console, NoteLevel, Tap
+from analyzer.taps import build_taps
+from analyzer.taps.recorder import RecorderTap
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,7 +87,7 @@ async def record_session(
     out: ConsoleOut | None = None,
 ) -> RecordResult:
     """`live_checker`: builds the live checking tap on the run's console (made by the command layer).
-    `observe_hz`: also poll the moving robots' joints on a connection of our own (analyzer.proxy.observer).
+    `observe_hz`: also poll the moving robots' joints on a connection of our own (analyzer.taps.joints).
     `err`/`out`: the run's non-blocking stderr/stdout (made here when not given)."""
     err = err or ConsoleOut(sys.stderr, name="stderr")
     out = out or ConsoleOut(sys.stdout, name="stdout")
@@ -98,15 +99,14 @@ async def record_session(
 
     writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
     checker_tap = live_checker(console) if live_checker is not None else None
-    taps = build_taps(RecorderTap(writer), console, checker_tap)
-    observer = None
+    poller = None
     if observe_hz:
         from analyzer.protocol.spec import load_spec
-        from analyzer.proxy.observer import JointObserver
+        from analyzer.taps.joints import JointPoller
 
-        observer = JointObserver(upstream, observe_hz, writer.submit, lambda: proxy.reserve_connection_number(),
-                                 load_spec())
-        taps.insert(1, observer)
+        poller = JointPoller(upstream, observe_hz, writer.submit, lambda: proxy.reserve_connection_number(),
+                             load_spec())
+    taps = build_taps(RecorderTap(writer), console, checker_tap, poller)
     proxy = Proxy(listen, upstream, taps, allow=allow, max_connections=max_connections, idle_timeout=idle_timeout,
                   per_client_source=per_client_source,
                   on_tap_error=lambda m: err.write(f"rapidplan-analyzer: {m}"))
@@ -132,8 +132,8 @@ async def record_session(
               f"(--max-connections)")
     await stop.wait()
     _second_signal_abandons(loop, writer)
-    if observer is not None:
-        await observer.stop()  # before the proxy tells the recorder to close the file
+    if poller is not None:
+        await poller.stop()  # before the proxy tells the recorder to close the file
     await proxy.stop()
     return RecordResult(
         proxy.stats, dict(writer.stats.lines), writer.stats.gaps, writer.stats.lines_lost, list(writer.paths),

@@ -1,0 +1,214 @@
+"""The live checker's child process: encoded records in, console notes out (see livecheck.py for the proxy side).
+
+The pipe carries batches of `<tag><time_ns> <json>` entries, one per line, where the JSON is the capture's own
+encoding (analyzer.capture.codec: what the MCAP holds; the MCAP keeps the time outside the JSON), `H<time_ns>`
+("everything recorded up to then has been sent": the child's timer never runs ahead of it), and an empty message
+as the end of input. The child answers with small JSON messages: `ready`, `note` (a finding or trouble, for the
+console), `mode` (the mode the RP3xx rules follow, for the live view's header) and `end`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import time
+from collections.abc import Callable
+from multiprocessing.connection import Connection
+
+from orjson import dumps
+
+from analyzer.capture import codec
+from analyzer.checks.checker import Checker
+from analyzer.checks.config import CheckConfig
+from analyzer.checks.finding import Finding, FindingGroups
+from analyzer.checks.modes import current_mode
+from analyzer.protocol.records import ConnectionEvent, GapRecord, LineRecord, Record
+from analyzer.protocol.spec import ApiSpec, Severity
+from analyzer.proxy.tap import NoteLevel
+
+LEVELS = {lv.value: lv for lv in NoteLevel}
+END = b""  # end of input for the child: finish() and report
+_LEVEL = {Severity.ERROR: NoteLevel.ERROR, Severity.WARNING: NoteLevel.WARNING, Severity.INFO: NoteLevel.INFO}
+_DECODE: dict[int, Callable[[bytes, int], Record]] = {
+    ord("L"): codec.decode_line, ord("E"): codec.decode_event, ord("G"): codec.decode_gap,
+}
+
+
+def format_finding(f: Finding) -> str:
+    where = f"conn {f.connection}" if f.connection is not None else "capture"
+    if f.line is not None:
+        where += f" {f.direction or ''} line {f.line}".rstrip()
+    return f"{f.code} {f.rule} [{f.severity.label}] {where}: {f.message}"
+
+
+def encode(rec: object) -> bytes:
+    """One record as `<tag><time_ns> <the MCAP message JSON>`."""
+    t = type(rec)
+    if t is LineRecord:
+        return b"L%d %b" % (rec.time_ns, codec.encode_line(rec))  # type: ignore[attr-defined, arg-type]
+    if t is ConnectionEvent:
+        return b"E%d %b" % (rec.time_ns, codec.encode_event(rec))  # type: ignore[attr-defined, arg-type]
+    return b"G%d %b" % (rec.time_ns, codec.encode_gap(rec))  # type: ignore[attr-defined, arg-type]
+
+
+def horizon_entry(time_ns: int) -> bytes:
+    return b"H%d" % time_ns
+
+
+def _horizon(entry: bytes) -> int | None:
+    return int(entry[1:]) if entry[:1] == b"H" else None
+
+
+def _decode(entry: bytes) -> Record:
+    sp = entry.index(b" ", 1)
+    return _DECODE[entry[0]](entry[sp + 1:], int(entry[1:sp]))
+
+
+class _Notes:
+    """Findings -> console notes, grouped as `check` groups them (`FindingGroups`): the first occurrence in
+    full, repeats only at 10, 100, 1000, ... occurrences, and one summary line per group that repeated."""
+
+    def __init__(self, note: Callable[[str, NoteLevel], None]) -> None:
+        self.note = note
+        self.groups = FindingGroups()
+
+    @property
+    def findings(self) -> int:
+        return self.groups.total
+
+    def report(self, findings: list[Finding]) -> None:
+        for f in findings:
+            n = self.groups.add(f).count
+            if n == 1:
+                self.note(format_finding(f), _LEVEL[f.severity])
+            elif _is_power_of_ten(n):
+                self.note(f"{f.code} {f.rule}: {n} times so far (latest conn {f.connection} line {f.line})",
+                          _LEVEL[f.severity])
+
+    def summary(self) -> None:
+        for g in self.groups.in_order():
+            if g.count > 1:
+                f = g.first
+                self.note(f"{f.code} {f.rule}: {g.count} times in all ({f.topic or 'no topic'})", _LEVEL[f.severity])
+
+
+class LiveRun:
+    """A `Checker` with the live semantics: our own gap markers give no finding, a checker that raises is switched
+    off with one loud note. Used in the child process, and inline when there is no proxy."""
+
+    def __init__(self, checker: Checker | None, note: Callable[[str, NoteLevel], None]) -> None:
+        self.checker = checker
+        self.note = note
+        self.grouper = _Notes(note)
+        self.failed = checker is None
+        self.said_unpaired = False
+
+    def feed(self, record: Record) -> None:
+        if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
+            self.guarded(lambda c: c.feed(record), report=False)
+        else:
+            self.guarded(lambda c: c.feed(record))
+
+    def guarded(self, fn: Callable[[Checker], list[Finding]], report: bool = True) -> None:
+        if self.failed or self.checker is None:
+            return
+        try:
+            findings = fn(self.checker)
+        except Exception as e:  # a checker bug must never reach the proxy; say so once and stop checking
+            self.failed = True
+            self.note(f"LIVE CHECK FAILED and is switched off ({e!r}); still forwarding and recording",
+                      NoteLevel.ERROR)
+            return
+        if report:
+            self.grouper.report(findings)
+        if not self.said_unpaired and self.checker.unpaired:
+            self.said_unpaired = True
+            self.note("pairing suspended: more requests outstanding on one connection than the checker tracks; "
+                      "their replies are counted, not checked (no finding is made of them)", NoteLevel.WARNING)
+
+    def finish(self) -> None:
+        self.guarded(lambda c: c.finish())
+        self.grouper.summary()
+
+
+def _lowest_priority() -> None:
+    """The checker is advisory: let the proxy (and the OS's other work) preempt it at once. On a busy machine a
+    child at normal priority competes for the cores at the OS level much as a thread competes for the GIL."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # type: ignore[attr-defined]
+        return
+    except (AttributeError, OSError):  # not Linux
+        pass
+    with contextlib.suppress(AttributeError, OSError):
+        os.nice(19)  # macOS; Windows has neither (the child runs at normal priority there)
+
+
+def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
+                clock: Callable[[], int], checker_class: type[Checker],
+                metadata: dict[str, str] | None = None) -> None:
+    """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
+    marker (after finish) or when the proxy process is gone (its end of the pipe closes)."""
+    for n in ("SIGINT", "SIGTERM", "SIGHUP"):  # Ctrl-C (a closed terminal) reaches the whole group: the proxy stops us
+        sig = getattr(signal, n, None)
+        if sig is None:
+            continue
+        with contextlib.suppress(ValueError, OSError, AttributeError):
+            signal.signal(sig, signal.SIG_IGN)
+    _lowest_priority()
+    def note(text: str, level: NoteLevel) -> None:
+        outbox.send_bytes(dumps({"note": text, "level": level.value}))
+
+    checker: Checker | None = None
+    try:
+        checker = checker_class(spec, config)
+        if metadata:
+            checker.describe_capture(metadata)
+    except Exception as e:
+        note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
+    live = LiveRun(checker, note)
+    outbox.send_bytes(b'{"ready":true}')
+    monotonic = time.monotonic
+    next_tick = monotonic() + tick_s
+    mode: str | None = None
+    # The timer's "now" is never later than what the proxy has sent us: while we (or the sender) are behind, a
+    # request whose reply is still in the pipe must not look overdue. Our own lag is never a missing-response.
+    horizon = 0
+
+    def now() -> int:
+        return min(clock(), horizon)
+
+    while True:
+        wait = next_tick - monotonic()
+        if wait <= 0 or not inbox.poll(wait):
+            next_tick = monotonic() + tick_s
+            live.guarded(lambda c: c.tick(now()))
+            continue
+        try:
+            msg = inbox.recv_bytes()
+        except (EOFError, OSError):  # the proxy process is gone
+            return
+        if msg == END:
+            live.finish()
+            outbox.send_bytes(dumps({"end": {"findings": live.grouper.findings}}))
+            return
+        for entry in msg.split(b"\n"):
+            h = _horizon(entry)
+            if h is not None:
+                horizon = max(horizon, h)
+            elif not live.failed:
+                live.feed(_decode(entry))
+            if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
+                next_tick = monotonic() + tick_s
+                live.guarded(lambda c: c.tick(now()))
+        if checker is not None and not live.failed:  # the mode the RP3xx rules follow, for the console's header
+            now_mode = current_mode(checker.ctx)
+            if now_mode is not None and now_mode != mode:
+                mode = now_mode
+                outbox.send_bytes(dumps({"mode": mode}))
+
+
+def _is_power_of_ten(n: int) -> bool:
+    while n >= 10 and n % 10 == 0:
+        n //= 10
+    return n == 1
