@@ -17,10 +17,10 @@ from pathlib import Path
 from analyzer.capture.attachments import Attachment
 from analyzer.capture.writer import CaptureWriter, check_writable, metadata_for
 from analyzer.cell import demo_cell_path
-from analyzer.client import LineClient
 from analyzer.demo_script import HMI_SESSION, PLC_SESSION, Step
 from analyzer.protocol.spec import ApiSpec, load_spec
 from analyzer.proxy.server import Proxy
+from analyzer.replay.client import LineClient
 from analyzer.sim.server import start_sim
 from analyzer.taps.recorder import RecorderTap
 

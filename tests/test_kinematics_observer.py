@@ -12,11 +12,11 @@ from analyzer.capture.reader import ReadReport, read_records
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.cell import demo_cell_path, load_cell
 from analyzer.checks.run import check_capture
-from analyzer.client import LineClient
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
 from analyzer.protocol.spec import load_spec
 from analyzer.proxy.server import Proxy
+from analyzer.replay.client import LineClient
 from analyzer.sim.server import start_sim
 from analyzer.taps.joints import JointPoller
 from analyzer.taps.recorder import RecorderTap

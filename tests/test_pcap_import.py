@@ -73,9 +73,9 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 async def _client_session(port: int) -> None:
-    from analyzer.client import LineClient
     from analyzer.demo_script import HMI_SESSION, PLC_SESSION
     from analyzer.protocol.spec import load_spec
+    from analyzer.replay.client import LineClient
 
     spec = load_spec()
     plc = await LineClient.connect("127.0.0.1", port, spec)

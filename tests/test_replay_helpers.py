@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import Any
 
 from analyzer.capture.writer import CaptureWriter, metadata_for
-from analyzer.client import LineClient
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.server import Proxy
+from analyzer.replay.client import LineClient
 from analyzer.sim.faults import Fault
 from analyzer.sim.server import start_sim
 from analyzer.taps.recorder import RecorderTap

@@ -187,7 +187,7 @@ class _TeeConsole:
 
 class _Both(Tap):
     """The live checker (when on) and the Foxglove view as one tap: the proxy's taps list is built in one place
-    (analyzer/proxy/taps.build_taps), which takes one checking tap. The view's hooks never raise."""
+    (analyzer.taps.build_taps), which takes one checking tap. The view's hooks never raise."""
 
     def __init__(self, checker: Tap | None, live: FoxgloveLive) -> None:
         self.checker = checker

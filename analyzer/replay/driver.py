@@ -1,7 +1,7 @@
 """The asyncio edge of replay: run a `ReplayPlan` through the `record` proxy toward a controller.
 
 How this works: a `Proxy` with the recorder tap listens on an ephemeral loopback port in front of the upstream, so
-the new capture is written by exactly the code `record` uses. One `ReplayClient` (an `analyzer.client.LineClient`;
+the new capture is written by exactly the code `record` uses. One `ReplayClient` (an `analyzer.replay.client.LineClient`;
 all of them feed one `LivePairing`, the checker's reply lifecycle) per planned connection connects to that proxy;
 connections are opened one at a time in plan order, so the proxy numbers them 1, 2, ... in the order the metadata
 records (`replay_connections`). One task walks the timeline (opens, steps, closes, in original order):
@@ -28,10 +28,10 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
 from analyzer.capture.writer import CaptureWriter
-from analyzer.client import ClientError, LineClient
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.server import Proxy
 from analyzer.proxy.tap import Tap
+from analyzer.replay.client import ClientError, LineClient
 from analyzer.replay.pairing import LivePairing, RequestLine
 from analyzer.replay.plan import PlannedConnection, ReplayPlan, Step, Timing, Wait, WaitKind
 from analyzer.sim.faults import Fault

@@ -10,7 +10,7 @@ order with their Response / Feedback times / DelayedResponse, texts and times.
 
 - `pair_records()`: a capture's records through the lifecycle with a builder; so `diff`, `replay`
   and `check` pair one capture the same way (a request the controller skipped is unanswered in all three).
-- `LivePairing`: the same lifecycle fed incrementally by a live client (replay's driver, `analyzer.client`):
+- `LivePairing`: the same lifecycle fed incrementally by a live client (replay's driver, `analyzer.replay.client`):
   `sent()` for each line written, `received()` for each line framed from the socket; the `RequestLine`s fill
   in as the lifecycle links replies.
 """
