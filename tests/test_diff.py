@@ -13,6 +13,7 @@ from analyzer.cli import app
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord, Record
 from analyzer.protocol.spec import ApiSpec
+from analyzer.replay.conversation import Conversation, pair_records
 from analyzer.replay.diff import (
     DiffConfig,
     DiffKind,
@@ -21,7 +22,6 @@ from analyzer.replay.diff import (
     format_text,
     match_connections,
 )
-from analyzer.replay.pairing import Conversation, pair_records
 
 MS = 1_000_000
 

@@ -274,7 +274,7 @@ def test_queue_is_bounded_in_bytes_too() -> None:
 
 
 def test_the_console_follows_the_controller_mode() -> None:
-    """The live view's header shows the mode as the checker follows it from the replies (issue #4: 'mode')."""
+    """The live view's header shows the mode as the checker follows it from the replies."""
     import io
 
     from analyzer.proxy.console import LiveView, PlainLog

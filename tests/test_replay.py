@@ -28,9 +28,9 @@ from analyzer.protocol.records import (
     LineRecord,
 )
 from analyzer.protocol.spec import ApiSpec
+from analyzer.replay.conversation import pair_records
 from analyzer.replay.diff import DiffConfig, DiffKind, DiffResult, diff_conversations, parse_replay_map
 from analyzer.replay.driver import ReplayResult, connection_order, event_loop_factory, replay_to
-from analyzer.replay.pairing import pair_records
 from analyzer.replay.plan import Timing, WaitKind, WaitPolicy, check_target, describe, plan_replay
 from analyzer.replay.source import load_capture
 from analyzer.sim.faults import Fault

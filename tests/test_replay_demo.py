@@ -1,4 +1,4 @@
-"""Issue #8 done-when: record -> replay -> diff round-trips on the demo session with zero differences, and a fault
+"""record -> replay -> diff round-trips on the demo session with zero differences, and a fault
 profile shows up as a readable diff. Real processes, real sockets, the in-process simulator."""
 
 from __future__ import annotations

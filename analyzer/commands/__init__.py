@@ -22,12 +22,6 @@ def version_line() -> str:
             f"Python {platform.python_version()})")
 
 
-def not_built(command: str, issue: int) -> None:
-    """Say plainly that a planned command does not exist yet (exit 2: nothing was done)."""
-    typer.echo(f"rapidplan-analyzer {command}: not built yet (issue #{issue})", err=True)
-    raise typer.Exit(2)
-
-
 def fail(message: str, code: int = 2) -> None:
     """One clear line on stderr and the exit code; never a traceback (nor a control character from the input)."""
     from analyzer.term import printable

@@ -107,7 +107,7 @@ class Observer(Protocol):
 
 class AnnounceObserver(Observer, Protocol):
     """An observer that also hears when a Response announced a seq (its `on_link` waits for the DelayedResponse):
-    a live client waiting for that Response (analyzer.replay.pairing.LivePairing). Optional: looked up once."""
+    a live client waiting for that Response (analyzer.replay.conversation.LivePairing). Optional: looked up once."""
 
     def on_announce(self, request: PendingRequest, seq: SeqState) -> None: ...
 

@@ -2,7 +2,7 @@
 
 Used by the demo's scripted session, by replay's driver (`analyzer.replay.driver.ReplayClient`) and by tests. It
 frames replies with the shared LineFramer and pairs them with the checker's reply lifecycle, fed as lines go out
-and come in (`analyzer.replay.pairing.LivePairing`): the same pairing `check` and `diff` apply to a capture, so
+and come in (`analyzer.replay.conversation.LivePairing`): the same pairing `check` and `diff` apply to a capture, so
 a request the controller skipped is settled without a Response instead of taking the next request's.
 """
 
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from analyzer.protocol.framer import Line, LineFramer
 from analyzer.protocol.messages import ParseError, Reply
 from analyzer.protocol.spec import ApiSpec
-from analyzer.replay.pairing import LivePairing, RequestLine
+from analyzer.replay.conversation import LivePairing, RequestLine
 
 
 class ClientError(Exception):

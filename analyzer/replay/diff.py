@@ -21,7 +21,7 @@ from analyzer.protocol.inline_yaml import Value
 from analyzer.protocol.messages import MOVE_TOPICS, ParseError, Reply
 from analyzer.protocol.parse import decode, parse_request
 from analyzer.protocol.spec import ApiSpec
-from analyzer.replay.pairing import Conversation, RequestLine
+from analyzer.replay.conversation import Conversation, RequestLine
 
 _NS = 1_000_000_000
 _NO_VALUE_KEYS = frozenset({"seq"})  # seq values naturally differ between runs

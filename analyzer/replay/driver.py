@@ -32,7 +32,7 @@ from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.server import Proxy
 from analyzer.proxy.tap import Tap
 from analyzer.replay.client import ClientError, LineClient
-from analyzer.replay.pairing import LivePairing, RequestLine
+from analyzer.replay.conversation import LivePairing, RequestLine
 from analyzer.replay.plan import PlannedConnection, ReplayPlan, Step, Timing, Wait, WaitKind
 from analyzer.sim.faults import Fault
 from analyzer.taps import build_taps

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from analyzer.protocol.records import ClosedBy
-from analyzer.replay.pairing import Conversation, RequestLine
+from analyzer.replay.conversation import Conversation, RequestLine
 
 _NS = 1_000_000_000
 

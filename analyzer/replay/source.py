@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 from analyzer.capture.reader import ReadReport, read_metadata, read_records, resolve_capture_paths
 from analyzer.capture.writer import CaptureError
 from analyzer.protocol.spec import ApiSpec
-from analyzer.replay.pairing import Conversation, pair_records
+from analyzer.replay.conversation import Conversation, pair_records
 
 if TYPE_CHECKING:
     from analyzer.capture.summary import Progress

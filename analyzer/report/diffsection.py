@@ -14,8 +14,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from analyzer.replay.conversation import Conversation
     from analyzer.replay.diff import DiffConfig, DiffResult
-    from analyzer.replay.pairing import Conversation
 
 
 def diff_section(result: DiffResult, old: Conversation, new: Conversation) -> dict[str, Any]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.spec import ApiSpec
-from analyzer.replay.pairing import LivePairing
+from analyzer.replay.conversation import LivePairing
 
 
 def _reply(index: int, text: str) -> Line:

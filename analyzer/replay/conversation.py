@@ -1,4 +1,4 @@
-"""Requests and the replies they got, per connection, as paired by the checker's reply lifecycle (sans-IO).
+"""Requests and the replies they got, per connection, as the reply lifecycle pairs them (sans-IO).
 
 How this works: there is one pairing, `analyzer.protocol.lifecycle.Lifecycle` (the oldest pending request of a
 connection gets the next Response, resynchronising by topic over requests the controller dropped; Feedback and
