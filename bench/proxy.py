@@ -17,7 +17,8 @@ lines/s, goes down (halving, to 500) until a rate is sustained and up (doubling,
 slow machine reports its real figure instead of 0; the highest sustained rate is reported.
 
 The last line is JSON: p50/p99 added (proxy and socat), `socat_ratio` (p50 added / socat's), `p99_socat_ratio`
-(p99 added / socat's p99 added), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
+(p99 added / socat's p99 added), the same for the thread recorder (`thread_recorder_*`: the capture
+written from a thread of the proxy's process, the baseline), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
 `loop` (uvloop or asyncio, as `record` ran).
 """
 
@@ -80,12 +81,17 @@ def start_echo() -> tuple[subprocess.Popen[bytes], int]:
     return proc, int(proc.stdout.readline())
 
 
-def start_record(up: int, out: Path) -> tuple[subprocess.Popen[bytes], int]:
+def start_record(up: int, out: Path, recorder: str = "") -> tuple[subprocess.Popen[bytes], int]:
+    """`recorder`: "thread" writes the capture from a thread of the proxy's process (RAPIDPLAN_RECORDER), the
+    way record did before the writer got a process of its own: the baseline the issue's change is measured by."""
     port = free_port()
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    if recorder:
+        env["RAPIDPLAN_RECORDER"] = recorder
     proc = subprocess.Popen(
         [sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{port}", "--upstream",
          f"127.0.0.1:{up}", "--no-live", "--out", str(out)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
     )
     wait_listening(port, proc)
     return proc, port
@@ -203,23 +209,26 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix="bench-proxy-"))
     echo, echo_port = start_echo()
     rec, rec_port = start_record(echo_port, tmp / "lat.mcap")
+    rec_thread, rec_thread_port = start_record(echo_port, tmp / "lat-thread.mcap", "thread")
     socat, socat_port = start_socat(echo_port)
     rounds = 3 if quick else 5
     n = 1000 if quick else 2000
-    res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": []}
+    res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": [], "thread": []}
     try:
         for _ in range(rounds):
-            for name, port in (("direct", echo_port), ("socat", socat_port), ("proxy", rec_port)):
+            for name, port in (("direct", echo_port), ("socat", socat_port), ("proxy", rec_port),
+                               ("thread", rec_thread_port)):
                 xs = rtts(port, n, 1000.0)
                 res[name].append((pct(xs, 0.5), pct(xs, 0.99)))
     finally:
-        rec.send_signal(signal.SIGTERM)
-        rec.wait(30)
+        for r in (rec, rec_thread):
+            r.send_signal(signal.SIGTERM)
+            r.wait(30)
         socat.terminate()
     added: dict[str, tuple[float, float]] = {}
     print(f"latency at 1,000 req/s, {rounds} rounds x {n} requests, medians over rounds (ms)")
     print(f"{'path':8} {'p50 rtt':>9} {'p99 rtt':>9} {'p50 added':>10} {'p99 added':>10}")
-    for name in ("direct", "socat", "proxy"):
+    for name in ("direct", "socat", "proxy", "thread"):
         p50s = [r[0] for r in res[name]]
         p99s = [r[1] for r in res[name]]
         a50 = statistics.median(r[0] - d[0] for r, d in zip(res[name], res["direct"], strict=True))
@@ -258,6 +267,7 @@ def main() -> None:
     shutil.rmtree(tmp, ignore_errors=True)
     p50, p99 = added["proxy"]
     s50, s99 = added["socat"]
+    t50, t99 = added["thread"]
     print(json.dumps({
         "bench": "proxy",
         "p50_added_ms": round(p50, 4),
@@ -266,6 +276,9 @@ def main() -> None:
         "socat_p99_added_ms": round(s99, 4),
         "socat_ratio": round(p50 / s50, 3) if s50 > 0 else None,
         "p99_socat_ratio": round(p99 / s99, 3) if s99 > 0 else None,
+        "thread_recorder_p50_added_ms": round(t50, 4),
+        "thread_recorder_p99_added_ms": round(t99, 4),
+        "thread_recorder_p99_socat_ratio": round(t99 / s99, 3) if s99 > 0 else None,
         "lines_per_s": round(best),
         "lost": lost_at_best if best else (lost_first or 0),
         "loop": "asyncio" if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or not _has_uvloop() else "uvloop",

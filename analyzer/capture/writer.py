@@ -40,7 +40,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 from mcap.writer import CompressionType, Writer
 
@@ -123,6 +123,101 @@ class WriterStats:
     bytes_lost: int = 0
 
 
+class Recording(Protocol):
+    """What a recorder writes through: `CaptureWriter` (a thread of this process) or
+    `analyzer.capture.writerprocess.WriterProcess` (a process of its own, what `record` uses)."""
+
+    paths: list[Path]
+    stats: WriterStats
+    on_error: Callable[[str], None] | None
+
+    @property
+    def error(self) -> str | None: ...
+
+    def submit(self, record: Record) -> None: ...
+
+    def add_attachment(self, name: str, media_type: str, data: bytes) -> None: ...
+
+    def abandon(self) -> None: ...
+
+    def close(self, timeout: float | None = None) -> None: ...
+
+
+class RecordQueue:
+    """The recorder's queue between the event loop and whatever writes: a deque bounded by a record count and a
+    byte budget. `submit` (one producer thread) never blocks: a record that does not fit is counted per
+    (connection, direction), and the next `submit` that finds room first enqueues a `GapRecord` with the totals,
+    so a capture never silently lacks data. The consumer pops `items` and calls `consumed` for each record."""
+
+    __slots__ = ("_consumed_bytes", "_lost", "_size", "_submitted_bytes", "closing", "items", "nbytes")
+
+    def __init__(self, size: int, nbytes: int) -> None:
+        self.items: deque[Any] = deque()
+        self._size = size
+        self.nbytes = nbytes
+        self._submitted_bytes = 0  # written only by the producer
+        self._consumed_bytes = 0  # written only by the consumer
+        self._lost: dict[tuple[int, Direction | None], list[int]] = {}  # key -> [lines, bytes, first time, events]
+        self.closing = False
+
+    def submit(self, record: Record) -> None:
+        if self._lost and not self.closing:
+            self.flush_lost()
+        size = len(record.line.data) + 64 if type(record) is LineRecord else 128
+        if len(self.items) >= self._size or self._submitted_bytes - self._consumed_bytes + size > self.nbytes \
+                or self.closing:
+            self._count_lost(record)
+            return
+        self._submitted_bytes += size
+        self.items.append(record)
+
+    def put(self, item: object) -> None:
+        """Enqueue a marker outside the bounds (an attachment, the end)."""
+        self.items.append(item)
+
+    def consumed(self, record: object) -> None:
+        self._consumed_bytes += len(record.line.data) + 64 if type(record) is LineRecord else 128  # type: ignore[attr-defined]
+
+    def backlog(self) -> tuple[int, int]:
+        return len(self.items), self._submitted_bytes - self._consumed_bytes
+
+    @property
+    def progress(self) -> int:
+        return self._consumed_bytes
+
+    def _count_lost(self, record: Record) -> None:
+        if isinstance(record, LineRecord):
+            key: tuple[int, Direction | None] = (record.connection, record.direction)
+            lines, nbytes = 1, len(record.line.data) + len(record.line.terminator.value)
+        elif isinstance(record, GapRecord):
+            key = (record.connection, record.direction)
+            lines, nbytes = record.lines_lost, record.bytes_lost
+        else:
+            key = (record.connection, None)
+            lines, nbytes = 0, 0
+        entry = self._lost.get(key)
+        if entry is None:
+            self._lost[key] = [lines, nbytes, record.time_ns, 0 if lines or nbytes else 1]
+        else:
+            entry[0] += lines
+            entry[1] += nbytes
+            if not (lines or nbytes):
+                entry[3] += 1
+
+    def flush_lost(self, force: bool = False) -> None:
+        for key in list(self._lost):
+            if not force and (
+                len(self.items) >= self._size or self._submitted_bytes - self._consumed_bytes + 128 > self.nbytes
+            ):
+                return
+            lines, nbytes, first, events = self._lost.pop(key)
+            reason = "recorder queue full"
+            if events:
+                reason += f"; {events} connection events lost"
+            self._submitted_bytes += 128
+            self.items.append(GapRecord(key[0], key[1], first, lines, nbytes, reason))
+
+
 class CaptureWriter:
     """Writes records to an MCAP file (or a rotated set) from a background thread; see the module docstring."""
 
@@ -161,18 +256,13 @@ class CaptureWriter:
         self._rotate_bytes = rotate_bytes
         self._rotate_seconds = rotate_seconds
         self._rotating = bool(rotate_bytes or rotate_seconds)
-        self._queue_size = queue_size
-        self._queue_bytes = queue_bytes
         self._flush_interval = flush_interval
         self.on_error = on_error
         self._foxglove_log = foxglove_log
         self._chunk_size = chunk_size
 
-        self._q: deque[Record | _AttachmentMark | None] = deque()
-        self._submitted_bytes = 0  # written only by submit()
-        self._consumed_bytes = 0  # written only by the writer thread
-        self._lost: dict[tuple[int, Direction | None], list[int]] = {}  # key -> [lines, bytes, first time]
-        self._closing = False
+        self._queue = RecordQueue(queue_size, queue_bytes)
+        self._q = self._queue.items
         self._error: str | None = None
         self.stats = WriterStats()
         self.paths: list[Path] = []
@@ -212,31 +302,20 @@ class CaptureWriter:
     def submit(self, record: Record) -> None:
         """Queue a record for writing. Never blocks, never raises; call from one thread only."""
         try:
-            if self._lost and not self._closing:
-                self._flush_lost()
-            size = len(record.line.data) + 64 if type(record) is LineRecord else 128
-            if (
-                len(self._q) >= self._queue_size
-                or self._submitted_bytes - self._consumed_bytes + size > self._queue_bytes
-                or self._closing
-            ):
-                self._count_lost(record, size)
-                return
-            self._submitted_bytes += size
-            self._q.append(record)
+            self._queue.submit(record)
         except Exception as e:  # a recorder bug must never reach the forwarding path
             self._fail(f"recorder: {e!r}")
 
     def backlog(self) -> tuple[int, int]:
         """(records, bytes) queued and not yet written. A producer faster than the disk (the pcap importer, not
         the proxy) waits while it is high, so nothing it submits is dropped."""
-        return len(self._q), self._submitted_bytes - self._consumed_bytes
+        return self._queue.backlog()
 
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
         """Store a file in the capture (an MCAP attachment), in this file and in every later rotated one.
         Called before traffic starts (record --cell); written by the writer thread like everything else."""
         self._attachments.append((name, media_type, bytes(data)))
-        self._q.append(_AttachmentMark(len(self._attachments) - 1))
+        self._queue.put(_AttachmentMark(len(self._attachments) - 1))
 
     def abandon(self) -> None:
         """Stop waiting in `close()` (a second Ctrl-C): what is written stays readable; the rest is lost."""
@@ -246,17 +325,17 @@ class CaptureWriter:
         """Write everything queued (and pending gap records), finish the MCAP summary, close the file. Waits as
         long as the writer makes progress; gives up after `stall_seconds` without progress, after `timeout`
         in all (None: no limit), or at `abandon()`."""
-        if self._closing:
+        if self._queue.closing:
             return
-        self._flush_lost(force=True)
-        self._closing = True
-        self._q.append(None)
+        self._queue.flush_lost(force=True)
+        self._queue.closing = True
+        self._queue.put(None)
         start = last_change = time.monotonic()
         seen = -1
         while self._thread.is_alive():
             self._thread.join(0.2)
             now = time.monotonic()
-            progress = self.records_written + self._consumed_bytes
+            progress = self.records_written + self._queue.progress
             if progress != seen:
                 seen, last_change = progress, now
             why = None
@@ -271,41 +350,6 @@ class CaptureWriter:
                            f"({self.bytes_written / 1e6:,.1f} MB) with {len(self._q):,} still queued; "
                            f"{self.paths[-1] if self.paths else self.path} is readable up to its last chunk")
                 return
-
-    # -- gap accounting (event loop thread) --------------------------------------------------------------
-
-    def _count_lost(self, record: Record, size: int) -> None:
-        if isinstance(record, LineRecord):
-            key: tuple[int, Direction | None] = (record.connection, record.direction)
-            lines, nbytes = 1, len(record.line.data) + len(record.line.terminator.value)
-        elif isinstance(record, GapRecord):
-            key = (record.connection, record.direction)
-            lines, nbytes = record.lines_lost, record.bytes_lost
-        else:
-            key = (record.connection, None)
-            lines, nbytes = 0, 0
-        entry = self._lost.get(key)
-        if entry is None:
-            self._lost[key] = [lines, nbytes, record.time_ns, 0 if lines or nbytes else 1]
-        else:
-            entry[0] += lines
-            entry[1] += nbytes
-            if not (lines or nbytes):
-                entry[3] += 1
-
-    def _flush_lost(self, force: bool = False) -> None:
-        for key in list(self._lost):
-            if not force and (
-                len(self._q) >= self._queue_size
-                or self._submitted_bytes - self._consumed_bytes + 128 > self._queue_bytes
-            ):
-                return
-            lines, nbytes, first, events = self._lost.pop(key)
-            reason = "recorder queue full"
-            if events:
-                reason += f"; {events} connection events lost"
-            self._submitted_bytes += 128
-            self._q.append(GapRecord(key[0], key[1], first, lines, nbytes, reason))
 
     # -- writer thread -----------------------------------------------------------------------------------
 
@@ -447,10 +491,7 @@ class CaptureWriter:
                     self._write_failed(e)
             return
         stats = self.stats
-        if type(record) is LineRecord:
-            self._consumed_bytes += len(record.line.data) + 64
-        else:
-            self._consumed_bytes += 128
+        self._queue.consumed(record)
         w = self._mcap
         if w is None:  # after a write failure: count what is not recorded
             if type(record) is LineRecord:

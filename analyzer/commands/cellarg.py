@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 from analyzer.commands import fail
 
 if TYPE_CHECKING:
-    from analyzer.capture.writer import CaptureWriter
+    from analyzer.capture.writer import Recording
     from analyzer.cell.bundle import CellBundle
 
 
@@ -91,7 +91,7 @@ def read_bundle(cell: Path) -> CellBundle:
         raise
 
 
-def attach_cell(writer: CaptureWriter, b: CellBundle) -> None:
+def attach_cell(writer: Recording, b: CellBundle) -> None:
     """Store the cell model's files in the capture (MCAP attachments)."""
     import typer
 

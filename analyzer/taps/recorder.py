@@ -1,14 +1,14 @@
-"""The recorder tap: hands lines and connection events to a CaptureWriter (which owns the file and thread)."""
+"""The recorder tap: hands lines and connection events to the capture writer (which owns the file and thread)."""
 
 from __future__ import annotations
 
-from analyzer.capture.writer import CaptureWriter
+from analyzer.capture.writer import Recording
 from analyzer.protocol.records import ConnectionEvent, LineRecord
 from analyzer.proxy.tap import Tap
 
 
 class RecorderTap(Tap):
-    def __init__(self, writer: CaptureWriter) -> None:
+    def __init__(self, writer: Recording) -> None:
         self.writer = writer
         self._submit = writer.submit
 

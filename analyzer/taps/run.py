@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from analyzer.capture.writer import CaptureWriter, metadata_for
+from analyzer.capture.writer import CaptureWriter, Recording, metadata_for
 from analyzer.protocol.records import Direction
 from analyzer.proxy.console import ConsoleOut, LiveView, PlainLog, Repeats
 from analyzer.proxy.server import Network, Proxy, ProxyStats
@@ -50,7 +50,7 @@ def _install_signals(loop: asyncio.AbstractEventLoop, stop: asyncio.Event) -> No
                 signal.signal(sig, lambda *_: loop.call_soon_threadsafe(stop.set))
 
 
-def _second_signal_abandons(loop: asyncio.AbstractEventLoop, writer: CaptureWriter) -> None:
+def _second_signal_abandons(loop: asyncio.AbstractEventLoop, writer: Recording) -> None:
     """During the stop the loop is busy closing the file: a plain handler runs even then."""
     for sig in STOP_SIGNALS:
         with contextlib.suppress(NotImplementedError, RuntimeError, ValueError, OSError):
@@ -74,7 +74,7 @@ def _loop_errors(say: Callable[[str], None]) -> Callable[[asyncio.AbstractEventL
 async def record_session(
     listen: tuple[str, int],
     upstream: tuple[str, int],
-    writer: CaptureWriter,
+    writer: Recording,
     live: bool,
     allow: list[Network],
     stop: asyncio.Event | None = None,
@@ -141,28 +141,43 @@ async def record_session(
     )
 
 
+RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write the capture from a thread of this process (to compare)
+
+
 def open_writer(
     out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None,
     reserve_bytes: int | None = None, overwrite: bool = False, unique: bool = False,
     per_client_source: bool = False, extra_metadata: Mapping[str, str] | None = None,
-) -> CaptureWriter:
-    """Raises CaptureError (one line) when the output cannot be written: checked before anything listens."""
+    say: Callable[[str], None] | None = None,
+) -> Recording:
+    """The capture writer of a `record` run, in a process of its own (analyzer.capture.writerprocess: the
+    forwarding process then spends about a microsecond per line on recording), or a thread of this one where a
+    process cannot start. Raises CaptureError (one line) when the output cannot be written: checked before
+    anything listens."""
     from analyzer.capture.writer import RESERVE_BYTES
 
     # client_source: whether the controller saw each client's own address (RP218 reads it)
     meta = metadata_for(listen, upstream, client_source="per-client" if per_client_source else "shared",
                         **(extra_metadata or {}))
-    return CaptureWriter(
-        out, meta, rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds,
-        reserve_bytes=RESERVE_BYTES if reserve_bytes is None else reserve_bytes, overwrite=overwrite,
-        unique=unique,
-    )
+    options: dict[str, Any] = dict(rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds,
+                                   reserve_bytes=RESERVE_BYTES if reserve_bytes is None else reserve_bytes,
+                                   overwrite=overwrite, unique=unique)
+    if os.environ.get(RECORDER_ENV) != "thread":
+        from analyzer.capture.writerprocess import RecorderStartError, WriterProcess
+
+        try:
+            return WriterProcess(out, meta, **options)
+        except RecorderStartError as e:
+            (say or (lambda m: print(m, file=sys.stderr)))(
+                f"rapidplan-analyzer: warning: {e}; recording from a thread of this process instead (forwarding "
+                "latency is higher)")
+    return CaptureWriter(out, meta, **options)
 
 
 def run_record(
     listen: tuple[str, int],
     upstream: tuple[str, int],
-    writer: CaptureWriter,
+    writer: Recording,
     live: bool,
     allow: list[Network],
     live_checker: Callable[[Console], Tap] | None = None,

@@ -1,0 +1,354 @@
+"""The recorder's writer in a process of its own: `CaptureWriter`'s interface, the writing elsewhere.
+
+Why: in the proxy's process the writer thread spends tens of microseconds of CPU per line holding the GIL
+(JSON for the line and its foxglove.Log twin, mcap's message records, chunk building), and a reply that arrives
+while it holds the GIL waits for the switch interval before the event loop can forward it: the proxy's latency
+tail. Here the proxy's process only packs each record into a few bytes (about a microsecond) and hands batches
+to a child process, which runs the one `CaptureWriter` (analyzer/capture/writer.py) with everything it does:
+MCAP, compression, rotation, the disk reserve, fsync at close.
+
+How this works: `submit` (event loop) appends to the same bounded `RecordQueue` the in-process writer uses, so
+overflow becomes the same gap records. A sender thread wakes every `_SEND_SECONDS`, packs what is queued
+(lines as a struct header plus their bytes; the rare connection events, gaps and attachments pickled) and writes
+it to the child with one `send_bytes`, which releases the GIL while it writes. The child submits to its
+`CaptureWriter` and stops reading while that writer's backlog is high, so a slow disk fills the pipe, then our
+queue, and the drop happens here, counted, once. A reader thread receives the child's messages: write errors
+(to `on_error`, as the in-process writer reports them) and, at close, the final statistics and file names.
+
+The file is opened by the child before the constructor returns: an unwritable path is refused at start with the
+writer's own one-line CaptureError. If the proxy's process dies, the child sees its pipe close and finishes the
+file (summary and footer); if the child dies, that is said loudly once and forwarding goes on (what it wrote is
+readable up to its last chunk). The child ignores SIGINT and SIGHUP, which reach the whole process group: the
+proxy stops it through the pipe.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import signal
+import struct
+import sys
+import threading
+import time
+from collections.abc import Callable, Mapping
+from multiprocessing.connection import Connection
+from pathlib import Path
+from typing import Any
+
+from orjson import dumps, loads
+
+from analyzer.capture import codec
+from analyzer.capture.writer import CaptureError, CaptureWriter, RecordQueue, WriterStats
+from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, Record
+
+_SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
+_MAX_BATCH = 4096  # records per pipe message at most
+_SLICE = 256  # records packed between voluntary GIL releases of the sender
+_START_SECONDS = 60.0  # a slow laptop's spawn + imports; the child answers once the file is open
+_CHILD_BACKLOG = 50_000  # records queued in the child's writer before it stops reading (the pipe then fills)
+_CHILD_BACKLOG_BYTES = 16 * 1024 * 1024
+
+# A line: tag 1 (client) or 2 (controller), connection, time_ns, index, offset, flags (terminator | oversize<<4 |
+# complete<<5), length; then the bytes. A connection event (tag 3) or gap (tag 4): time_ns, length, then the
+# capture's own JSON of it (codec). An attachment (tag 5): the lengths of name, media type and data, then them.
+_LINE = struct.Struct("<BIqQQBI")
+_OTHER = struct.Struct("<BqI")
+_ATTACHMENT = struct.Struct("<BIII")
+_TERMINATORS = list(Terminator)
+_END = b""
+
+
+class RecorderStartError(Exception):
+    """The recorder process could not be started (the caller may write from a thread instead)."""
+
+
+class _Attachment:
+    """In the queue: a file to store in the capture (`add_attachment`), sent in order with the records."""
+
+    __slots__ = ("data", "media_type", "name")
+
+    def __init__(self, name: str, media_type: str, data: bytes) -> None:
+        self.name = name
+        self.media_type = media_type
+        self.data = data
+
+
+def pack(items: list[object]) -> bytes:
+    """Records (and attachments) as one message for the child."""
+    out: list[bytes] = []
+    append = out.append
+    line_pack = _LINE.pack
+    client = Direction.CLIENT
+    terms = _TERMINATORS
+    for r in items:
+        if type(r) is LineRecord:
+            ln = r.line  # type: ignore[attr-defined]
+            data = ln.data
+            append(line_pack(1 if r.direction is client else 2, r.connection, r.time_ns,  # type: ignore[attr-defined]
+                             ln.index, ln.offset, terms.index(ln.terminator) | ln.oversize << 4 | ln.complete << 5,
+                             len(data)))
+            append(data)
+        elif type(r) is _Attachment:
+            name, media = r.name.encode(), r.media_type.encode()  # type: ignore[attr-defined]
+            append(_ATTACHMENT.pack(5, len(name), len(media), len(r.data)))  # type: ignore[attr-defined]
+            append(name + media + r.data)  # type: ignore[attr-defined]
+        else:
+            blob = codec.encode_event(r) if type(r) is ConnectionEvent else codec.encode_gap(r)  # type: ignore[arg-type]
+            append(_OTHER.pack(3 if type(r) is ConnectionEvent else 4, r.time_ns, len(blob)))  # type: ignore[attr-defined]
+            append(blob)
+    return b"".join(out)
+
+
+def unpack(message: bytes) -> list[object]:
+    out: list[object] = []
+    pos, end = 0, len(message)
+    line_size = _LINE.size
+    while pos < end:
+        tag = message[pos]
+        if tag == 3 or tag == 4:
+            _, t, n = _OTHER.unpack_from(message, pos)
+            pos += _OTHER.size
+            blob = message[pos:pos + n]
+            out.append(codec.decode_event(blob, t) if tag == 3 else codec.decode_gap(blob, t))
+            pos += n
+            continue
+        if tag == 5:
+            _, a, b, n = _ATTACHMENT.unpack_from(message, pos)
+            pos += _ATTACHMENT.size
+            out.append(_Attachment(message[pos:pos + a].decode(), message[pos + a:pos + a + b].decode(),
+                                   message[pos + a + b:pos + a + b + n]))
+            pos += a + b + n
+            continue
+        _, conn, t, index, offset, flags, n = _LINE.unpack_from(message, pos)
+        pos += line_size
+        line = Line(index, message[pos:pos + n], _TERMINATORS[flags & 15], bool(flags & 16), bool(flags & 32), offset)
+        pos += n
+        out.append(LineRecord(conn, Direction.CLIENT if tag == 1 else Direction.CONTROLLER, t, line))
+    return out
+
+
+class WriterProcess:
+    """A CaptureWriter in a child process (see the module docstring); the same interface for the recorder tap."""
+
+    def __init__(self, path: Path | str, metadata: Mapping[str, str], *, queue_size: int = 200_000,
+                 queue_bytes: int = 64 * 1024 * 1024, on_error: Callable[[str], None] | None = None,
+                 stall_seconds: float = 30.0, **options: Any) -> None:
+        self.path = Path(path)
+        self.on_error = on_error
+        self.stats = WriterStats()
+        self.paths: list[Path] = []
+        self.records_written = 0
+        self._error: str | None = None
+        self._queue = RecordQueue(queue_size, queue_bytes)
+        self._stall_seconds = stall_seconds
+        self._abandon = threading.Event()
+        self._closed = threading.Event()  # the child's final message came, or the child is gone
+        self._said_lost = False
+        self._stopping = False
+        ctx = multiprocessing.get_context("spawn")
+        child_in, self._to_child = ctx.Pipe(duplex=False)
+        self._from_child, child_out = ctx.Pipe(duplex=False)
+        self._proc = ctx.Process(target=_child_main, name="rapidplan-recorder", daemon=True,
+                                 args=(child_in, child_out, str(path), dict(metadata),
+                                       dict(options, stall_seconds=stall_seconds)))
+        try:
+            self._proc.start()
+        except Exception as e:
+            raise RecorderStartError(f"the recorder process could not start ({e!r})") from None
+        child_in.close()  # the child holds its own copies; ours would hide its death from us
+        child_out.close()
+        hello = self._hello()
+        if "refused" in hello:
+            self._proc.join(5.0)
+            raise CaptureError(str(hello["refused"]))
+        self.paths = [Path(p) for p in hello["opened"]]
+        self._sender = threading.Thread(target=self._send_loop, name="capture-sender", daemon=True)
+        self._reader = threading.Thread(target=self._read_loop, name="capture-reader", daemon=True)
+        self._sender.start()
+        self._reader.start()
+
+    def _hello(self) -> dict[str, Any]:
+        try:
+            if self._from_child.poll(_START_SECONDS):
+                msg: dict[str, Any] = loads(self._from_child.recv_bytes())
+                return msg
+        except (EOFError, OSError):
+            pass
+        with contextlib.suppress(Exception):
+            self._proc.kill()
+        raise RecorderStartError(f"the recorder process did not start (exit code {self._proc.exitcode})")
+
+    # -- called from the event loop thread ---------------------------------------------------------------
+
+    @property
+    def error(self) -> str | None:
+        return self._error
+
+    def submit(self, record: Record) -> None:
+        """Queue a record for writing. Never blocks, never raises; call from one thread only."""
+        try:
+            self._queue.submit(record)
+        except Exception as e:  # a recorder bug must never reach the forwarding path
+            self._fail(f"recorder: {e!r}")
+
+    def backlog(self) -> tuple[int, int]:
+        return self._queue.backlog()
+
+    def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
+        self._queue.put(_Attachment(name, media_type, bytes(data)))
+
+    def abandon(self) -> None:
+        self._abandon.set()
+
+    def close(self, timeout: float | None = None) -> None:
+        """Send everything queued, let the child finish the file, and take its statistics. Waits while the child
+        is alive and not stalled (its own writer gives up after `stall_seconds` without progress), `timeout` in
+        all (None: no limit), or until `abandon()`."""
+        q = self._queue
+        if q.closing:
+            return
+        q.flush_lost(force=True)
+        q.closing = True
+        q.put(None)
+        start = last = time.monotonic()
+        seen = -1
+        limit = self._stall_seconds + 10.0  # the child's own writer gives up after stall_seconds without progress
+        while not self._closed.wait(0.2):
+            now = time.monotonic()
+            if q.progress != seen:  # still sending our backlog
+                seen, last = q.progress, now
+            why = None
+            if self._abandon.is_set():
+                why = "gave up at a second signal"
+            elif timeout is not None and now - start > timeout:
+                why = f"still writing after {timeout:.0f} s"
+            elif now - last > limit:
+                why = f"no progress for {limit:.0f} s"
+            if why is not None:
+                self._fail(f"recorder: {why} at close; {self.paths[-1] if self.paths else self.path} is readable "
+                           "up to its last chunk")
+                return
+        self._proc.join(5.0)
+
+    # -- threads ---------------------------------------------------------------------------------------
+
+    def _send_loop(self) -> None:
+        q = self._queue
+        items = q.items
+        popleft = items.popleft
+        conn = self._to_child
+        try:
+            while True:
+                if len(items) < _MAX_BATCH:
+                    time.sleep(_SEND_SECONDS)
+                batch: list[object] = []
+                end = False
+                while items and len(batch) < _MAX_BATCH:
+                    item = popleft()
+                    if item is None:
+                        end = True
+                        break
+                    batch.append(item)
+                    if len(batch) % _SLICE == 0:
+                        time.sleep(0)  # let the event loop have the GIL
+                if batch:
+                    conn.send_bytes(pack(batch))  # blocks (this thread only) while the child is behind
+                    for item in batch:
+                        if type(item) is not _Attachment:
+                            q.consumed(item)
+                if end:
+                    conn.send_bytes(_END)
+                    return
+                if self._closed.is_set():
+                    return
+        except Exception as e:  # the child is gone (broken pipe) or a bug here: never reaches the proxy
+            self._child_lost(f"cannot send to it: {e!r}")
+
+    def _read_loop(self) -> None:
+        try:
+            while True:
+                msg = loads(self._from_child.recv_bytes())
+                if "error" in msg:
+                    self._fail(str(msg["error"]))
+                elif "closed" in msg:
+                    self._final(msg["closed"])
+                    return
+        except Exception as e:  # EOF: the child ended without its final message
+            self._child_lost("" if isinstance(e, EOFError) else repr(e))
+
+    def _final(self, st: dict[str, Any]) -> None:
+        s = self.stats
+        s.lines = {Direction.CLIENT: int(st["client"]), Direction.CONTROLLER: int(st["controller"])}
+        s.events, s.gaps = int(st["events"]), int(st["gaps"])
+        s.lines_lost, s.bytes_lost = int(st["lines_lost"]), int(st["bytes_lost"])
+        self.records_written = int(st["records"])
+        self.paths = [Path(p) for p in st["paths"]]
+        self._closed.set()
+
+    def _child_lost(self, why: str) -> None:
+        self._closed.set()
+        if self._said_lost:
+            return
+        self._said_lost = True
+        with contextlib.suppress(Exception):
+            self._proc.join(1.0)
+        detail = f"; {why}" if why else ""
+        self._fail(f"the recorder process ended (exit code {self._proc.exitcode}{detail}); still forwarding, NOT "
+                   f"recording from now on; {self.paths[-1] if self.paths else self.path} is readable up to its "
+                   "last chunk")
+        self._queue.closing = True  # from now on submit() only counts what is not recorded
+
+    def _fail(self, message: str) -> None:
+        if self._error is None:
+            self._error = message
+            if self.on_error is not None:
+                with contextlib.suppress(Exception):
+                    self.on_error(message)
+            else:
+                print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
+
+
+def _child_main(inbox: Connection, outbox: Connection, path: str, metadata: dict[str, str],
+                options: dict[str, Any]) -> None:
+    """The recorder process: packed records in, one CaptureWriter, errors and the final statistics out."""
+    for name in ("SIGINT", "SIGHUP"):  # they reach the whole process group: the proxy stops us through the pipe
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            with contextlib.suppress(ValueError, OSError):
+                signal.signal(sig, signal.SIG_IGN)
+    lock = threading.Lock()  # the writer thread reports errors while this thread may send
+
+    def send(msg: dict[str, Any]) -> None:
+        with lock, contextlib.suppress(Exception):
+            outbox.send_bytes(dumps(msg))
+
+    try:
+        w = CaptureWriter(path, metadata, on_error=lambda m: send({"error": m}), **options)
+    except CaptureError as e:
+        send({"refused": str(e)})
+        return
+    except Exception as e:
+        send({"refused": f"cannot write {path}: {e!r}"})
+        return
+    send({"opened": [str(p) for p in w.paths]})
+    while True:
+        try:
+            msg = inbox.recv_bytes()
+        except (EOFError, OSError):  # the proxy's process is gone: finish the file
+            break
+        if msg == _END:
+            break
+        for item in unpack(msg):
+            if type(item) is _Attachment:
+                w.add_attachment(item.name, item.media_type, item.data)
+            else:
+                w.submit(item)  # type: ignore[arg-type]
+        while (w.backlog()[0] > _CHILD_BACKLOG or w.backlog()[1] > _CHILD_BACKLOG_BYTES) and w.error is None:
+            time.sleep(0.005)  # the disk is behind: stop reading, so the pipe and then the proxy's queue fill
+    w.close()
+    st = w.stats
+    send({"closed": {"client": st.lines[Direction.CLIENT], "controller": st.lines[Direction.CONTROLLER],
+                     "events": st.events, "gaps": st.gaps, "lines_lost": st.lines_lost, "bytes_lost": st.bytes_lost,
+                     "records": w.records_written, "paths": [str(p) for p in w.paths]}})
