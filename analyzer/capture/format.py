@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 from typing import Any
 
 FORMAT_VERSION = "2"  # 2: MCAP attachments (the cell model, `record --cell`)
@@ -27,6 +28,14 @@ SCHEMA_GAP = "rapidplan.Gap"
 SCHEMA_LOG = "foxglove.Log"
 
 # Attachments (format 2): the cell model's files under this prefix; the cell.yaml itself has MEDIA_CELL.
+# Passive captures (pcap, pcapng) are imported, not read: `check x.pcap` imports it on the fly.
+PCAP_SUFFIXES = (".pcap", ".pcapng", ".cap", ".dmp")
+
+
+def is_pcap_path(path: str | Path) -> bool:
+    return Path(path).suffix.lower() in PCAP_SUFFIXES
+
+
 CELL_PREFIX = "cell/"
 MEDIA_CELL = "application/x-rapidplan-cell+yaml"
 

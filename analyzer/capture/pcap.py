@@ -25,8 +25,6 @@ from dpkt import pcapng as dpcapng
 
 from analyzer.capture.writer import CaptureError
 
-SUFFIXES = (".pcap", ".pcapng", ".cap", ".dmp")
-
 LINKTYPE_IPV4 = 228
 LINKTYPE_IPV6 = 229
 # The link types decoded, by their tcpdump names.
@@ -138,10 +136,6 @@ class PcapInfo:
         if self.first_ns is not None:
             meta["pcap_first_ns"] = str(self.first_ns)
         return meta
-
-
-def is_pcap_path(path: str | Path) -> bool:
-    return Path(path).suffix.lower() in SUFFIXES
 
 
 class _Walker:

@@ -31,7 +31,14 @@ from pathlib import Path
 import zstandard
 
 from analyzer.capture import codec
-from analyzer.capture.format import METADATA_NAME, PROFILE, TOPIC_CONNECTIONS, TOPIC_GAPS, TOPIC_LINES
+from analyzer.capture.format import (
+    METADATA_NAME,
+    PROFILE,
+    TOPIC_CONNECTIONS,
+    TOPIC_GAPS,
+    TOPIC_LINES,
+    is_pcap_path,
+)
 from analyzer.capture.writer import CaptureError
 from analyzer.protocol.records import Record
 
@@ -93,7 +100,6 @@ def resolve_capture_paths(arg: str) -> list[Path]:
     .pcapng file is imported on the fly (analyzer.capture.pcapimport)."""
     p = Path(arg)
     if p.is_file():
-        from analyzer.capture.pcap import is_pcap_path
 
         if is_pcap_path(p):  # a passive capture: imported into a temporary MCAP capture, removed at exit
             from analyzer.capture.pcapimport import imported_on_the_fly

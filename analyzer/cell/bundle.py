@@ -7,8 +7,10 @@ import hashlib
 import os
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
+from typing import TYPE_CHECKING
 
-from analyzer.cell.cell import Cell
+if TYPE_CHECKING:  # a bundle is read and unpacked without pinocchio: `check` of a capture without a cell
+    from analyzer.cell.cell import Cell
 
 
 @dataclass(frozen=True)

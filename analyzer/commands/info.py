@@ -23,7 +23,6 @@ def _topic(text: bytes) -> str | None:
     return None
 
 
-_PCAP_SUFFIXES = (".pcap", ".pcapng", ".cap", ".dmp")
 
 
 def info(capture: Annotated[str, typer.Argument(help="a capture file, a directory or a glob of rotated files")]) -> None:
@@ -41,6 +40,7 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
         read_records,
         resolve_capture_paths,
     )
+    from analyzer.capture.format import is_pcap_path
 
     try:
         paths = resolve_capture_paths(capture)
@@ -79,7 +79,7 @@ def info(capture: Annotated[str, typer.Argument(help="a capture file, a director
     echo = _echo
     pcap = m.get("source") == "pcap"
     if pcap:  # a passive capture: say so, and what the capture itself reported
-        echo(f"files: 1\n  {capture} (imported)" if capture.lower().endswith(_PCAP_SUFFIXES)
+        echo(f"files: 1\n  {capture} (imported)" if is_pcap_path(capture)
              else f"files: {len(paths)}" + "".join(f"\n  {p}" for p in paths))
         echo(
             f"source: pcap {m.get('pcap_file', '?')} ({m.get('pcap_format', '?')}, link {m.get('pcap_link_type', '?')}"
