@@ -84,3 +84,17 @@ def test_rules_and_explain() -> None:
     r = cli("explain", "RP205")
     assert "> {topic: LoadProject" in r.stdout
     assert cli("explain", "RP999").returncode == 2
+
+
+def test_check_json_of_a_capture_without_a_cell_loads_no_heavy_library() -> None:
+    """CI runs `check --format json` per capture: start-up is its cost. pinocchio/coal (the cell model), dpkt
+    (pcap) and pandas (the text report's tables) are loaded only when the command needs them."""
+    import subprocess
+    import sys
+
+    code = ("import sys, runpy; sys.argv = ['rapidplan-analyzer', 'check', 'captures/golden/clean.mcap', "
+            "'--format', 'json']\ntry:\n    runpy.run_module('analyzer', run_name='__main__')\nexcept SystemExit:\n"
+            "    pass\nprint('LOADED:' + ' '.join(m for m in ('pinocchio', 'coal', 'dpkt', 'pandas', 'numpy') "
+            "if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.stdout.strip().splitlines()[-1] == "LOADED:", proc.stdout[-500:] + proc.stderr
