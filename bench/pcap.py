@@ -8,7 +8,8 @@ Then, each in a fresh process:
   pcap, lines/s, peak RSS;
 - baseline: `tshark -r FILE -q -z follow,tcp,raw,N` for every stream in one pass (what a support engineer runs
   to see the bytes), output discarded.
-`ratio_vs_tshark` = tshark's seconds / ours (above 1: we are faster). A slow machine: when a first run of 1/20
+`ratio_vs_tshark` = tshark's seconds / ours (above 1: we are faster). `thread_writer_*`: ours again with the MCAP
+writer on a thread of the importing process (RAPIDPLAN_RECORDER=thread), the baseline of giving it a process. A slow machine: when a first run of 1/20
 of the lines says ours would take over 8 minutes, the run is scaled down and `scaled_down_from` says so.
 The last line is one JSON object.
 """
@@ -104,16 +105,23 @@ def child_import(pcap: str, out: str) -> None:
     t = time.perf_counter()
     res = import_pcap(pcap, out)
     dt = time.perf_counter() - t
-    cpu = time.process_time()
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    # the MCAP writer may run in a child process (a big pcap): its CPU and memory count too
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = time.process_time() + kids.ru_utime + kids.ru_stime
+    rss = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss + kids.ru_maxrss) / 1024  # both peaks: an upper bound
     lines = sum(res.lines.values())
     print(json.dumps({"seconds": dt, "cpu_s": cpu, "lines": lines, "rss_mb": rss, "gaps": res.gaps,
                       "core": "compiled" if native.is_compiled(framer) else "pure"}))
 
 
-def _ours(pcap: Path, out: Path) -> dict[str, float]:
+def _ours(pcap: Path, out: Path, recorder: str = "") -> dict[str, float]:
+    """`recorder="thread"`: the MCAP writer on a thread of the importing process (RAPIDPLAN_RECORDER), as before
+    it got a process of its own: the baseline of that change, measured in the same run."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    if recorder:
+        env["RAPIDPLAN_RECORDER"] = recorder
     r = subprocess.run([sys.executable, __file__, "--child", str(pcap), str(out)], capture_output=True, text=True,
-                       check=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+                       check=True, env=env)
     doc: dict[str, float] = json.loads(r.stdout.strip().splitlines()[-1])
     return doc
 
@@ -155,12 +163,16 @@ def main(argv: list[str]) -> int:
         size_mb = pcap.stat().st_size / 1e6
         ours = _ours(pcap, tmp / "bench.mcap")
         (tmp / "bench.mcap").unlink()
+        thread = _ours(pcap, tmp / "bench-thread.mcap", "thread")
+        (tmp / "bench-thread.mcap").unlink()
         theirs = _tshark(tshark, pcap, 4) if tshark else None
         fig: dict[str, object] = {
             "bench": "pcap", "lines": lines, "pcap_mb": round(size_mb, 1), "core": ours["core"],
             "seconds": round(ours["seconds"], 2), "cpu_s": round(ours["cpu_s"], 2),
             "mb_per_s": round(size_mb / ours["seconds"], 2), "lines_per_s": round(lines / ours["seconds"]),
             "peak_rss_mb": round(ours["rss_mb"], 1),
+            "thread_writer_seconds": round(thread["seconds"], 2), "thread_writer_cpu_s": round(thread["cpu_s"], 2),
+            "speedup_vs_thread_writer": round(thread["seconds"] / ours["seconds"], 3),
         }
         if theirs is not None:
             fig.update({

@@ -56,13 +56,13 @@ def echo_port() -> Iterator[int]:
     srv.close()
 
 
-def _start(tmp: Path, up: int, *extra: str) -> tuple[subprocess.Popen[str], int]:
+def _start(tmp: Path, up: int, *extra: str, env: dict[str, str] | None = None) -> tuple[subprocess.Popen[str], int]:
     port = _free_port()
     proc = subprocess.Popen(
         [sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{port}",
          "--upstream", f"127.0.0.1:{up}", "--no-live", *extra],
         cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        env={**os.environ, "PYTHONPATH": str(ROOT), **(env or {})},
     )
     deadline = time.monotonic() + 10
     while time.monotonic() < deadline:
@@ -111,8 +111,11 @@ def test_sigterm_finishes_cleanly_and_export_raw_is_exact(tmp_path: Path, echo_p
     assert res.returncode == 0 and (tmp_path / "t.lines.csv").exists()
 
 
-def test_sigkill_leaves_a_readable_capture(tmp_path: Path, echo_port: int) -> None:
-    proc, port = _start(tmp_path, echo_port, "--out", "k.mcap")
+@pytest.mark.parametrize("recorder", ["process", "thread"])
+def test_sigkill_leaves_a_readable_capture(tmp_path: Path, echo_port: int, recorder: str) -> None:
+    """The writer's own process (the default) outlives a killed proxy and finishes the file; a writer thread
+    (RAPIDPLAN_RECORDER=thread) dies with it, and the file reads up to its last chunk."""
+    proc, port = _start(tmp_path, echo_port, "--out", "k.mcap", env={"RAPIDPLAN_RECORDER": recorder})
     lines = [f"{{topic: GetMode, id: {i}}}\r\n".encode() for i in range(200)]
     with socket.create_connection(("127.0.0.1", port)) as s:
         for ln in lines:
@@ -123,9 +126,14 @@ def test_sigkill_leaves_a_readable_capture(tmp_path: Path, echo_port: int) -> No
         s.recv(100)
         proc.kill()
         proc.wait(5)
-    report = ReadReport()
-    recs = [r for r in read_records([tmp_path / "k.mcap"], report) if isinstance(r, LineRecord)]
-    assert report.incomplete
+    deadline = time.monotonic() + (20 if recorder == "process" else 0)
+    while True:
+        report = ReadReport()
+        recs = [r for r in read_records([tmp_path / "k.mcap"], report) if isinstance(r, LineRecord)]
+        if not report.incomplete or time.monotonic() >= deadline:
+            break
+        time.sleep(0.2)
+    assert report.incomplete is (recorder == "thread")
     client = [r.line.wire for r in recs if r.direction is Direction.CLIENT and r.connection == 2]
     assert client[:200] == lines
 

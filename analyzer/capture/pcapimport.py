@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from analyzer.capture import pcap, tcp
-from analyzer.capture.writer import CaptureError, CaptureWriter
+from analyzer.capture.writer import CaptureError, Recording
 from analyzer.protocol.framer import LineFramer
 from analyzer.protocol.records import (
     MIDSTREAM,
@@ -41,6 +41,7 @@ from analyzer.protocol.records import (
     Record,
 )
 
+_PROCESS_BYTES = 16 * 1024 * 1024
 WELL_KNOWN_PORT = 9999  # the RapidPlan controller's API port
 _BACKLOG_RECORDS = 20_000
 _BACKLOG_BYTES = 16 * 1024 * 1024
@@ -163,9 +164,12 @@ def import_pcap(
         if on_note is not None:
             on_note(text)
 
-    writer = CaptureWriter(out, meta)
+    from analyzer.capture.writerprocess import open_recording
+
+    # A big pcap's MCAP is written by a process of its own: decoding and writing then share two cores. A small one
+    # (`check x.pcap` imports on the fly) is not worth a process start.
     errors: list[str] = []
-    writer.on_error = errors.append
+    writer = open_recording(out, meta, process=path.stat().st_size > _PROCESS_BYTES, on_error=errors.append)
     imp = _Importer(writer, side, result, note)
     r = tcp.Reassembler(max_buffer=max_buffer)
     try:
@@ -187,7 +191,7 @@ def import_pcap(
 
 
 class _Importer:
-    def __init__(self, writer: CaptureWriter, side: ControllerSide, result: ImportResult,
+    def __init__(self, writer: Recording, side: ControllerSide, result: ImportResult,
                  note: Callable[[str], None]) -> None:
         self.writer = writer
         self.side = side

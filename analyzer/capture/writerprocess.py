@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing
+import os
 import signal
 import struct
 import sys
@@ -39,10 +40,11 @@ from typing import Any
 from orjson import dumps, loads
 
 from analyzer.capture import codec
-from analyzer.capture.writer import CaptureError, CaptureWriter, RecordQueue, WriterStats
+from analyzer.capture.writer import CaptureError, CaptureWriter, Recording, RecordQueue, WriterStats
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, Record
 
+RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
 _MAX_BATCH = 4096  # records per pipe message at most
 _SLICE = 256  # records packed between voluntary GIL releases of the sender
@@ -58,6 +60,20 @@ _OTHER = struct.Struct("<BqI")
 _ATTACHMENT = struct.Struct("<BIII")
 _TERMINATORS = list(Terminator)
 _END = b""
+
+
+def open_recording(path: Path | str, metadata: Mapping[str, str], *, process: bool = True,
+                   on_fallback: Callable[[str], None] | None = None, **options: Any) -> Recording:
+    """The capture writer: in a process of its own when `process` (and RAPIDPLAN_RECORDER is not "thread"),
+    else, or where a process cannot start (`on_fallback` hears why), a thread of this one. Raises CaptureError
+    (one line) when the output cannot be written."""
+    if process and os.environ.get(RECORDER_ENV) != "thread":
+        try:
+            return WriterProcess(path, metadata, **options)
+        except RecorderStartError as e:
+            if on_fallback is not None:
+                on_fallback(str(e))
+    return CaptureWriter(path, metadata, **options)
 
 
 class RecorderStartError(Exception):

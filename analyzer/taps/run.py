@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from analyzer.capture.writer import CaptureWriter, Recording, metadata_for
+from analyzer.capture.writer import Recording, metadata_for
 from analyzer.protocol.records import Direction
 from analyzer.proxy.console import ConsoleOut, LiveView, PlainLog, Repeats
 from analyzer.proxy.server import Network, Proxy, ProxyStats
@@ -141,9 +141,6 @@ async def record_session(
     )
 
 
-RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write the capture from a thread of this process (to compare)
-
-
 def open_writer(
     out: Path, listen: str, upstream: str, rotate_bytes: int | None, rotate_seconds: float | None,
     reserve_bytes: int | None = None, overwrite: bool = False, unique: bool = False,
@@ -159,19 +156,16 @@ def open_writer(
     # client_source: whether the controller saw each client's own address (RP218 reads it)
     meta = metadata_for(listen, upstream, client_source="per-client" if per_client_source else "shared",
                         **(extra_metadata or {}))
-    options: dict[str, Any] = dict(rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds,
-                                   reserve_bytes=RESERVE_BYTES if reserve_bytes is None else reserve_bytes,
-                                   overwrite=overwrite, unique=unique)
-    if os.environ.get(RECORDER_ENV) != "thread":
-        from analyzer.capture.writerprocess import RecorderStartError, WriterProcess
+    from analyzer.capture.writerprocess import open_recording
 
-        try:
-            return WriterProcess(out, meta, **options)
-        except RecorderStartError as e:
-            (say or (lambda m: print(m, file=sys.stderr)))(
-                f"rapidplan-analyzer: warning: {e}; recording from a thread of this process instead (forwarding "
-                "latency is higher)")
-    return CaptureWriter(out, meta, **options)
+    def fallback(why: str) -> None:
+        (say or (lambda m: print(m, file=sys.stderr)))(
+            f"rapidplan-analyzer: warning: {why}; recording from a thread of this process instead (forwarding "
+            "latency is higher)")
+
+    return open_recording(out, meta, on_fallback=fallback, rotate_bytes=rotate_bytes, rotate_seconds=rotate_seconds,
+                          reserve_bytes=RESERVE_BYTES if reserve_bytes is None else reserve_bytes,
+                          overwrite=overwrite, unique=unique)
 
 
 def run_record(
