@@ -292,3 +292,63 @@ def test_check_capture_spec_diff_in_the_same_pass_equals_spec_diff() -> None:
         assert one.spec_diff is not None
         assert one.spec_diff.to_json() == spec_diff(paths, spec).to_json()
         assert one.first_ns is not None and one.last_ns is not None and one.last_ns >= one.first_ns
+
+
+def _site_capture(path: Path) -> Path:
+    """A Move at speed 1.5, over rules/' inferred range and within what this site's overlay says it accepts."""
+    from analyzer.checks.script import Script, write_capture
+
+    s = Script().open(1)
+    s.client(1, "{data: {project_name: demo}, topic: LoadProject, id: 1}")
+    s.controller(1, "{topic: LoadProject, type: Response, id: 1, code: 0}")
+    s.client(1, "{data: {robot_name: robot1, speed: 1.5, target: home}, topic: Move, id: 2}")
+    s.controller(1, "{topic: GetMode, type: Response, id: 2, code: 1004, msg: refused}")
+    return write_capture(path, s.close(1).records)
+
+
+def test_batch_rules_overlay_judges_every_capture_with_it_and_keys_the_cache(tmp_path: Path) -> None:
+    _site_capture(tmp_path / "site.mcap")
+    overlay = tmp_path / "site.yaml"
+    overlay.write_text("rapidplan_rules_overlay: 1\nfacts: [{topic: Move, key: speed, range: [0.01, 2.0]}]\n")
+    out = str(tmp_path / "out")
+
+    def codes() -> set[str]:
+        return set(pd.read_parquet(tmp_path / "out" / "findings")["code"])
+
+    res = _batch(str(tmp_path / "site.mcap"), "--out", out, "--workers", "1", cwd=tmp_path)
+    assert "RP111" in codes(), res.stderr
+    plain = _check_json(str(tmp_path / "site.mcap"), None)
+    res = _batch(str(tmp_path / "site.mcap"), "--out", out, "--workers", "1", "--rules-overlay", str(overlay),
+                 cwd=tmp_path)
+    assert "(1 checked, 0 already checked)" in res.stdout, res.stdout + res.stderr  # another key: checked again
+    assert "RP111" not in codes()
+    caps = pd.read_parquet(tmp_path / "out" / "captures.parquet")
+    assert re.fullmatch(r"site\.yaml@[0-9a-f]{12}", caps["overlay"].iloc[0]), caps["overlay"].iloc[0]
+    assert {f["code"] for f in plain["findings"]} - codes() == {"RP111"}  # the overlay's one difference
+    res = _batch(str(tmp_path / "site.mcap"), "--out", out, "--workers", "1", "--rules-overlay", str(overlay),
+                 cwd=tmp_path)
+    assert "(0 checked, 1 already checked)" in res.stdout, res.stdout
+    overlay.write_text("rapidplan_rules_overlay: 1\nfacts: [{topic: Move, key: speed, range: [0.01, 1.0]}]\n")
+    res = _batch(str(tmp_path / "site.mcap"), "--out", out, "--workers", "1", "--rules-overlay", str(overlay),
+                 cwd=tmp_path)
+    assert "(1 checked, 0 already checked)" in res.stdout, res.stdout  # an edited overlay re-judges
+    assert "RP111" in codes()
+
+    overlay.write_text("rapidplan_rules_overlay: 1\nfacts: [{topic: Move, key: speed, range: fast}]\n")
+    res = _batch(str(tmp_path / "site.mcap"), "--out", out, "--rules-overlay", str(overlay), cwd=tmp_path)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "facts[0].range" in res.stderr, res.stderr
+
+
+def test_a_pcap_in_an_upload_directory_is_imported_and_checked(tmp_path: Path) -> None:
+    import dpkt
+    from test_pcap_formats import _frame, conversation, write_pcap
+
+    (tmp_path / "up").mkdir()
+    eth = dpkt.pcap.DLT_EN10MB
+    write_pcap(tmp_path / "up" / "cell7.pcap", eth, [_frame(eth, p) for p in conversation()])
+    shutil.copy(GOLDEN / "clean.mcap", tmp_path / "up" / "clean.mcap")
+    res = _batch(str(tmp_path / "up"), "--out", str(tmp_path / "out"), "--workers", "1", cwd=tmp_path)
+    assert "2 captures (2 checked" in res.stdout, res.stdout + res.stderr
+    caps = pd.read_parquet(tmp_path / "out" / "captures.parquet")
+    row = caps[caps["capture"].str.endswith("cell7.pcap")].iloc[0]
+    assert row["verdict"] == "pass" and row["lines"] == 4, row.to_dict()

@@ -146,8 +146,10 @@ def import_pcap(
     extra_metadata: Mapping[str, str] | None = None,
     max_buffer: int = tcp.MAX_BUFFER,
     on_note: Callable[[str], None] | None = None,
+    writer_process: bool | None = None,
 ) -> ImportResult:
-    """Import `path` into the MCAP capture `out`. Raises CaptureError (one line naming the file) on bad input."""
+    """Import `path` into the MCAP capture `out`. Raises CaptureError (one line naming the file) on bad input.
+    `writer_process`: write the MCAP from a process of its own (default: when the pcap is big)."""
     path = Path(path)
     side = side or ControllerSide()
     info = pcap.scan(path)
@@ -169,7 +171,9 @@ def import_pcap(
     # A big pcap's MCAP is written by a process of its own: decoding and writing then share two cores. A small one
     # (`check x.pcap` imports on the fly) is not worth a process start.
     errors: list[str] = []
-    writer = open_recording(out, meta, process=path.stat().st_size > _PROCESS_BYTES, on_error=errors.append)
+    if writer_process is None:
+        writer_process = path.stat().st_size > _PROCESS_BYTES
+    writer = open_recording(out, meta, process=writer_process, on_error=errors.append)
     imp = _Importer(writer, side, result, note)
     r = tcp.Reassembler(max_buffer=max_buffer)
     try:

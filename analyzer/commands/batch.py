@@ -5,7 +5,7 @@ from typing import Annotated
 
 import typer
 
-from analyzer.commands import fail
+from analyzer.commands import RULES_OVERLAY_HELP, fail, load_rules
 
 
 def batch(
@@ -18,6 +18,8 @@ def batch(
                                                 "(default: one per core)")] = None,
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="tcp://HOST:PORT of a running Dask "
                                                   "scheduler (its workers must see the capture paths)")] = None,
+    rules_overlay: Annotated[Path | None, typer.Option("--rules-overlay", help=RULES_OVERLAY_HELP + "; every "
+                                                       "capture of the batch is judged with it")] = None,
 ) -> None:
     """Check many captures as Dask tasks into a Parquet dataset and one fleet page. Exit 0: every capture
     passed; 1: a capture has an error finding or could not be read; 2: bad arguments. See docs/fleet.md."""
@@ -31,12 +33,14 @@ def batch(
         fail(f"--out {out}: not a directory")
     if cell_map is not None and not cell_map.is_file():
         fail(f"--cell-map {cell_map}: no such file")
+    if rules_overlay is not None:
+        load_rules(rules_overlay)  # a missing or malformed overlay: one line, exit 2, before any worker starts
     from analyzer.fleet.inputs import FleetInputError
     from analyzer.fleet.run import run_batch
     from analyzer.protocol.spec import SpecError
 
     try:
-        s = run_batch(paths, out, cell_map, workers, scheduler)
+        s = run_batch(paths, out, cell_map, workers, scheduler, overlay_path=rules_overlay)
     except (FleetInputError, SpecError) as e:
         fail(str(e))
     except OSError as e:  # the scheduler cannot be reached, DIR cannot be written

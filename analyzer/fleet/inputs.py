@@ -3,7 +3,7 @@
 A rotated set (`<stem>-001.mcap`, `<stem>-002.mcap`, ... written by `record --rotate-*`) is one capture: files of
 one directory group when their names say so *and* their metadata agrees (same `session_start`, `part` equal to
 the number in the name), so two sessions that happen to share a stem stay apart. Directories are searched
-recursively for `*.mcap`; a file named on the command line is taken whatever its suffix.
+recursively for `*.mcap` and pcap files (`*.pcap`, `*.pcapng`, ...: imported by the task); a file named on the command line is taken whatever its suffix.
 
 Also here: the facts a cached result is keyed by (content hash, rules version, cell fingerprint) and the cell
 map (`--cell-map`: cell id -> cell.yaml).
@@ -21,6 +21,7 @@ from pathlib import Path
 
 import yaml
 
+from analyzer.capture.format import is_pcap_path
 from analyzer.capture.reader import read_metadata
 from analyzer.capture.writer import CaptureError
 
@@ -60,10 +61,10 @@ def _files(args: Sequence[str]) -> list[Path]:
         p = Path(arg)
         if p.is_file():
             out.append(p)
-        elif p.is_dir():
-            found = sorted(x for x in p.rglob("*.mcap") if x.is_file())
+        elif p.is_dir():  # MCAP captures, and passive ones (pcap, pcapng: imported by the task)
+            found = sorted(x for x in p.rglob("*") if x.is_file() and (x.suffix == ".mcap" or is_pcap_path(x)))
             if not found:
-                raise FleetInputError(f"{arg}: directory holds no .mcap file")
+                raise FleetInputError(f"{arg}: directory holds no .mcap or .pcap file")
             out.extend(found)
         elif glob.has_magic(arg):
             found = sorted(Path(x) for x in glob.glob(arg, recursive=True) if Path(x).is_file())
@@ -83,6 +84,8 @@ def _files(args: Sequence[str]) -> list[Path]:
 
 
 def _meta(path: Path) -> dict[str, str]:
+    if is_pcap_path(path):  # a passive capture has no metadata of ours: no site, no cell id
+        return {}
     try:
         return read_metadata([path])[0]
     except CaptureError:  # not an MCAP file at all: a capture of its own, whose check says why
@@ -150,6 +153,12 @@ def cell_fingerprint(cell: Path) -> str:
         if f.is_file() and f.suffix.lower() in _CELL_FILES and f != cell and f.stat().st_size < 64 * 1024 * 1024:
             h.update(str(f.relative_to(cell.parent)).encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:16]
+
+
+def overlay_version(path: Path) -> str:
+    """The overlay column and its part of the key: the file's name and a hash of its bytes, so an edited overlay
+    re-checks every capture and the rows say which one judged them."""
+    return f"{path.name}@{hashlib.sha256(path.read_bytes()).hexdigest()[:12]}"
 
 
 def result_key(content: str, tool: str, rules: str, overlay: str, cell: str) -> str:

@@ -29,6 +29,7 @@ from analyzer.fleet.inputs import (
     content_hash,
     discover,
     load_cell_map,
+    overlay_version,
     result_key,
     rules_version,
 )
@@ -83,7 +84,7 @@ def run_batch(
     workers: int | None = None,
     scheduler: str | None = None,
     echo: Echo | None = None,
-    overlay: str = "",
+    overlay_path: Path | None = None,
 ) -> BatchSummary:
     """Check every capture named by `args` into `out_dir`; raises FleetInputError for bad arguments."""
     from analyzer.protocol.spec import load_spec
@@ -94,7 +95,8 @@ def run_batch(
     now = datetime.now(UTC)
     inputs = discover(args)
     cells = load_cell_map(cell_map) if cell_map is not None else {}
-    spec = load_spec()
+    spec = load_spec(None, overlay_path)  # a bad overlay fails here, once, before any task
+    overlay = overlay_version(overlay_path) if overlay_path is not None else ""
     tool = analyzer.__version__
     rules = rules_version(spec.source_dir, spec.version)
     store = Store(out_dir)
@@ -137,7 +139,8 @@ def run_batch(
 
     say(f"batch: {len(plan)} captures, {summary.reused} already checked, {len(todo)} to check")
     if todo:
-        _run_tasks(todo, store, rows, prev, summary, batch_id, now, out_dir, overlay, workers, scheduler, say,
+        _run_tasks(todo, store, rows, prev, summary, batch_id, now, out_dir, overlay,
+                   str(overlay_path.resolve()) if overlay_path is not None else None, workers, scheduler, say,
                    tool, rules)
     for r in rows.values():
         if r.get("seen_in_batch") != batch_id:
@@ -205,7 +208,8 @@ def _copy(store: Store, src: dict[str, Any], p: _Planned, rows: dict[str, dict[s
 
 def _run_tasks(todo: dict[str, list[_Planned]], store: Store, rows: dict[str, dict[str, Any]],
                prev: dict[str, dict[str, Any]], summary: BatchSummary, batch_id: str, now: datetime, out_dir: Path,
-               overlay: str, workers: int | None, scheduler: str | None, say: Echo, tool: str, rules: str) -> None:
+               overlay: str, overlay_file: str | None, workers: int | None, scheduler: str | None, say: Echo,
+               tool: str, rules: str) -> None:
     from distributed import Client, as_completed
 
     cluster = None
@@ -235,7 +239,7 @@ def _run_tasks(todo: dict[str, list[_Planned]], store: Store, rows: dict[str, di
         futures = {}
         for key, planned in todo.items():
             p = planned[0]
-            job = Job(p.capture.name, p.capture.paths, str(p.cell) if p.cell is not None else None)
+            job = Job(p.capture.name, p.capture.paths, str(p.cell) if p.cell is not None else None, overlay_file)
             futures[client.submit(run_task, job, key=f"check-{key}", pure=False)] = key
         progress = _Progress(len(futures), say)
         warned = False

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import os
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +27,7 @@ class Job:
     name: str
     paths: tuple[str, ...]
     cell: str | None = None  # the cell file for this capture's cell id, from the cell map
+    overlay: str | None = None  # the site's rules overlay (batch --rules-overlay), a path the worker can read
 
 
 @dataclass(slots=True)
@@ -46,12 +48,12 @@ class Outcome:
     retry: bool = False  # our failure, not the capture's: not kept as a result, the next batch tries again
 
 
-@functools.lru_cache(maxsize=1)
-def _spec() -> Any:
+@functools.lru_cache(maxsize=4)
+def _spec(overlay: str | None, mtime_ns: int) -> Any:
     from analyzer.checks.registry import verify_registry
     from analyzer.protocol.spec import load_spec
 
-    spec = load_spec()
+    spec = load_spec(None, Path(overlay) if overlay is not None else None)
     verify_registry(spec)
     return spec
 
@@ -104,13 +106,19 @@ def run(job: Job) -> Outcome:
 
 
 def _check(job: Job, out: Outcome) -> Outcome:
+    from analyzer.capture.format import is_pcap_path
     from analyzer.capture.writer import CaptureError
     from analyzer.checks.config import load_config
     from analyzer.checks.output import to_json
     from analyzer.checks.run import check_capture
     from analyzer.protocol.spec import SpecError
 
-    spec = _spec()
+    try:
+        spec = _spec(job.overlay, Path(job.overlay).stat().st_mtime_ns if job.overlay is not None else 0)
+    except (SpecError, OSError) as e:
+        out.error = f"--rules-overlay: {e}"
+        out.retry = True  # the overlay, not the capture: fixed, it is checked again
+        return out
     out.rules_version = rules_version(spec.source_dir, spec.version)
     cell = None
     if job.cell is not None:
@@ -123,15 +131,21 @@ def _check(job: Job, out: Outcome) -> Outcome:
             out.retry = True  # the cell map's file, not the capture: fixed, it is checked again
             return out
     cfg = load_config(None).with_options(None, None, False)  # what `check` runs with no option given
-    try:
-        result = check_capture([Path(p) for p in job.paths], spec, cfg, job.name, session=False, cell=cell,
-                               spec_diff=True)
-    except (CaptureError, SpecError) as e:
-        out.error = str(e)
-        return out
-    except OSError as e:
-        out.error = f"{job.name}: cannot read ({e.strerror or e})"
-        return out
+    with tempfile.TemporaryDirectory(prefix="rapidplan-batch-") as tmp:
+        try:
+            paths = [Path(p) for p in job.paths]
+            if len(paths) == 1 and is_pcap_path(paths[0]):  # a passive capture: imported here, removed after
+                from analyzer.capture.pcapimport import import_pcap
+
+                import_pcap(paths[0], Path(tmp) / "imported.mcap", writer_process=False)  # the cores are busy
+                paths = [Path(tmp) / "imported.mcap"]
+            result = check_capture(paths, spec, cfg, job.name, session=False, cell=cell, spec_diff=True)
+        except (CaptureError, SpecError) as e:
+            out.error = str(e)
+            return out
+        except OSError as e:
+            out.error = f"{job.name}: cannot read ({e.strerror or e})"
+            return out
     out.doc = to_json(result)
     out.problems = list(result.problems)
     out.first_ns, out.last_ns = result.first_ns, result.last_ns
