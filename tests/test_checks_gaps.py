@@ -176,3 +176,11 @@ def test_both_directions_lost_in_a_pipeline(spec: ApiSpec) -> None:
         s.controller(1, rep(i))
     s.close(1)
     assert codes(run(spec, s)) == ["RP502", "RP502", "RP502"]
+
+
+def test_a_hole_in_a_stream_is_said_in_bytes_not_as_lost_lines(spec: ApiSpec) -> None:
+    s = Script().open(1).client(1, req(1)).controller(1, rep(1))
+    s.gap(1, Direction.CLIENT, lines=0, nbytes=40)
+    gap = [f for f in run(spec, s.close(1)) if f.code == "RP502"]
+    assert len(gap) == 1 and "lacks 40 bytes of the client stream of connection 1" in gap[0].message
+    assert "lost 0" not in gap[0].message

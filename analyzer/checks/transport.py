@@ -42,9 +42,15 @@ def connection_reset(ctx: Context, seen: ConnectionSeen) -> None:
 
 @rule("capture-gap", "gap")
 def capture_gap(ctx: Context, g: GapRecord) -> None:
-    what = f"{g.direction.value} lines" if g.direction is not None else "connection events"
-    ctx.emit("capture-gap", f"the recorder lost {g.lines_lost} {what} ({g.bytes_lost} bytes) of connection "
-             f"{g.connection}: {g.reason}; findings around here are unreliable", connection=g.connection,
+    if g.lines_lost == 0 and g.bytes_lost > 0 and g.direction is not None:  # a hole in a stream (a pcap's)
+        message = (f"the capture lacks {g.bytes_lost} bytes of the {g.direction.value} stream of connection "
+                   f"{g.connection}: {g.reason}; the lines they cut are not judged, findings around here are "
+                   "unreliable")
+    else:
+        what = f"{g.direction.value} lines" if g.direction is not None else "connection events"
+        message = (f"the recorder lost {g.lines_lost} {what} ({g.bytes_lost} bytes) of connection {g.connection}: "
+                   f"{g.reason}; findings around here are unreliable")
+    ctx.emit("capture-gap", message, connection=g.connection,
              direction=g.direction.value if g.direction is not None else None, time_ns=g.time_ns,
              confidence=Confidence.DOCUMENTED, key=g.reason)
 
