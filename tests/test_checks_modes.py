@@ -8,7 +8,6 @@ from typing import Any
 
 import pytest
 
-import analyzer.checks.modes  # noqa: F401  (registers the RP3xx units even before the registry lists them)
 from analyzer.capture.reader import read_records
 from analyzer.checks import CheckConfig, Checker
 from analyzer.checks.config import Thresholds
@@ -310,6 +309,6 @@ def test_rp307_keeps_nothing_open_once_moves_complete(spec: ApiSpec) -> None:
     s, _ = _interleaved(3, n=400)
     ch = Checker(spec)
     ch.feed_all(s.records)
-    tracker = ch.ctx.state["analyzer.checks.modes"]
+    tracker = ch.ctx.state["analyzer.checks.robots"]
     assert tracker.open_cmds == {}
     assert all(not cmds for cmds in tracker.open_by_robot.values())

@@ -5,7 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from analyzer.protocol.spec import API_FILE, CATALOG_FILE, ApiSpec, Confidence, SpecError, load_spec
+from analyzer.protocol.loader import API_FILE, CATALOG_FILE
+from analyzer.protocol.spec import ApiSpec, Confidence, SpecError, load_spec
 from tests.conftest import ROOT
 
 SEED_TOPICS = [

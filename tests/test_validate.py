@@ -53,7 +53,8 @@ def test_the_request_limit_comes_from_rules_not_the_framer(tmp_path) -> None:  #
     """Edit max_request_bytes in rules/ and the check follows, whatever limit recorded the capture's lines."""
     import yaml
 
-    from analyzer.protocol.spec import API_FILE, CATALOG_FILE, load_spec
+    from analyzer.protocol.loader import API_FILE, CATALOG_FILE
+    from analyzer.protocol.spec import load_spec
     from tests.conftest import ROOT
 
     api = yaml.safe_load((ROOT / "rules" / API_FILE).read_text())

@@ -14,7 +14,8 @@ from tests.conftest import ROOT
 PROBE = """
 import analyzer, sys
 from pathlib import Path
-from analyzer.protocol.spec import default_rules_dir, load_spec
+from analyzer.protocol.loader import default_rules_dir
+from analyzer.protocol.spec import load_spec
 from analyzer.cell import demo_cell_path, load_cell
 assert Path(analyzer.__file__).is_relative_to(Path(sys.argv[1])), analyzer.__file__
 spec = load_spec()

@@ -1,6 +1,7 @@
-"""RP3xx modes and state: the controller's mode and robot state as the REPLIES establish it, per checker run.
+"""The mode tracker and RP301-RP304, RP308, RP309: the controller's mode and robot state as the REPLIES establish
+it, per checker run.
 
-How this works: one `_Tracker` per checker run (found through the rule's `Context`) follows the conversation on
+How this works: one `Tracker` per checker run (found through the rule's `Context`) follows the conversation on
 the `reply` hook. Its state is an `analyzer.protocol.modes.ApiState` -- the one transition table shared with
 the simulator; no second table lives here -- in which every fact the capture has not shown yet is *optimistic*:
 an unknown project counts as loaded, unknown robots as active, connected and under control, and an unknown mode
@@ -23,19 +24,18 @@ took effect at its Response is applied):
 Successes change the state with `apply_success` when they take effect (`effect_at`): at the DelayedResponse when
 the Response announced a seq, else at the Response. A GetMode reply that disagrees with the known mode is RP303
 (FAULT excepted: a fault is a controller event, not history) and the mode becomes what the controller said.
-RP305 needs axis counts, learnt from GetJointConfiguration replies under each preset. RP306 keeps the successful
-non-persistent settings (`Set*` commands with `persisted: false`) per robot (SetUnits per connection); LoadProject
-and UnloadProject (`RESETS_SETTINGS`) mark them lost until reissued; the first accepted move that relies on one
-reports it. RP307 keeps, per robot, when each command was sent and when it completed; a command sent on one
-connection while another connection's command for the same robot was still open is reported.
 
-The tracker is kept per `Context` (the checker's per-run object) in a small bounded table, because rule units
-are plain functions; every unit of this module feeds the same event to the tracker once (memoised by identity).
+Rules that need the tracker's moments rather than only its state (RP305-RP307, analyzer.checks.robots) are its
+`Follower`s, registered with `@follow` and made with each tracker: told at each judged Response (after the state
+is corrected, before the reply's own effect), at each effect and at each DelayedResponse.
+
+The tracker is kept in the `Context` (the checker's per-run object), because rule units are plain functions;
+every unit that asks for it feeds the same event to the tracker once (memoised by identity).
 """
 
 from __future__ import annotations
 
-from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -45,7 +45,6 @@ from analyzer.protocol.events import PendingRequest, ReplyEvent, SeqStatus
 from analyzer.protocol.messages import MOVE_TOPICS, Mode, ReplyKind
 from analyzer.protocol.modes import (
     MODE_TRANSITIONS,
-    RESETS_SETTINGS,
     STATE_COMMANDS,
     ApiState,
     RobotState,
@@ -62,39 +61,43 @@ _MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _NS = 1_000_000_000
 _VERDICTS_MAX = 4096
-_DONE_MAX = 100_000  # finished commands kept per robot for RP307 (those of the last response timeout)
 
 
-class _Cmd:
-    """A robot command's life for RP307: sent, Response seen, completed (Response or DelayedResponse). A plain
-    slots class: one per robot command, and a dataclass __init__ stays interpreted in the compiled core."""
-
-    __slots__ = ("connection", "done_ns", "line", "order", "reported", "sent_ns", "topic")
-
-    def __init__(self, connection: int, line: int, sent_ns: int, done_ns: int | None, topic: str, order: int) -> None:
-        self.connection = connection
-        self.line = line
-        self.sent_ns = sent_ns
-        self.done_ns = done_ns
-        self.topic = topic
-        self.order = order  # when it was judged (its Response), counting from 1
-        self.reported = False
+def finding(symbol: str, message: str, p: PendingRequest, ev: ReplyEvent, confidence: Confidence, key: str,
+            max_severity: Severity | None = None) -> tuple[str, str, dict[str, Any]]:
+    """A finding on request `p`, judged at reply `ev`, as the units pass it to `Context.emit`."""
+    return (symbol, message, {
+        "confidence": confidence, "connection": p.connection, "line": p.line, "direction": "client",
+        "time_ns": p.time_ns, "topic": p.topic, "id": p.id, "evidence": p.text, "key": key,
+        "related_line": ev.line, "related_direction": "controller", "max_severity": max_severity})
 
 
-@dataclass(slots=True)
-class _Setting:
-    name: str
-    connection: int
-    line: int
-    lost_line: int | None = None  # line of the reload after which it was not reissued
-    lost_conn: int | None = None
-    confidence: Confidence = Confidence.DOCUMENTED
+class Follower:
+    """What a follower of the tracker is told; each moment does nothing unless a follower says otherwise."""
+
+    def judged(self, t: Tracker, ev: ReplyEvent, p: PendingRequest, cmd: CommandSpec, args: dict[str, Any],
+               robot: str | None, accepted: bool) -> None:
+        """A Response was judged: the state is as the rules saw it, before the reply's own effect."""
+
+    def applied(self, cmd: CommandSpec, args: dict[str, Any], p: PendingRequest) -> None:
+        """A success took effect (at its Response, or at its DelayedResponse when it announced a seq)."""
+
+    def completed(self, p: PendingRequest, now: int) -> None:
+        """The DelayedResponse of `p` came."""
+
+
+_FOLLOWERS: list[Callable[[Context], Follower | None]] = []
+
+
+def follow(make: Callable[[Context], Follower | None]) -> Callable[[Context], Follower | None]:
+    """Register `make(ctx)`, called with each new tracker; it returns the run's follower, or None for none."""
+    _FOLLOWERS.append(make)
+    return make
 
 
 @dataclass
-class _Tracker:
+class Tracker:
     spec: ApiSpec
-    resp_timeout_ns: int
     delayed_timeout_ns: int
     api: ApiState = field(default_factory=lambda: ApiState(project=_UNKNOWN_PROJECT, others=_OPTIMISTIC))
     mode_known: bool = False
@@ -104,12 +107,8 @@ class _Tracker:
     seq_effects: dict[int, tuple[CommandSpec, dict[str, Any], PendingRequest]] = field(default_factory=dict)
     transitions_open: dict[tuple[int, int], int] = field(default_factory=dict)  # mode-changing requests open
     presets: dict[str, str] = field(default_factory=dict)
-    axes: dict[tuple[str, str], int] = field(default_factory=dict)
-    settings: dict[tuple[str, str | int], _Setting] = field(default_factory=dict)  # (scope, key) -> setting
-    open_by_robot: dict[str, dict[tuple[int, int], _Cmd]] = field(default_factory=dict)  # RP307, see there
-    open_cmds: dict[tuple[int, int], tuple[str, _Cmd]] = field(default_factory=dict)
-    done_cmds: dict[str, deque[_Cmd]] = field(default_factory=dict)
-    cmd_count: int = 0
+    named: set[str] = field(default_factory=set)  # robots a command other than a query was sent for
+    followers: list[Follower] = field(default_factory=list)
     last: ReplyEvent | None = None  # (`object` here fails at import once compiled)
     _verdicts: dict[tuple[str, str | None], str | None] = field(default_factory=dict)  # see _refusal
     _mode_verdicts: dict[str, str | None] = field(default_factory=dict)  # by command name: the mode check alone
@@ -140,10 +139,7 @@ class _Tracker:
 
     def _emit(self, symbol: str, message: str, p: PendingRequest, ev: ReplyEvent, confidence: Confidence,
               key: str, max_severity: Severity | None = None) -> None:
-        self.out.append((symbol, message, {
-            "confidence": confidence, "connection": p.connection, "line": p.line, "direction": "client",
-            "time_ns": p.time_ns, "topic": p.topic, "id": p.id, "evidence": p.text, "key": key,
-            "related_line": ev.line, "related_direction": "controller", "max_severity": max_severity}))
+        self.out.append(finding(symbol, message, p, ev, confidence, key, max_severity))
 
     def _mode_fact_conf(self, mode: Mode) -> Confidence:
         for f in self.spec.modes:
@@ -227,11 +223,10 @@ class _Tracker:
                            f"in {allowed}", p, ev, conf, f"{name}|{mode.value}")
         else:
             self._state_rules(ev, p, cmd, args, robot, accepted)
-        if name == "SetRobotPreset" and robot is not None:
-            self._preset_rule(ev, p, cmd, args, robot)
-        if accepted and name in MOVE_TOPICS and robot is not None:
-            self._settings_rule(ev, p, robot)
-        self._multi_source(ev, p, cmd, robot)
+        if robot is not None and not name.startswith("Get"):
+            self.named.add(robot)
+        for f in self.followers:
+            f.judged(self, ev, p, cmd, args, robot, accepted)
         # --- evidence and effects
         if not accepted:
             self._refusal_evidence(r.code, robot)
@@ -243,11 +238,6 @@ class _Tracker:
             active = r.data.get("active_preset")
             if isinstance(active, str):
                 self.presets[robot] = active
-        elif name in ("GetJointConfiguration", "GetJointAngles") and robot is not None:
-            joints = r.data.get("joints")
-            n = len(joints) if isinstance(joints, list) else (len(r.fields) if r.fields else None)
-            if n and robot in self.presets:
-                self.axes[(robot, self.presets[robot])] = n
         if wrong_mode:
             self.transitions_open.pop((p.connection, p.line), None)
             return
@@ -344,7 +334,8 @@ class _Tracker:
         p = ev.request
         if p is not None:
             self.transitions_open.pop((p.connection, p.line), None)
-            self._complete(p, ev.time_ns)
+            for f in self.followers:
+                f.completed(p, ev.time_ns)
         if eff is not None and ev.reply.code == 0:
             self._apply(*eff)
 
@@ -379,172 +370,28 @@ class _Tracker:
             preset = args.get("preset_name")
             if isinstance(preset, str):
                 self.presets[robot] = preset
-        self._settings_effect(cmd, args, p)
+        for f in self.followers:
+            f.applied(cmd, args, p)
 
-    # ------------------------------------------------------------------------------------------ RP305
+    # ------------------------------------------------------------------------------------------ questions
 
-    def _control_known(self, robot: str) -> bool:
+    def control_known(self, robot: str) -> bool:
+        """Whether RTR is known to hold control of `robot` (not only optimistically assumed to)."""
         if robot in self.acquired:
             return True
         return self.robots_known and self.mode_known and self.api.robot(robot).control
-
-    def _preset_rule(self, ev: ReplyEvent, p: PendingRequest, cmd: CommandSpec, args: dict[str, Any],
-                     robot: str) -> None:
-        new = args.get("preset_name")
-        old = self.presets.get(robot)
-        if not isinstance(new, str) or old is None or new == old:
-            return
-        n_old, n_new = self.axes.get((robot, old)), self.axes.get((robot, new))
-        if n_old is None or n_new is None or n_old == n_new or not self._control_known(robot):
-            return
-        self._emit("preset-axes-change-without-release", f"SetRobotPreset {robot}: {old} ({n_old} axes) -> {new} "
-                   f"({n_new} axes) while RTR holds control; ReleaseControl first, AcquireControl after",
-                   p, ev, min(Confidence.INFERRED, cmd.requires.confidence), f"{robot}|{old}->{new}")
-
-    # ------------------------------------------------------------------------------------------ RP306
-
-    def _is_setting(self, cmd: CommandSpec) -> bool:
-        return (cmd.name.startswith("Set") and cmd.name not in ("SetResponseType", "SetDefaultProject")
-                and not cmd.persisted.value)
-
-    def _settings_effect(self, cmd: CommandSpec, args: dict[str, Any], p: PendingRequest) -> None:
-        name = cmd.name
-        if name in RESETS_SETTINGS:
-            for s in self.settings.values():
-                if s.lost_line is None:
-                    s.lost_line, s.lost_conn = p.line, p.connection
-            return
-        if not self._is_setting(cmd):
-            return
-        robot = args.get("robot_name")
-        if isinstance(robot, str):
-            key: tuple[str, str | int] = (name, robot)
-        elif name == "SetUnits":
-            key = (name, p.connection)
-        else:
-            return
-        self.settings[key] = _Setting(name, p.connection, p.line, confidence=cmd.persisted.confidence)
-
-    def _settings_rule(self, ev: ReplyEvent, p: PendingRequest, robot: str) -> None:
-        for key, s in list(self.settings.items()):
-            if s.lost_line is None or key[1] not in (robot, p.connection):
-                continue
-            if key[0] == "SetUnits" and key[1] != p.connection:
-                continue
-            del self.settings[key]  # reported once per reload
-            what = f"for {robot}" if key[1] == robot else f"on connection {p.connection}"
-            self._emit("setting-lost-after-reload", f"{s.name} {what} (connection {s.connection} line {s.line}) "
-                       f"is not persistent and was not reissued after the reload (connection {s.lost_conn} line "
-                       f"{s.lost_line}); this {p.topic} runs with the default", p, ev,
-                       s.confidence,
-                       f"{s.name}|{key[1]}")
-
-    # ------------------------------------------------------------------------------------------ RP307
-
-    # Per robot, the commands still open (awaiting their DelayedResponse) by request, and the finished ones in the
-    # order they finished. A new command can overlap only an open one or one that finished after it was sent,
-    # so the scan walks the finished ones from the newest and stops at the first that finished before: a few
-    # entries, however busy the cell (a list of every recent command cost most of the RP3xx time).
-
-    def _complete(self, p: PendingRequest, now: int) -> None:
-        key = (p.connection, p.line)
-        found = self.open_cmds.pop(key, None)
-        if found is not None:
-            robot, c = found
-            self.open_by_robot[robot].pop(key, None)
-            c.done_ns = now
-            self._finished(robot, c, now)
-
-    def _finished(self, robot: str, c: _Cmd, now: int) -> None:
-        done = self.done_cmds.get(robot)
-        if done is None:
-            done = self.done_cmds[robot] = deque()
-        if done and (done[-1].done_ns or 0) > now:  # the clock stepped back: keep the order the walk relies on
-            i = len(done)
-            while i > 0 and (done[i - 1].done_ns or 0) > now:
-                i -= 1
-            done.insert(i, c)
-        else:
-            done.append(c)
-        # A finished command overlaps only commands sent before it finished, and their Responses come within
-        # the response timeout: finished ones older than that can never be reported again.
-        settled = now - self.resp_timeout_ns
-        while done and (done[0].done_ns or 0) <= settled:
-            done.popleft()
-        if len(done) > _DONE_MAX:
-            done.popleft()
-
-    def _multi_source(self, ev: ReplyEvent, p: PendingRequest, cmd: CommandSpec, robot: str | None) -> None:
-        if robot is None or cmd.name.startswith("Get"):
-            return
-        now = ev.time_ns
-        open_here = self.open_by_robot.get(robot)
-        if open_here is None:
-            open_here = self.open_by_robot[robot] = {}
-        done = None if (ev.reply.code == 0 and ev.reply.seq is not None) else now
-        self.cmd_count += 1
-        me = _Cmd(p.connection, p.line, p.time_ns, done, cmd.name, self.cmd_count)
-        sent = me.sent_ns
-        stale = now - self.delayed_timeout_ns
-        candidates = []
-        for key, c in list(open_here.items()):
-            if c.sent_ns < stale:  # never completed within the delayed timeout: no longer open
-                del open_here[key]
-                self.open_cmds.pop(key, None)
-            elif c.connection != me.connection:
-                candidates.append(c)
-        finished = self.done_cmds.get(robot)
-        if finished:
-            for c in reversed(finished):
-                if c.done_ns is not None and c.done_ns <= sent:
-                    break
-                if c.connection != me.connection:
-                    candidates.append(c)
-        if candidates:
-            candidates.sort(key=lambda c: c.order)  # in the order they were judged, as the messages name them
-            conf = min(Confidence.INFERRED, cmd.arg("robot_name").confidence)  # type: ignore[union-attr]
-            for c in candidates:
-                self._overlap(ev, p, robot, me, c, conf)
-        if done is None:
-            open_here[(me.connection, me.line)] = me
-            self.open_cmds[(me.connection, me.line)] = (robot, me)
-        else:
-            self._finished(robot, me, now)
-
-    def _overlap(self, ev: ReplyEvent, p: PendingRequest, robot: str, me: _Cmd, c: _Cmd, conf: Confidence) -> None:
-        if c.sent_ns <= me.sent_ns and (c.done_ns is None or c.done_ns > me.sent_ns):
-            later, earlier = me, c
-        elif me.sent_ns < c.sent_ns and (me.done_ns is None or me.done_ns > c.sent_ns):
-            later, earlier = c, me
-        else:
-            return
-        if later.reported:
-            return
-        later.reported = True
-        if later is me:
-            self._emit("unsynchronized-multi-source", f"{me.topic} for {robot} on connection {me.connection} was "
-                       f"sent while {earlier.topic} (connection {earlier.connection} line {earlier.line}) was "
-                       f"still open: the order between them is not deterministic", p, ev, conf,
-                       f"{robot}|{earlier.connection}->{me.connection}")
-        else:
-            self.out.append(("unsynchronized-multi-source", f"{later.topic} for {robot} on connection "
-                             f"{later.connection} was sent while {me.topic} (connection {me.connection} line "
-                             f"{me.line}) was still open: the order between them is not deterministic", {
-                                 "confidence": conf, "connection": later.connection, "line": later.line,
-                                 "direction": "client", "time_ns": later.sent_ns, "topic": later.topic,
-                                 "key": f"{robot}|{me.connection}->{later.connection}"}))
 
 
 # ---------------------------------------------------------------------------------------------- the rule units
 
 
-def _tracker(ctx: Context) -> _Tracker:
-    """This run's tracker, kept in the context (spec-diff reads the mode it follows, too)."""
+def tracker(ctx: Context) -> Tracker:
+    """This run's tracker, kept in the context (spec-diff reads the mode it follows, too), with its followers."""
     t = ctx.state.get(__name__)
     if t is None:
-        th = ctx.config.thresholds
-        t = ctx.state[__name__] = _Tracker(ctx.spec, int(th.response_timeout_s * _NS), int(th.delayed_timeout_s * _NS))
-    assert isinstance(t, _Tracker)
+        t = ctx.state[__name__] = Tracker(ctx.spec, int(ctx.config.thresholds.delayed_timeout_s * _NS))
+        t.followers = [f for f in (make(ctx) for make in _FOLLOWERS) if f is not None]
+    assert isinstance(t, Tracker)
     return t
 
 
@@ -552,7 +399,7 @@ def current_mode(ctx: Context) -> str | None:
     """The controller mode this run follows, once a GetMode reply or a transition has settled it; None while it
     is unknown or a mode change still waits for its DelayedResponse."""
     t = ctx.state.get(__name__)
-    if not isinstance(t, _Tracker) or not t.mode_known or t.transitions_open:
+    if not isinstance(t, Tracker) or not t.mode_known or t.transitions_open:
         return None
     return t.api.mode.value
 
@@ -574,33 +421,30 @@ _VIEW = __name__ + ".view"
 def tracked_state(ctx: Context) -> TrackedState | None:
     """This run's mode and robot state as the RP3xx rules see them; None before the first reply."""
     t = ctx.state.get(__name__)
-    if not isinstance(t, _Tracker):
+    if not isinstance(t, Tracker):
         return None
     # Called after every reply by a viewer: rebuilt only when something it shows may have changed (ApiState is
     # replaced, never mutated; the robot tables only grow by new names).
-    key = (t.mode_known, bool(t.transitions_open), t.robots_known, len(t.open_by_robot), len(t.done_cmds),
-           len(t.acquired), tuple(t.presets.items()))
+    key = (t.mode_known, bool(t.transitions_open), t.robots_known, len(t.named), len(t.acquired),
+           tuple(t.presets.items()))
     cached = ctx.state.get(_VIEW)
     if cached is not None and cached[0] is t.api and cached[1] == key:
         return cached[2]  # type: ignore[no-any-return]
-    names = sorted(set(t.api.robots) | set(t.presets) | set(t.open_by_robot) | set(t.done_cmds) | t.acquired)
+    names = sorted(set(t.api.robots) | set(t.presets) | t.named | t.acquired)
     robots = tuple((n, t.api.robot(n), t.presets.get(n)) for n in names)
     view = TrackedState(current_mode(ctx), robots, t.robots_known)
     ctx.state[_VIEW] = (t.api, key, view)
     return view
 
 
-# The nine RP3xx rules share one state machine, so one unit implements them all and runs once per reply;
-# emit() drops the findings of rules the configuration turned off.
+# The six rules of the mode and state share the tracker, so one unit implements them all and runs once per
+# reply; emit() drops the findings of rules the configuration turned off.
 @rule("command-not-allowed-in-mode", "reply")
 @rule("accepted-in-wrong-mode", "reply")
 @rule("mode-mismatch", "reply")
 @rule("move-without-control", "reply")
-@rule("preset-axes-change-without-release", "reply")
-@rule("setting-lost-after-reload", "reply")
-@rule("unsynchronized-multi-source", "reply")
 @rule("command-during-fault", "reply")
 @rule("no-project-loaded", "reply")
 def mode_and_state_rules(ctx: Context, ev: ReplyEvent) -> None:
-    for sym, message, where in _tracker(ctx).observe(ev):
+    for sym, message, where in tracker(ctx).observe(ev):
         ctx.emit(sym, message, **where)

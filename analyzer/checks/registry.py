@@ -28,11 +28,12 @@ from analyzer.protocol.spec import ApiSpec
 
 HOOKS = ("violation", "request", "reply", "malformed", "unanswered", "undelayed", "connection", "gap", "capture")
 
-# The modules that hold rule units, in dispatch order. The RP3xx pass adds "analyzer.checks.modes" here.
+# The modules that hold rule units.
 RULE_MODULES = ("analyzer.checks.formation", "analyzer.checks.pairing", "analyzer.checks.transport",
-                "analyzer.checks.kinematics", "analyzer.checks.modes", "analyzer.checks.identity")
+                "analyzer.checks.kinematics", "analyzer.checks.modes", "analyzer.checks.robots",
+                "analyzer.checks.identity")
 
-# Catalog families this build must implement completely (RP3 and RP4 come in later passes).
+# Catalog families this build must implement completely.
 IMPLEMENTED_FAMILIES = ("RP1", "RP2", "RP3", "RP4", "RP5")  # RP4 runs only with a cell (check --cell)
 
 RuleFn = Callable[[Any, Any], None]
