@@ -57,7 +57,6 @@ from analyzer.protocol.spec import ApiSpec, CommandSpec, Confidence, Severity
 
 _UNKNOWN_PROJECT = "\x00unknown"  # an optimistic placeholder: some project may be loaded
 _OPTIMISTIC = RobotState(active=True, connected=True, control=True)
-_MODE_SITUATIONS = frozenset({"not_in_operation_mode", "not_in_config_mode", "in_fault"})
 _ROBOT_SITUATIONS = frozenset({"robot_not_connected", "no_control", "robot_not_active"})
 _NS = 1_000_000_000
 _VERDICTS_MAX = 4096

@@ -2,11 +2,11 @@
 
 A rule's code, symbol, default severity, rationale and section come from `rules/catalog.yaml` (`RuleMeta`); the
 code here only says *which hook* implements it. Rule modules register units with the `@rule(symbol, hook)`
-decorator; `RULE_MODULES` is the one explicit list of those modules (as mitmproxy's addon list). At import,
-`registry()` loads them; `verify_registry(spec)` checks that every catalog rule of the families in
+decorator; `RULE_MODULES` is the one explicit list of those modules (as mitmproxy's addon list), which
+`registry()` imports; `verify_registry(spec)` checks that every catalog rule of the families in
 `IMPLEMENTED_FAMILIES` has exactly one implementation and that nothing is implemented that the catalog lacks.
 
-Hooks (what a rule function receives, see analyzer/checks/events.py):
+Hooks (what a rule function receives, see analyzer/protocol/events.py):
 - `violation`  — formation rules: a `Violation` of `check_line` on a client line (RequestEvent + Violation)
 - `request`    — every client request (RequestEvent)
 - `reply`      — every parsed controller reply, linked to its request and seq (ReplyEvent)

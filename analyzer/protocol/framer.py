@@ -32,13 +32,6 @@ class Terminator(Enum):
     def label(self) -> str:
         return {b"\r\n": "crlf", b"\n": "lf", b"\r": "cr", b"": "none"}[self.value]
 
-    @classmethod
-    def from_label(cls, label: str) -> Terminator:
-        return _BY_LABEL[label]
-
-
-_BY_LABEL = {t.label: t for t in Terminator}
-
 
 class Line(NamedTuple):
     """One line (or one piece of a very long line) of one direction of a connection.
@@ -74,10 +67,6 @@ class LineFramer:
         self._index = 1
         self._pending_cr = False
         self._closed = False
-
-    @property
-    def lines_completed(self) -> int:
-        return self._index - 1
 
     @property
     def buffered(self) -> int:

@@ -378,7 +378,7 @@ def _rule_responsibility(r: _Reader, em: dict[str, Any], path: str, code: str,
                          known: Mapping[str, Responsibility], families: Mapping[str, str]) -> str:
     who = em.get("responsibility")
     if who is None:
-        if not known:  # a catalog without the block (an old overlay): everything is the client's
+        if not known:  # a catalog without a responsibilities block: everything is the client's
             return "client"
         who = families.get(code[:3])
         if who is None:

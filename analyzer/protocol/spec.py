@@ -185,10 +185,6 @@ class CommandSpec:
     def arg(self, key: str) -> ArgSpec | None:
         return self._by_key.get(key)
 
-    @property
-    def arg_keys(self) -> tuple[str, ...]:
-        return tuple(a.key for a in self.args)
-
 
 @dataclass(frozen=True, slots=True)
 class ErrorCode:
