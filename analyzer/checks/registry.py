@@ -2,11 +2,11 @@
 
 A rule's code, symbol, default severity, rationale and section come from `rules/catalog.yaml` (`RuleMeta`); the
 code here only says *which hook* implements it. Rule modules register units with the `@rule(symbol, hook)`
-decorator; `RULE_MODULES` is the one explicit list of those modules (as mitmproxy's addon list). At import,
-`registry()` loads them; `verify_registry(spec)` checks that every catalog rule of the families in
+decorator; `RULE_MODULES` is the one explicit list of those modules (as mitmproxy's addon list), which
+`registry()` imports; `verify_registry(spec)` checks that every catalog rule of the families in
 `IMPLEMENTED_FAMILIES` has exactly one implementation and that nothing is implemented that the catalog lacks.
 
-Hooks (what a rule function receives, see analyzer/checks/events.py):
+Hooks (what a rule function receives, see analyzer/protocol/events.py):
 - `violation`  — formation rules: a `Violation` of `check_line` on a client line (RequestEvent + Violation)
 - `request`    — every client request (RequestEvent)
 - `reply`      — every parsed controller reply, linked to its request and seq (ReplyEvent)
@@ -28,11 +28,12 @@ from analyzer.protocol.spec import ApiSpec
 
 HOOKS = ("violation", "request", "reply", "malformed", "unanswered", "undelayed", "connection", "gap", "capture")
 
-# The modules that hold rule units, in dispatch order. The RP3xx pass adds "analyzer.checks.modes" here.
+# The modules that hold rule units.
 RULE_MODULES = ("analyzer.checks.formation", "analyzer.checks.pairing", "analyzer.checks.transport",
-                "analyzer.checks.kinematics", "analyzer.checks.modes", "analyzer.checks.identity")
+                "analyzer.checks.kinematics", "analyzer.checks.modes", "analyzer.checks.robots",
+                "analyzer.checks.identity")
 
-# Catalog families this build must implement completely (RP3 and RP4 come in later passes).
+# Catalog families this build must implement completely.
 IMPLEMENTED_FAMILIES = ("RP1", "RP2", "RP3", "RP4", "RP5")  # RP4 runs only with a cell (check --cell)
 
 RuleFn = Callable[[Any, Any], None]
