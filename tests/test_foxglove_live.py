@@ -167,3 +167,62 @@ def test_foxglove_ws_port_in_use_fails_before_listening(tmp_path: Path) -> None:
                               cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "--foxglove-ws" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "x.mcap").exists()
+
+
+async def _robot_rows(ws_port: int, proxy_port: int, script: list[bytes]) -> list[dict[str, Any]]:
+    """Send `script` through the proxy, then subscribe to the first robot topic advertised; its rows come
+    again every second, so a viewer that subscribes late still sees the state."""
+    offered = [Subprotocol("foxglove.websocket.v1"), Subprotocol("foxglove.sdk.v1")]
+    async with connect(f"ws://127.0.0.1:{ws_port}", subprotocols=offered, max_size=None) as ws:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy_port)
+        for line in script:
+            writer.write(line)
+            await writer.drain()
+            reply = await asyncio.wait_for(reader.readline(), 10)
+            while b"LoadProject" in line and b"DelayedResponse" not in reply:  # the project is loaded then
+                reply = await asyncio.wait_for(reader.readline(), 30)
+        robot: dict[str, Any] | None = None
+        rows: list[dict[str, Any]] = []
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and len(rows) < 2:
+            try:
+                data = await asyncio.wait_for(ws.recv(), 2)
+            except TimeoutError:
+                continue
+            if isinstance(data, str):
+                msg = json.loads(data)
+                if msg["op"] == "advertise" and robot is None:
+                    robot = next((c for c in msg["channels"] if c["topic"].startswith("/rapidplan/robots/")), None)
+                    if robot is not None:
+                        await ws.send(json.dumps({"op": "subscribe",
+                                                  "subscriptions": [{"id": 9, "channelId": robot["id"]}]}))
+                continue
+            sub, _t = struct.unpack_from("<IQ", data, 1)
+            if sub == 9:
+                rows.append(json.loads(data[13:]))
+        writer.close()
+        return rows
+
+
+def test_a_late_foxglove_client_sees_each_robots_state_as_the_live_checker_follows_it(tmp_path: Path) -> None:
+    sim_port, proxy_port, ws_port = _free_port(), _free_port(), _free_port()
+    sim = _spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path)
+    rec = None
+    script = [b"{topic: LoadProject, id: 1, data: {project_name: demo}}\r\n",
+              b"{topic: GetJointConfiguration, id: 2, data: {robot_name: robot1}}\r\n"]
+    try:
+        _wait_port(sim_port, sim)
+        rec = _spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
+                     "--out", "live.mcap", "--no-live", "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path)
+        _wait_port(proxy_port, rec)
+        rows = asyncio.run(_robot_rows(ws_port, proxy_port, script))
+        rec.send_signal(signal.SIGINT)
+        rec.communicate(timeout=30)
+    finally:
+        for p in (rec, sim):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.communicate()
+    assert len(rows) >= 2, rows
+    assert rows[-1]["robot"] == "robot1" and rows[-1]["known"] is True, rows
+    assert set(rows[-1]) == {"robot", "active", "connected", "control", "preset", "known"}

@@ -447,3 +447,10 @@ def tracked_state(ctx: Context) -> TrackedState | None:
 def mode_and_state_rules(ctx: Context, ev: ReplyEvent) -> None:
     for sym, message, where in tracker(ctx).observe(ev):
         ctx.emit(sym, message, **where)
+
+
+def robot_rows(state: TrackedState) -> dict[str, dict[str, Any]]:
+    """Each robot's state as a viewer shows it (the Foxglove export and the live view): one flat row per robot."""
+    return {name: {"robot": name, "active": rs.active, "connected": rs.connected, "control": rs.control,
+                   "preset": preset, "known": state.robots_known}
+            for name, rs, preset in state.robots}

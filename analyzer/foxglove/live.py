@@ -7,11 +7,12 @@ of its own, which the SDK's WebSocket server (Rust threads, subprotocol foxglove
 subscribed client. The server binds only to the HOST:PORT given, when the command starts, before anything
 listens for the cell (so a port in use fails the command at once, with nothing recorded yet).
 
-Findings and mode come from the live checker: `wrap_checker` hands the live checker a console that is also this
-tap's (`_TeeConsole`), so every note it prints (a finding's first occurrence in full, then the counts at 10,
-100, ...) is also a foxglove.Log on `/rapidplan/findings`, and every mode it reports is a `/rapidplan/mode`
-value. The robot state and the robot's motion need the checker's tracker and replay, which live in the checker's
-own process: they are in the export (`export --foxglove`), not live.
+Findings, mode and robot state come from the live checker: `wrap_checker` hands the live checker a console that
+is also this tap's (`_TeeConsole`), so every note it prints (a finding's first occurrence in full, then the
+counts at 10, 100, ...) is also a foxglove.Log on `/rapidplan/findings`, every mode it reports is a
+`/rapidplan/mode` value, and each robot's state words (connected, control, preset) as its tracker follows them
+are values on the robot's own topic, as in the export. The robot's motion needs the kinematic replay with a
+cell model, which the live checker does not run: it is in the export (`export --foxglove --cell`), not live.
 
 Bounds: the deque holds at most `queue_size` records; beyond that lines are skipped and counted (said once in
 the console, and the total at stop); each client's backlog is the SDK's (`message_backlog_size`, oldest dropped).
@@ -35,12 +36,14 @@ from analyzer.protocol.records import ConnectionEvent, LineRecord
 from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 
 _SEND_SECONDS = 0.02
+_AGAIN_SECONDS = 1.0  # the mode and robot states are sent again this often, for a viewer that connects late
 _SLICE = 64  # messages built between voluntary GIL releases
 _FINDING = re.compile(r"^(RP\d{3}) (\S+)(?: \[(\w+)\])?(?: conn (\d+)(?: (client|controller))?(?: line (\d+))?)?")
 _LEVELS = {NoteLevel.INFO: foxglove.messages.LogLevel.Info, NoteLevel.WARNING: foxglove.messages.LogLevel.Warning,
            NoteLevel.ERROR: foxglove.messages.LogLevel.Error}
 _NOTE = object()  # queue tag: (tag, text, level, time)
 _MODE = object()
+_ROBOTS = object()
 
 
 class FoxgloveLive(Tap):
@@ -61,6 +64,9 @@ class FoxgloveLive(Tap):
         self._stop = threading.Event()
         self._off = False
         self._said_behind = False
+        self._mode: str | None = None  # the last mode and robot rows, sent again every _AGAIN_SECONDS
+        self._rows: dict[str, Any] = {}
+        self._again_at = 0.0
         self._thread = threading.Thread(target=self._send_loop, name="foxglove-live", daemon=True)
         self._thread.start()
 
@@ -107,6 +113,11 @@ class FoxgloveLive(Tap):
         if not self._off:
             self._q.append((_MODE, mode, None, time.time_ns()))
 
+    def set_robots(self, rows: dict[str, Any]) -> None:
+        """Each robot's state as the live checker's tracker follows it (checks.modes.robot_rows)."""
+        if not self._off:
+            self._q.append((_ROBOTS, rows, None, time.time_ns()))
+
     # ------------------------------------------------------------------------------------------ sender thread
 
     def _send_loop(self) -> None:
@@ -117,6 +128,7 @@ class FoxgloveLive(Tap):
                 if not q:
                     if stopping:
                         return
+                    self._again()
                     time.sleep(_SEND_SECONDS)
                     continue
                 n = 0
@@ -140,7 +152,12 @@ class FoxgloveLive(Tap):
         if type(item) is tuple:
             tag, text, level, t = item
             if tag is _MODE:
+                self._mode = text
                 self.conv.mode.log(_json(mode_message(text)), log_time=t)
+                return
+            if tag is _ROBOTS:
+                self._rows = text
+                self.conv.robot_rows(text, t)
                 return
             m = _FINDING.match(text)
             if m is None:  # a note about the checker itself: in the conversation, where it happened
@@ -154,6 +171,19 @@ class FoxgloveLive(Tap):
                 line=int(line) if line else 0), log_time=t)
             return
         self.conv.record(item)
+
+    def _again(self) -> None:
+        """State panels show the last value they received: a viewer that subscribed after a change still gets it
+        within a second."""
+        now = time.monotonic()
+        if now < self._again_at:
+            return
+        self._again_at = now + _AGAIN_SECONDS
+        t = time.time_ns()
+        if self._mode is not None:
+            self.conv.mode.log(_json(mode_message(self._mode)), log_time=t)
+        if self._rows:
+            self.conv.robot_rows(self._rows, t, again=True)
 
     def _note(self, text: str, level: NoteLevel) -> None:
         if self.console is not None:
@@ -183,6 +213,9 @@ class _TeeConsole:
         if set_mode is not None:
             set_mode(mode)
         self.live.set_mode(mode)
+
+    def set_robots(self, rows: dict[str, Any]) -> None:
+        self.live.set_robots(rows)
 
 
 class _Both(Tap):

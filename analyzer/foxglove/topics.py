@@ -25,7 +25,7 @@ from foxglove.messages import Log, LogLevel, Timestamp
 from orjson import dumps
 
 from analyzer.checks.finding import Finding
-from analyzer.checks.modes import TrackedState
+from analyzer.checks.modes import TrackedState, robot_rows
 from analyzer.protocol.messages import Mode
 from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, GapRecord, LineRecord
 from analyzer.protocol.spec import Severity
@@ -133,12 +133,6 @@ def mode_message(mode: str | None) -> dict[str, Any]:
     return {"mode": m, "value": MODE_VALUES.get(m, -1)}
 
 
-def robot_messages(state: TrackedState) -> dict[str, dict[str, Any]]:
-    return {name: {"robot": name, "active": rs.active, "connected": rs.connected, "control": rs.control,
-                   "preset": preset, "known": state.robots_known}
-            for name, rs, preset in state.robots}
-
-
 class Conversation:
     """The conversation channels on one foxglove.Context, with per-channel time kept from going back."""
 
@@ -190,10 +184,13 @@ class Conversation:
             self._mode = state.mode
             self.mode.log(dumps(mode_message(state.mode)), log_time=self._time(3, time_ns))
             self.messages += 1
-        if not state.robots:
-            return
-        for name, msg in robot_messages(state).items():
-            if self._robot_msgs.get(name) == msg:
+        if state.robots:
+            self.robot_rows(robot_rows(state), time_ns)
+
+    def robot_rows(self, rows: dict[str, dict[str, Any]], time_ns: int, again: bool = False) -> None:
+        """Publish each robot's row where it changed (checks.modes.robot_rows); `again`: every row."""
+        for name, msg in rows.items():
+            if self._robot_msgs.get(name) == msg and not again:
                 continue
             self._robot_msgs[name] = msg
             ch = self.robots.get(name)

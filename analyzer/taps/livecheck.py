@@ -306,6 +306,10 @@ class LiveChecker(Tap):
                     set_mode = getattr(self.console, "set_mode", None)
                     if set_mode is not None:
                         set_mode(str(msg["mode"]))
+                elif "robots" in msg:  # a console that shows robots (the Foxglove view) says so with set_robots
+                    set_robots = getattr(self.console, "set_robots", None)
+                    if set_robots is not None:
+                        set_robots(msg["robots"])
                 elif "end" in msg:
                     self.findings = int(msg["end"].get("findings", 0))
                     self._ended.set()

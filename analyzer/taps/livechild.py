@@ -4,7 +4,8 @@ The pipe carries batches of `<tag><time_ns> <json>` entries, one per line, where
 encoding (analyzer.capture.codec: what the MCAP holds; the MCAP keeps the time outside the JSON), `H<time_ns>`
 ("everything recorded up to then has been sent": the child's timer never runs ahead of it), and an empty message
 as the end of input. The child answers with small JSON messages: `ready`, `note` (a finding or trouble, for the
-console), `mode` (the mode the RP3xx rules follow, for the live view's header) and `end`.
+console), `mode` (the mode the RP3xx rules follow, for the live view's header), `robots` (each robot's state as the
+tracker follows it, for the Foxglove view) and `end`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import signal
 import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection
+from typing import Any
 
 from orjson import dumps
 
@@ -22,7 +24,7 @@ from analyzer.capture import codec
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding, FindingGroups
-from analyzer.checks.modes import current_mode
+from analyzer.checks.modes import current_mode, robot_rows, tracked_state
 from analyzer.protocol.records import ConnectionEvent, GapRecord, LineRecord, Record
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.proxy.tap import NoteLevel
@@ -171,6 +173,7 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
     monotonic = time.monotonic
     next_tick = monotonic() + tick_s
     mode: str | None = None
+    robots: dict[str, Any] = {}
     # The timer's "now" is never later than what the proxy has sent us: while we (or the sender) are behind, a
     # request whose reply is still in the pipe must not look overdue. Our own lag is never a missing-response.
     horizon = 0
@@ -206,6 +209,11 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
             if now_mode is not None and now_mode != mode:
                 mode = now_mode
                 outbox.send_bytes(dumps({"mode": mode}))
+            state = tracked_state(checker.ctx)
+            rows = robot_rows(state) if state is not None else {}
+            if rows and rows != robots:
+                robots = rows
+                outbox.send_bytes(dumps({"robots": rows}))
 
 
 def _is_power_of_ten(n: int) -> bool:
