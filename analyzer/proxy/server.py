@@ -228,7 +228,10 @@ class _Side(asyncio.Protocol):
         if peer is not None and peer.transport is not None and not peer.lost:
             peer.transport.write(data)  # forwarding first, always
         elif peer is not None and peer.transport is None:
-            self.pair.early.append(data)  # not expected (the client is paused until upstream is up); kept anyway
+            # Not expected (the client is paused until upstream is up); kept, and framed after the open event so
+            # that a capture never has a line of a connection before it opened.
+            self.pair.early.append(data)
+            return
         # else: the peer socket is gone; the pair is being torn down (as without a proxy, the bytes have no reader)
         self.pair.proxy._lines(self.pair, self, data)
 
@@ -301,6 +304,7 @@ class _Pair:
             if self.early:
                 for data in self.early:
                     side.transport.write(data)
+                    self.proxy._lines(self, self.client, data)
                 self.early.clear()
             assert self.client.transport is not None
             self.client.transport.resume_reading()
@@ -309,6 +313,9 @@ class _Pair:
         self.proxy.stats.refused += 1
         reason = "timeout" if isinstance(exc, TimeoutError) else (getattr(exc, "strerror", None) or repr(exc))
         self.proxy._event(self, ConnectionEventKind.REFUSED, ClosedBy.CONTROLLER, reason)
+        for data in self.early:  # what the client sent before the refusal: never forwarded, still recorded
+            self.proxy._lines(self, self.client, data)
+        self.early.clear()
         self.finished = True
         self.client.lost = True
         _reset(self.client.transport)
