@@ -113,7 +113,7 @@ async def record_demo(capture: Path, spec: ApiSpec | None = None, speedup: float
         writer.close()
         await sim.close()
     if writer.error:
-        from analyzer.capture.writer import CaptureError
+        from analyzer.capture.format import CaptureError
 
         raise CaptureError(f"{capture}: recording failed: {writer.error}")
     return DemoRecording(capture, cell, counts[0], counts[1])

@@ -13,9 +13,9 @@ import dpkt
 import pytest
 
 from analyzer.capture import ConnectionEvent, GapRecord, LineRecord, read_metadata, read_records
+from analyzer.capture.format import CaptureError
 from analyzer.capture.pcap import scan
 from analyzer.capture.pcapimport import ControllerSide, import_pcap
-from analyzer.capture.writer import CaptureError
 from analyzer.protocol.records import MIDSTREAM
 
 TSHARK = shutil.which("tshark")

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from analyzer.capture import ReadReport, read_records
-from analyzer.capture.writer import CaptureError
+from analyzer.capture.format import CaptureError
 from analyzer.capture.writerprocess import WriterProcess, pack, unpack
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import (

@@ -28,6 +28,10 @@ SCHEMA_GAP = "rapidplan.Gap"
 SCHEMA_LOG = "foxglove.Log"
 
 # Attachments (format 2): the cell model's files under this prefix; the cell.yaml itself has MEDIA_CELL.
+class CaptureError(Exception):
+    """A capture cannot be written or read; the message is one line naming the file."""
+
+
 # Passive captures (pcap, pcapng) are imported, not read: `check x.pcap` imports it on the fly.
 PCAP_SUFFIXES = (".pcap", ".pcapng", ".cap", ".dmp")
 

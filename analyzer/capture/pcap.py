@@ -23,7 +23,7 @@ import dpkt
 from dpkt import pcap as dpcap
 from dpkt import pcapng as dpcapng
 
-from analyzer.capture.writer import CaptureError
+from analyzer.capture.format import CaptureError
 
 LINKTYPE_IPV4 = 228
 LINKTYPE_IPV6 = 229

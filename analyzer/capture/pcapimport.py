@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from analyzer.capture import pcap, tcp
-from analyzer.capture.writer import CaptureError, Recording
+from analyzer.capture.format import CaptureError
+from analyzer.capture.writer import Recording
 from analyzer.protocol.framer import LineFramer
 from analyzer.protocol.records import (
     MIDSTREAM,

@@ -37,9 +37,9 @@ from analyzer.capture.format import (
     TOPIC_CONNECTIONS,
     TOPIC_GAPS,
     TOPIC_LINES,
+    CaptureError,
     is_pcap_path,
 )
-from analyzer.capture.writer import CaptureError
 from analyzer.protocol.records import Record
 
 MAGIC = b"\x89MCAP0\r\n"

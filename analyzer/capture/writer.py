@@ -57,6 +57,7 @@ from analyzer.capture.format import (
     TOPIC_GAPS,
     TOPIC_LINES,
     TOPIC_LOG,
+    CaptureError,
     schema_bytes,
 )
 from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
@@ -67,10 +68,6 @@ _SPACE_SECONDS = 0.5
 _SPACE_BYTES = 4 * 1024 * 1024
 _POLL_SECONDS = 0.005
 _BATCH = 256  # records written between voluntary GIL releases, so the event loop is never held up long
-
-
-class CaptureError(Exception):
-    """A capture cannot be written or read; the message is one line naming the file."""
 
 
 def check_writable(path: Path, min_free_bytes: int = MIN_FREE_BYTES) -> None:

@@ -40,7 +40,8 @@ from typing import Any
 from orjson import dumps, loads
 
 from analyzer.capture import codec
-from analyzer.capture.writer import CaptureError, CaptureWriter, Recording, RecordQueue, WriterStats
+from analyzer.capture.format import CaptureError
+from analyzer.capture.writer import CaptureWriter, Recording, RecordQueue, WriterStats
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, Record
 

@@ -42,7 +42,7 @@ def diff(
     from analyzer.checks.run import tune_gc_for_batch
 
     tune_gc_for_batch()
-    from analyzer.capture.writer import CaptureError
+    from analyzer.capture.format import CaptureError
     from analyzer.protocol.spec import SpecError, load_spec
     from analyzer.replay.diff import config_from_options, diff_conversations, format_text, parse_replay_map
     from analyzer.replay.source import load_capture

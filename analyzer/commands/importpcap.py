@@ -21,10 +21,9 @@ def import_pcap(
 ) -> None:
     """Import a passive capture: reassemble its TCP connections into the same MCAP capture `record` writes.
     Bytes the capture missed become gap records; see docs/pcap.md."""
-    from analyzer.capture.format import check_label
+    from analyzer.capture.format import CaptureError, check_label
     from analyzer.capture.pcapimport import ControllerSide
     from analyzer.capture.pcapimport import import_pcap as run_import
-    from analyzer.capture.writer import CaptureError
     from analyzer.protocol.records import Direction
 
     if not pcap.is_file():

@@ -46,8 +46,7 @@ def record(
                                                     " traffic live to Foxglove (WebSocket; binds only there)")] = None,
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
-    from analyzer.capture.format import check_label
-    from analyzer.capture.writer import CaptureError
+    from analyzer.capture.format import CaptureError, check_label
     from analyzer.proxy.server import (
         default_allow,
         loops_back,

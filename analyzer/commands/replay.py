@@ -46,7 +46,8 @@ def replay(
     """Re-send a recorded session to a controller and record what it answers, then diff the two runs.
 
     Exit 0: the controller answered as in the original; 1: differences beyond tolerance; 2: nothing replayed."""
-    from analyzer.capture.writer import CaptureError, CaptureWriter, check_writable, metadata_for
+    from analyzer.capture.format import CaptureError
+    from analyzer.capture.writer import CaptureWriter, check_writable, metadata_for
     from analyzer.protocol.spec import SpecError, load_spec
     from analyzer.proxy.console import LiveView, PlainLog
     from analyzer.proxy.server import parse_hostport

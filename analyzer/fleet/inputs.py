@@ -21,9 +21,8 @@ from pathlib import Path
 
 import yaml
 
-from analyzer.capture.format import is_pcap_path
+from analyzer.capture.format import CaptureError, is_pcap_path
 from analyzer.capture.reader import read_metadata
-from analyzer.capture.writer import CaptureError
 
 _PART = re.compile(r"^(?P<stem>.+)-(?P<part>\d{3,})$")
 _CELL_FILES = (".urdf", ".xacro", ".stl", ".dae", ".obj", ".ply", ".yaml", ".yml")

@@ -106,8 +106,7 @@ def run(job: Job) -> Outcome:
 
 
 def _check(job: Job, out: Outcome) -> Outcome:
-    from analyzer.capture.format import is_pcap_path
-    from analyzer.capture.writer import CaptureError
+    from analyzer.capture.format import CaptureError, is_pcap_path
     from analyzer.checks.config import load_config
     from analyzer.checks.output import to_json
     from analyzer.checks.run import check_capture

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from analyzer.capture.format import CaptureError
 from analyzer.capture.reader import ReadReport, read_metadata, read_records, resolve_capture_paths
-from analyzer.capture.writer import CaptureError
 from analyzer.protocol.spec import ApiSpec
 from analyzer.replay.conversation import Conversation, pair_records
 
