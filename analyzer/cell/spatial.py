@@ -1,7 +1,8 @@
 """Pose conversions at the API boundary: millimetres + degrees outside, metres + radians inside pinocchio.
 
 Rotation convention (architecture.md): r, p, y are fixed-axis X-Y-Z, R = Rz(y) Ry(p) Rx(r). That is exactly
-pinocchio's ``pin.rpy.rpyToMatrix`` / ``matrixToRpy``, so we use those rather than re-deriving them.
+pinocchio's ``pin.rpy.rpyToMatrix`` / ``matrixToRpy``, so we use those rather than re-deriving them. This is the
+one implementation of the convention (simulator and replay alike); the API's unit names are in `units.py`.
 """
 
 from __future__ import annotations

@@ -1,16 +1,13 @@
-"""The one seam between the simulator and the cell model: robots, their targets, FK/IK and joint speeds.
+"""The simulator's robots, read from a cell through the one cell loader: targets, limits, FK/IK, joint speeds.
 
-`load_robots(cell_path)` returns `SimRobot`s. When `analyzer.cell` loads the cell, FK (GetTCPPose), IK (pose
-goals) and joint velocities come from its pinocchio model; otherwise (package missing or failing) the cell.yaml is
-read for joint names and targets only and the robot moves in joint space with a constant speed, TCP poses are
-unavailable (all zeros) and pose goals fail. Everything here is in API units: mm and degrees, base frame.
+`load_robots(cell_path)` returns `SimRobot`s. FK (GetTCPPose), IK (pose goals) and joint velocities come from the
+cell's pinocchio model (`analyzer.cell`); a joint without a velocity moves at FALLBACK_VELOCITY. Everything here
+is in mm and degrees, in the robot's base frame.
 """
 
 from __future__ import annotations
 
-import importlib.resources
 import logging
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -59,41 +56,6 @@ class SimRobot:
         if self.lower is None or self.upper is None:
             return True
         return all(lo - 1e-6 <= j <= hi + 1e-6 for j, lo, hi in zip(joints, self.lower, self.upper, strict=True))
-
-
-def xyzrpy_to_matrix(p: Sequence[float]) -> np.ndarray:
-    """[x, y, z, r, p, y] (mm, deg; fixed-axis X-Y-Z: R = Rz(y) Ry(p) Rx(r)) -> 4x4."""
-    x, y, z = p[0], p[1], p[2]
-    r, pi, ya = (math.radians(v) for v in p[3:6])
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(pi), math.sin(pi), math.cos(ya), math.sin(ya)
-    m = np.eye(4)
-    m[:3, :3] = [
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
-    m[:3, 3] = [x, y, z]
-    return m
-
-
-def matrix_to_xyzrpy(m: np.ndarray) -> list[float]:
-    rot = m[:3, :3]
-    sp = -float(rot[2, 0])
-    sp = max(-1.0, min(1.0, sp))
-    pitch = math.asin(sp)
-    if abs(sp) < 1 - 1e-9:
-        roll = math.atan2(rot[2, 1], rot[2, 2])
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
-    else:  # gimbal lock: put everything in yaw
-        roll = 0.0
-        yaw = math.atan2(-rot[0, 1], rot[1, 1])
-    return [float(m[0, 3]), float(m[1, 3]), float(m[2, 3]),
-            math.degrees(roll), math.degrees(pitch), math.degrees(yaw)]
-
-
-def demo_cell_yaml() -> Path:
-    """The demo cell shipped as package data (the same file `analyzer.cell.demo_cell_path()` names)."""
-    return Path(str(importlib.resources.files("analyzer") / "data" / "cells" / "demo" / "cell.yaml"))
 
 
 def project_name_for(cell_path: Path) -> str:
