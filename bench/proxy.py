@@ -40,6 +40,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from tests.processes import free_port, spawn, wait_listening  # noqa: E402
+
 ECHO = r"""
 import asyncio, sys
 class Echo(asyncio.Protocol):
@@ -54,27 +56,6 @@ asyncio.run(main())
 """
 
 
-def free_port() -> int:
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
-def wait_listening(port: int, proc: subprocess.Popen[bytes], timeout: float = 10.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-            return
-        except OSError:
-            if proc.poll() is not None:
-                raise RuntimeError(f"process exited: {proc.args}") from None
-            time.sleep(0.05)
-    raise RuntimeError(f"nothing listens on {port}")
-
-
 def start_echo() -> tuple[subprocess.Popen[bytes], int]:
     proc = subprocess.Popen([sys.executable, "-c", ECHO], stdout=subprocess.PIPE)
     assert proc.stdout is not None
@@ -85,14 +66,8 @@ def start_record(up: int, out: Path, recorder: str = "") -> tuple[subprocess.Pop
     """`recorder`: "thread" writes the capture from a thread of the proxy's process (RAPIDPLAN_RECORDER), the
     way record did before the writer got a process of its own: the baseline the issue's change is measured by."""
     port = free_port()
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    if recorder:
-        env["RAPIDPLAN_RECORDER"] = recorder
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{port}", "--upstream",
-         f"127.0.0.1:{up}", "--no-live", "--out", str(out)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
-    )
+    proc = spawn("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", "--out",
+                 str(out), stdout=subprocess.DEVNULL, env={"RAPIDPLAN_RECORDER": recorder} if recorder else None)
     wait_listening(port, proc)
     return proc, port
 

@@ -12,7 +12,6 @@ import json
 import os
 import re
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -36,18 +35,12 @@ from analyzer.capture import (
 from analyzer.cell import demo_cell_path
 from analyzer.cli import app
 from analyzer.fleet.store import finding_json
+from tests.processes import ENV, free_port
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "captures" / "golden"
-ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 BIN = Path(sys.executable).parent
 DAY = 86_400 * 10**9
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _shifted(record: Any, dt: int) -> Any:
@@ -84,7 +77,7 @@ def copy_capture(src: Path, dst: Path, days_ago: int | None = None, rotate_bytes
 @pytest.fixture(scope="module")
 def cluster() -> Iterator[str]:
     """A real scheduler and two single-threaded workers on loopback, random ports, no dashboards; ended at the end."""
-    port = _free_port()
+    port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                "--no-dashboard", "--dashboard-address", "127.0.0.1:0"],  # its HTTP server still runs

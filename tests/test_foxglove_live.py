@@ -15,7 +15,6 @@ from __future__ import annotations
 import asyncio
 import base64
 import json
-import os
 import signal
 import socket
 import struct
@@ -29,7 +28,7 @@ import pytest
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
 from analyzer.capture import Direction, LineRecord, read_records
-from tests.conftest import ROOT
+from tests.processes import free_port, spawn, stop_all, wait_listening
 
 websockets = pytest.importorskip("websockets")
 from websockets.asyncio.client import connect  # noqa: E402
@@ -37,30 +36,6 @@ from websockets.typing import Subprotocol  # noqa: E402
 
 SCRIPT = [b"{topic: GetMode, id: 1}\r\n", b"{topic: ClearFaults, id: 2, data: {reset_connection: maybe}}\r\n",
           b"{topic: GetMode, id: 3}\r\n", b"{topic: EnterOperationMode, id: 4}\r\n", b"{topic: GetMode, id: 5}\r\n"]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _wait_port(port: int, proc: subprocess.Popen[str]) -> None:
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-            return
-        except OSError:
-            if proc.poll() is not None:
-                raise AssertionError(proc.communicate()) from None
-            time.sleep(0.05)
-    raise AssertionError(f"nothing listens on {port}")
-
-
-def _spawn(*args: str, cwd: Path) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-m", "analyzer", *args], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
 
 
 def _decoder(channel: dict[str, Any]) -> Any:
@@ -121,24 +96,21 @@ async def _watch(ws_port: int, proxy_port: int) -> tuple[list[Any], list[Any], l
 
 
 def test_a_foxglove_client_sees_the_session_live_and_the_bytes_pass_unchanged(tmp_path: Path) -> None:
-    sim_port, proxy_port, ws_port = _free_port(), _free_port(), _free_port()
-    sim = _spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path)
+    sim_port, proxy_port, ws_port = free_port(), free_port(), free_port()
+    sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path, text=True)
     rec = None
     try:
-        _wait_port(sim_port, sim)
-        rec = _spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
-                     "--out", "live.mcap", "--no-live", "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path)
-        _wait_port(proxy_port, rec)
+        wait_listening(sim_port, sim)
+        rec = spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
+                     "--out", "live.mcap", "--no-live", "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path, text=True)
+        wait_listening(proxy_port, rec)
         lines, findings, modes, received = asyncio.run(_watch(ws_port, proxy_port))
         rec.send_signal(signal.SIGINT)
         _out, err = rec.communicate(timeout=30)
         assert rec.returncode == 0, err
         assert f"foxglove: serving ws://127.0.0.1:{ws_port}" in err
     finally:
-        for p in (rec, sim):
-            if p is not None and p.poll() is None:
-                p.kill()
-                p.communicate()
+        stop_all(rec, sim)
     # the bytes went through unchanged, and the capture holds them
     records = [r for r in read_records([tmp_path / "live.mcap"]) if isinstance(r, LineRecord)]
     client = b"".join(r.line.wire for r in records if r.direction is Direction.CLIENT)

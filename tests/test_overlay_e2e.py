@@ -4,7 +4,6 @@ firmware does (its own overlay), `record` in between, `spec-diff --write-overlay
 from __future__ import annotations
 
 import json
-import os
 import signal
 import socket
 import subprocess
@@ -14,8 +13,7 @@ from pathlib import Path
 
 import yaml
 
-ROOT = Path(__file__).resolve().parent.parent
-ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+from tests.processes import ENV, free_port, spawn, stop_all, wait_listening
 
 # What this site's firmware accepts beyond our rules (its "truth", for the simulator only).
 FIRMWARE = {"rapidplan_rules_overlay": 1, "facts": [
@@ -29,24 +27,6 @@ REQUESTS = [
     "{data: {robot_name: robot1, speed: 1.5, target: home}, topic: Move}",
     "{topic: GetMode}",
 ]
-
-
-def _port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _wait_listening(port: int, proc: subprocess.Popen[bytes]) -> None:
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-            return
-        except OSError:
-            assert proc.poll() is None, proc.communicate()
-            time.sleep(0.05)
-    raise AssertionError("did not start listening")
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -66,27 +46,22 @@ def _session(port: int) -> None:
 
 def test_write_overlay_then_check_with_it(tmp_path: Path) -> None:
     (tmp_path / "firmware.yaml").write_text(yaml.safe_dump(FIRMWARE))
-    sim_port, rec_port = _port(), _port()
-    sim = subprocess.Popen([sys.executable, "-m", "analyzer", "sim", "--listen", f"127.0.0.1:{sim_port}",
-                            "--speedup", "50", "--quiet", "--rules-overlay", "firmware.yaml"], cwd=tmp_path, env=ENV,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    sim_port, rec_port = free_port(), free_port()
+    sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", "--rules-overlay",
+                "firmware.yaml", cwd=tmp_path)
     rec = None
     try:
-        _wait_listening(sim_port, sim)
-        rec = subprocess.Popen([sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{rec_port}",
-                                "--upstream", f"127.0.0.1:{sim_port}", "--no-live", "--out", "site.mcap"],
-                               cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        _wait_listening(rec_port, rec)
+        wait_listening(sim_port, sim)
+        rec = spawn("record", "--listen", f"127.0.0.1:{rec_port}", "--upstream", f"127.0.0.1:{sim_port}",
+                    "--no-live", "--out", "site.mcap", cwd=tmp_path)
+        wait_listening(rec_port, rec)
         _session(rec_port)
         time.sleep(0.3)
         rec.send_signal(signal.SIGINT)
         _out, err = rec.communicate(timeout=30)
         assert rec.returncode == 0, err
     finally:
-        for p in (rec, sim):
-            if p is not None and p.poll() is None:
-                p.kill()
-                p.communicate()
+        stop_all(rec, sim)
 
     # Without the overlay: the controller ran what our inferred facts reject -> warnings, never errors.
     first = _cli("check", "site.mcap", "--format", "json", cwd=tmp_path)
@@ -119,7 +94,7 @@ def test_write_overlay_then_check_with_it(tmp_path: Path) -> None:
 
 def test_record_refuses_a_broken_overlay_before_opening_anything(tmp_path: Path) -> None:
     (tmp_path / "broken.yaml").write_text("rapidplan_rules_overlay: 7\nfacts: []\n")
-    r = _cli("record", "--listen", f"127.0.0.1:{_port()}", "--upstream", "127.0.0.1:9", "--out", "x.mcap",
+    r = _cli("record", "--listen", f"127.0.0.1:{free_port()}", "--upstream", "127.0.0.1:9", "--out", "x.mcap",
              "--rules-overlay", "broken.yaml", cwd=tmp_path)
     assert r.returncode == 2 and "rapidplan_rules_overlay" in r.stderr and r.stderr.count("\n") == 1
     assert not (tmp_path / "x.mcap").exists()

@@ -12,7 +12,6 @@ import random
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -25,6 +24,7 @@ import pytest
 
 from analyzer.capture import ConnectionEvent, GapRecord, LineRecord, read_metadata, read_records
 from analyzer.capture.pcapimport import ControllerSide, import_pcap
+from tests.processes import free_port, spawn, wait_listening
 
 TCPDUMP = shutil.which("tcpdump")
 TSHARK = shutil.which("tshark")
@@ -35,25 +35,6 @@ needs_tcpdump = pytest.mark.skipif(
     reason="tcpdump is not installed (apt-get install tcpdump; .ci/run does) or we are not root",
 )
 needs_tshark = pytest.mark.skipif(TSHARK is None, reason="tshark is not installed (apt-get install tshark)")
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _wait_port(port: int, proc: subprocess.Popen[bytes], what: str) -> None:
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            raise AssertionError(f"{what} exited: {proc.stderr.read().decode() if proc.stderr else ''}")
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=1).close()
-            return
-        except OSError:
-            time.sleep(0.1)
-    raise AssertionError(f"{what} did not listen on {port}")
 
 
 def _wait_until_written(pcap: Path) -> None:
@@ -100,18 +81,14 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, Pa
 @contextlib.contextmanager
 def capture_session(tmp: Path) -> Iterator[tuple[Path, Path]]:
     assert TCPDUMP is not None
-    sim_port, proxy_port = _free_port(), _free_port()
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    sim_port, proxy_port = free_port(), free_port()
     procs: list[subprocess.Popen[bytes]] = []
     try:
-        sim = subprocess.Popen([sys.executable, "-m", "analyzer", "sim", "--listen", f"127.0.0.1:{sim_port}",
-                                "--speedup", "50", "--quiet"], cwd=tmp, env=env, stderr=subprocess.PIPE)
+        sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp, stdout=None)
         procs.append(sim)
-        _wait_port(sim_port, sim, "sim")
-        rec = subprocess.Popen([sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{proxy_port}",
-                                "--upstream", f"127.0.0.1:{sim_port}", "--out", str(tmp / "proxy.mcap"),
-                                "--no-live", "--no-check"], cwd=tmp, env=env, stderr=subprocess.PIPE,
-                               stdout=subprocess.DEVNULL)
+        wait_listening(sim_port, sim, timeout=60)
+        rec = spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}", "--out",
+                    str(tmp / "proxy.mcap"), "--no-live", "--no-check", cwd=tmp, stdout=subprocess.DEVNULL)
         procs.append(rec)
         assert rec.stderr is not None
         line = rec.stderr.readline().decode()  # not a test connection: it would be a connection of the capture

@@ -19,38 +19,14 @@ import pytest
 
 from analyzer.capture import ReadReport, read_records
 from analyzer.protocol.records import Direction, LineRecord
-
-ROOT = Path(__file__).resolve().parent.parent
-ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
-
-
-def free_port() -> int:
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-def wait_listening(port: int, proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-            return
-        except OSError:
-            if proc.poll() is not None:
-                raise AssertionError(proc.communicate()) from None
-            time.sleep(0.05)
-    proc.kill()
-    raise AssertionError(f"nothing listens on {port}")
+from tests.processes import ENV, ROOT, free_port, spawn, wait_listening
 
 
 @pytest.fixture
 def sim_port() -> Iterator[int]:
     port = free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "analyzer", "sim", "--listen", f"127.0.0.1:{port}", "--quiet"],
-                            env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = spawn("sim", "--listen", f"127.0.0.1:{port}", "--quiet", stdout=subprocess.DEVNULL,
+                 stderr=subprocess.DEVNULL)
     wait_listening(port, proc)
     yield port
     proc.terminate()
@@ -60,11 +36,8 @@ def sim_port() -> Iterator[int]:
 def start_record(cwd: Path, up: int, *extra: str, stdout: object = subprocess.PIPE,
                  stderr: object = subprocess.PIPE) -> tuple[subprocess.Popen[bytes], int]:
     port = free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{port}",
-         "--upstream", f"127.0.0.1:{up}", "--no-live", *extra],
-        cwd=cwd, stdout=stdout, stderr=stderr, env=ENV,  # type: ignore[arg-type]
-    )
+    proc = spawn("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", *extra,
+                 cwd=cwd, stdout=stdout, stderr=stderr)
     wait_listening(port, proc)
     return proc, port
 
@@ -191,9 +164,8 @@ def test_default_allow_rejects_other_subnets_and_says_how(tmp_path: Path, sim_po
     if not own or own.startswith("127."):
         pytest.skip("no non-loopback address on this machine")
     port = free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "analyzer", "record", "--listen", f"0.0.0.0:{port}",
-                             "--upstream", f"127.0.0.1:{sim_port}", "--no-live", "--out", str(tmp_path / "a.mcap")],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=ENV)
+    proc = spawn("record", "--listen", f"0.0.0.0:{port}", "--upstream", f"127.0.0.1:{sim_port}", "--no-live",
+                 "--out", str(tmp_path / "a.mcap"), cwd=tmp_path)
     wait_listening(port, proc)
     with socket.create_connection((own, port), timeout=5) as s:
         s.sendall(b"{topic: GetMode}\r\n")

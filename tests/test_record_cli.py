@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import signal
 import socket
 import subprocess
@@ -15,16 +14,7 @@ from pathlib import Path
 import pytest
 
 from analyzer.capture import ConnectionEventKind, Direction, LineRecord, ReadReport, read_records
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def _free_port() -> int:
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
+from tests.processes import ENV, free_port, spawn, wait_listening
 
 
 @pytest.fixture
@@ -57,29 +47,16 @@ def echo_port() -> Iterator[int]:
 
 
 def _start(tmp: Path, up: int, *extra: str, env: dict[str, str] | None = None) -> tuple[subprocess.Popen[str], int]:
-    port = _free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "analyzer", "record", "--listen", f"127.0.0.1:{port}",
-         "--upstream", f"127.0.0.1:{up}", "--no-live", *extra],
-        cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**os.environ, "PYTHONPATH": str(ROOT), **(env or {})},
-    )
-    deadline = time.monotonic() + 10
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-            return proc, port
-        except OSError:
-            if proc.poll() is not None:
-                raise AssertionError(proc.communicate()) from None
-            time.sleep(0.05)
-    proc.kill()
-    raise AssertionError("record did not start")
+    port = free_port()
+    proc = spawn("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", *extra,
+                 cwd=tmp, text=True, env=env)
+    wait_listening(port, proc, timeout=10)
+    return proc, port
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[bytes]:
     return subprocess.run([sys.executable, "-m", "analyzer", *args], cwd=cwd, capture_output=True, timeout=30,
-                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+                          env=ENV)
 
 
 def test_sigterm_finishes_cleanly_and_export_raw_is_exact(tmp_path: Path, echo_port: int) -> None:
@@ -140,7 +117,7 @@ def test_sigkill_leaves_a_readable_capture(tmp_path: Path, echo_port: int, recor
 
 def test_unwritable_output_fails_at_start(tmp_path: Path) -> None:
     (tmp_path / "blocker").write_text("x")
-    res = _cli("record", "--listen", f"127.0.0.1:{_free_port()}", "--upstream", "127.0.0.1:1", "--no-live",
+    res = _cli("record", "--listen", f"127.0.0.1:{free_port()}", "--upstream", "127.0.0.1:1", "--no-live",
                "--out", "blocker/x.mcap", cwd=tmp_path)
     assert res.returncode == 2
     err = res.stderr.decode().strip()

@@ -8,11 +8,11 @@ import socket
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 from analyzer.capture import read_metadata
 from analyzer.capture.format import FORMAT_VERSION
+from tests.processes import wait_listening
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "captures" / "golden"
@@ -35,13 +35,7 @@ def test_site_and_cell_id_are_recorded_and_shown(tmp_path: Path) -> None:
          f"127.0.0.1:{peer.getsockname()[1]}", "--no-live", "--out", "s.mcap", "--site", "plant-3",
          "--cell-id", "weld_07"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
     try:
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline:  # listening: the signal handlers are in place
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-                break
-            except OSError:
-                time.sleep(0.05)
+        wait_listening(port, proc)  # listening: the signal handlers are in place
     finally:
         proc.send_signal(signal.SIGINT)
         _out, err = proc.communicate(timeout=20)
