@@ -1,10 +1,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
 from analyzer.protocol.spec import ApiSpec, load_spec
+
+if TYPE_CHECKING:
+    from analyzer.cell import Cell
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_SPEC = ROOT.parent / "shared" / "spec"
@@ -13,3 +17,11 @@ SHARED_SPEC = ROOT.parent / "shared" / "spec"
 @pytest.fixture(scope="session")
 def spec() -> ApiSpec:
     return load_spec()
+
+
+@pytest.fixture(scope="module")
+def cell() -> Cell:
+    """The shipped demo cell (pinocchio model, obstacles); imported here, not above: most tests need no cell."""
+    from analyzer.cell import load_cell
+
+    return load_cell()

@@ -25,11 +25,6 @@ FLANGE_TO_TCP = 180.0  # cell.yaml tcp: [0, 0, 180, 0, 0, 0]
 
 
 @pytest.fixture(scope="module")
-def cell():
-    return load_cell()
-
-
-@pytest.fixture(scope="module")
 def robot(cell):
     return cell.robot("robot1")
 

@@ -15,12 +15,8 @@ from analyzer.checks.config import ConfigError, Thresholds, config_from_mapping
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, StepError, write_capture
 from analyzer.protocol.records import Direction
-from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity, load_spec
-
-
-def run(spec: ApiSpec, s: Script, config: CheckConfig | None = None) -> list[Finding]:
-    ch = Checker(spec, config)
-    return ch.feed_all(s.records) + ch.finish()
+from analyzer.protocol.spec import ApiSpec, Confidence, RuleMeta, Severity, load_spec
+from tests.harness import expect, finding, reply, run_checker, send
 
 
 def codes(findings: list[Finding]) -> set[str]:
@@ -29,7 +25,7 @@ def codes(findings: list[Finding]) -> set[str]:
 
 def conv(spec: ApiSpec, steps: list[dict[str, str]], config: CheckConfig | None = None) -> list[Finding]:
     s = Script().open(1).conversation(1, steps).wait(10).close(1)
-    return run(spec, s, config)
+    return run_checker(spec, s, config)
 
 
 def test_registry_matches_catalog(spec: ApiSpec) -> None:
@@ -122,36 +118,33 @@ def test_slow_response_threshold(spec: ApiSpec) -> None:
         return (Script().open(1).client(1, "{topic: GetMode, id: 1}")
                 .controller(1, "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}", after=delay).close(1))
 
-    assert "RP214" in codes(run(spec, s(3.0)))
-    assert "RP214" not in codes(run(spec, s(0.004)))
+    assert "RP214" in codes(run_checker(spec, s(3.0)))
+    assert "RP214" not in codes(run_checker(spec, s(0.004)))
     cfg = CheckConfig(thresholds=Thresholds(slow_response_s=5.0))
-    assert "RP214" not in codes(run(spec, s(3.0), cfg))
+    assert "RP214" not in codes(run_checker(spec, s(3.0), cfg))
 
 
 def test_accepted_invalid_request_and_near_miss(spec: ApiSpec) -> None:
-    bad = (Script().open(1).client(1, "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}")
-           .controller(1, "{topic: Move, type: Response, id: 4, data: {seq: 1}}")
-           .controller(1, "{topic: Move, type: DelayedResponse, id: 4, data: {seq: 1}}").close(1))
-    # Speed's range is inferred: the controller that ran the move is the better witness. One warning, no RP211.
-    out = run(spec, bad)
-    assert "RP211" not in codes(out)
-    (r111,) = [x for x in out if x.code == "RP111"]
-    assert r111.severity is Severity.WARNING and "accepted" in r111.message and r111.confidence.label == "inferred"
+    move = "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}"
+    # Speed's range is inferred: the controller that ran the move is the better witness. One warning once the
+    # move is done, no RP211.
+    expect(spec,
+           send(move),
+           reply("{topic: Move, type: Response, id: 4, data: {seq: 1}}"),
+           reply("{topic: Move, type: DelayedResponse, id: 4, data: {seq: 1}}"),
+           finding("RP111", line=1, severity=Severity.WARNING, confidence=Confidence.INFERRED, in_message="accepted"))
     # A documented fact (3.2.2 booleans) keeps the client's error and the controller's RP211.
-    doc = (Script().open(1).client(1, "{topic: ClearFaults, id: 5, data: {reset_connection: maybe}}")
-           .controller(1, "{topic: ClearFaults, type: Response, id: 5}").close(1))
-    out = run(spec, doc)
-    f = [x for x in out if x.code == "RP211"]
-    assert f and "invalid-boolean" in f[0].message and f[0].direction == "controller"
-    assert [x.severity for x in out if x.code == "RP113"] == [Severity.ERROR]
-    refused = (Script().open(1).client(1, "{topic: Move, id: 4, data: {robot_name: robot1, target: pick, speed: 1.5}}")
-               .controller(1, "{topic: Move, type: Response, id: 4, error: {code: 2003, msg: ARGUMENTS_INVALID}}")
-               .close(1))
-    out = run(spec, refused)
-    assert "RP211" not in codes(out)
-    assert [x.severity for x in out if x.code == "RP111"] == [Severity.ERROR]  # the controller agreed: refused
-    failed = [x for x in out if x.code == "RP212"]
-    assert failed and "ARGUMENTS_INVALID" in failed[0].message and failed[0].severity is Severity.INFO
+    expect(spec,
+           send("{topic: ClearFaults, id: 5, data: {reset_connection: maybe}}"),
+           finding("RP113", severity=Severity.ERROR),
+           reply("{topic: ClearFaults, type: Response, id: 5}"),
+           finding("RP211", direction="controller", in_message="invalid-boolean"))
+    # The controller agreed: refused. The client's RP111 is an error, the failure itself information.
+    expect(spec,
+           send(move),
+           reply("{topic: Move, type: Response, id: 4, error: {code: 2003, msg: ARGUMENTS_INVALID}}"),
+           finding("RP212", severity=Severity.INFO, in_message="ARGUMENTS_INVALID"),
+           finding("RP111", line=1, severity=Severity.ERROR))
 
 
 def test_set_ip_default_applies_to_later_connections_from_same_ip(spec: ApiSpec) -> None:
@@ -164,7 +157,7 @@ def test_set_ip_default_applies_to_later_connections_from_same_ip(spec: ApiSpec)
         s.open(2, f"{second_ip}:4001").client(2, "{topic: GetMode}").controller(2, "GetMode,0,CONFIG").close(2)
         if keep_first_open:
             s.close(1)
-        return [f for f in run(spec, s) if f.code == "RP209"]
+        return [f for f in run_checker(spec, s) if f.code == "RP209"]
 
     assert not session("yes", "10.1.1.1", True)  # inherits CSV: no finding
     assert session("no", "10.1.1.1", True)  # no ip default: YAML expected, CSV came
@@ -173,18 +166,18 @@ def test_set_ip_default_applies_to_later_connections_from_same_ip(spec: ApiSpec)
 
 
 def test_pairing_resyncs_over_a_dropped_request(spec: ApiSpec) -> None:
-    s = (Script().open(1).client(1, "{topic: GetMode, id: 1}").client(1, "{topic: GetUnits, id: 2}")
-         .controller(1, "{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}").close(1))
-    out = run(spec, s)
-    assert [f.code for f in out if f.severity is Severity.ERROR] == ["RP201"]
-    assert [f.line for f in out if f.code == "RP201"] == [1]
+    expect(spec,
+           send("{topic: GetMode, id: 1}"),
+           send("{topic: GetUnits, id: 2}"),
+           reply("{topic: GetUnits, type: Response, id: 2, data: {length: mm, angle: deg}}"),
+           finding("RP201", line=1, severity=Severity.ERROR, in_message="a later request was answered first"))
 
 
 def test_client_close_right_after_request_is_not_missing_response(spec: ApiSpec) -> None:
-    s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1, after=0.01)
-    assert "RP201" not in codes(run(spec, s))
-    s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1, by="controller", after=0.01)
-    assert "RP201" in codes(run(spec, s))
+    expect(spec, send("{topic: GetMode, id: 1}"), {"event": "close", "by": "client", "after": 0.01},
+           finding("RP501", severity=Severity.WARNING, in_message="closed by the client"))
+    expect(spec, send("{topic: GetMode, id: 1}"), {"event": "close", "by": "controller", "after": 0.01},
+           finding("RP501", in_message="closed by the controller"), finding("RP201", line=1))
 
 
 def test_capture_end_spares_young_requests_and_live_tick_reports_old_ones(spec: ApiSpec) -> None:
@@ -201,16 +194,16 @@ def test_capture_end_spares_young_requests_and_live_tick_reports_old_ones(spec: 
 def test_reset_gap_and_oversize(spec: ApiSpec) -> None:
     s = (Script().open(1).client(1, "{topic: Move, id: 1, data: {robot_name: robot1, target: pick}}")
          .controller(1, "{topic: Move, type: Response, id: 1, data: {seq: 7}}").error(1).close(1, "controller", "reset"))
-    out = run(spec, s)
+    out = run_checker(spec, s)
     assert [f.code for f in out].count("RP501") == 1 and "RP205" in codes(out)
     clean = (Script().open(1).client(1, "{topic: GetMode}").controller(1, "{topic: GetMode, type: Response}")
              .close(1))
-    assert not run(spec, clean)
+    assert not run_checker(spec, clean)
     g = Script().open(1).gap(1, Direction.CONTROLLER).close(1)
-    assert codes(run(spec, g)) == {"RP502"}
+    assert codes(run_checker(spec, g)) == {"RP502"}
     big = "{topic: UserLog, data: {message: " + "x" * 3000 + "}}"
     closed = Script().open(1).client(1, big).close(1, "controller")
-    out = run(spec, closed)
+    out = run_checker(spec, closed)
     assert "RP102" in codes(out) and "RP213" not in codes(out)
     assert next(f for f in out if f.code == "RP102").severity is Severity.ERROR  # well over 2 KB: documented
 
@@ -227,13 +220,13 @@ def test_assumed_facts_capped_unless_strict(spec: ApiSpec) -> None:
 def test_select_ignore_and_severity_config(spec: ApiSpec) -> None:
     s = Script().open(1).client(1, b"{topic: GetMode, dat: 1}\n").controller(1, "{topic: GetMode, type: Response}")
     s.close(1)
-    assert codes(run(spec, s)) == {"RP101", "RP115"}
-    assert codes(run(spec, s, CheckConfig().with_options(ignore=["missing-crlf"]))) == {"RP115"}
-    assert codes(run(spec, s, CheckConfig().with_options(select=["RP10"]))) == {"RP101"}
+    assert codes(run_checker(spec, s)) == {"RP101", "RP115"}
+    assert codes(run_checker(spec, s, CheckConfig().with_options(ignore=["missing-crlf"]))) == {"RP115"}
+    assert codes(run_checker(spec, s, CheckConfig().with_options(select=["RP10"]))) == {"RP101"}
     cfg = config_from_mapping({"severity": {"RP115": "error"}, "ignore": ["RP1"], "select": ["RP11"]})
-    assert codes(run(spec, s, cfg)) == set()
+    assert codes(run_checker(spec, s, cfg)) == set()
     cfg = config_from_mapping({"severity": {"unknown-argument": "error"}})
-    assert {f.code: f.severity for f in run(spec, s, cfg)}["RP115"] is Severity.ERROR
+    assert {f.code: f.severity for f in run_checker(spec, s, cfg)}["RP115"] is Severity.ERROR
     with pytest.raises(ConfigError):
         config_from_mapping({"select": ["RP9"]}).validate(spec.catalog.rules)
     with pytest.raises(ConfigError):
@@ -247,7 +240,7 @@ def test_grouping_repeated_findings(spec: ApiSpec) -> None:
         s.controller(1, f"{{topic: Move, type: Response, id: {i}, error: {{code: 3102, msg: TARGET_NOT_FOUND}}}}")
     s.close(1)
     groups = FindingGroups()
-    groups.extend(run(spec, s))
+    groups.extend(run_checker(spec, s))
     assert groups.total == 100
     assert sorted((g.first.code, g.count) for g in groups) == [("RP115", 50), ("RP212", 50)]
     g = next(g for g in groups if g.first.code == "RP115")

@@ -8,11 +8,7 @@ from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script
 from analyzer.protocol.records import Direction
 from analyzer.protocol.spec import ApiSpec
-
-
-def run(spec: ApiSpec, s: Script) -> list[Finding]:
-    ch = Checker(spec)
-    return ch.feed_all(s.records) + ch.finish()
+from tests.harness import run_checker
 
 
 def codes(found: list[Finding]) -> list[str]:
@@ -38,7 +34,7 @@ def test_client_lines_lost_in_a_pipeline(spec: ApiSpec) -> None:
     for i in range(1, 21):
         s.controller(1, rep(i))
     s.close(1)
-    assert codes(run(spec, s)) == ["RP502"]  # the gap itself, nothing about pairing
+    assert codes(run_checker(spec, s)) == ["RP502"]  # the gap itself, nothing about pairing
 
 
 def test_client_lines_lost_without_ids(spec: ApiSpec) -> None:
@@ -51,7 +47,7 @@ def test_client_lines_lost_without_ids(spec: ApiSpec) -> None:
     for _ in range(18):
         s.controller(1, rep(0, False))
     s.close(1)
-    assert codes(run(spec, s)) == ["RP502"]
+    assert codes(run_checker(spec, s)) == ["RP502"]
 
 
 def test_gap_count_that_overestimates_requests(spec: ApiSpec) -> None:
@@ -65,7 +61,7 @@ def test_gap_count_that_overestimates_requests(spec: ApiSpec) -> None:
     for i in (1, 2, 3, 4, 5, 10, 11, 12, 13):
         s.controller(1, rep(i))
     s.close(1)
-    assert codes(run(spec, s)) == ["RP502"]
+    assert codes(run_checker(spec, s)) == ["RP502"]
 
 
 def test_controller_lines_lost(spec: ApiSpec) -> None:
@@ -78,14 +74,14 @@ def test_controller_lines_lost(spec: ApiSpec) -> None:
     for i in range(11, 21):
         s.controller(1, rep(i))
     s.close(1, by="controller")
-    assert codes(run(spec, s)) == ["RP502"]
+    assert codes(run_checker(spec, s)) == ["RP502"]
 
 
 def test_delayed_response_whose_response_was_in_the_gap(spec: ApiSpec) -> None:
     s = (Script().open(1).client(1, "{topic: Move, id: 1, data: {robot_name: robot1, target: pick}}")
          .gap(1, Direction.CONTROLLER, lines=1)
          .controller(1, "{topic: Move, type: DelayedResponse, id: 1, data: {seq: 7}}").close(1))
-    assert codes(run(spec, s)) == ["RP502"]
+    assert codes(run_checker(spec, s)) == ["RP502"]
 
 
 def test_findings_come_back_after_resynchronising(spec: ApiSpec) -> None:
@@ -100,14 +96,14 @@ def test_findings_come_back_after_resynchronising(spec: ApiSpec) -> None:
     s.controller(1, rep(99))
     s.client(1, req(11))
     s.close(1, by="controller")
-    assert codes(run(spec, s)) == ["RP201", "RP202", "RP501", "RP502"]
+    assert codes(run_checker(spec, s)) == ["RP201", "RP202", "RP501", "RP502"]
 
 
 def test_quiet_connection_resynchronises_without_ids(spec: ApiSpec) -> None:
     s = Script().open(1).client(1, req(0, False)).gap(1, Direction.CONTROLLER, lines=1)
     s.client(1, req(0, False), after=10.0)  # nothing pending for longer than the response timeout
     s.close(1, by="controller")
-    assert codes(run(spec, s)) == ["RP201", "RP501", "RP502"]  # the request after the quiet spell is checked again
+    assert codes(run_checker(spec, s)) == ["RP201", "RP501", "RP502"]  # the request after the quiet spell is checked again
 
 
 # ------------------------------------------------------------------------------------------------ RP218
@@ -175,12 +171,12 @@ def test_both_directions_lost_in_a_pipeline(spec: ApiSpec) -> None:
     for i in range(31, 40):
         s.controller(1, rep(i))
     s.close(1)
-    assert codes(run(spec, s)) == ["RP502", "RP502", "RP502"]
+    assert codes(run_checker(spec, s)) == ["RP502", "RP502", "RP502"]
 
 
 def test_a_hole_in_a_stream_is_said_in_bytes_not_as_lost_lines(spec: ApiSpec) -> None:
     s = Script().open(1).client(1, req(1)).controller(1, rep(1))
     s.gap(1, Direction.CLIENT, lines=0, nbytes=40)
-    gap = [f for f in run(spec, s.close(1)) if f.code == "RP502"]
+    gap = [f for f in run_checker(spec, s.close(1)) if f.code == "RP502"]
     assert len(gap) == 1 and "lacks 40 bytes of the client stream of connection 1" in gap[0].message
     assert "lost 0" not in gap[0].message

@@ -14,6 +14,7 @@ from analyzer.checks.config import Thresholds
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, write_capture
 from analyzer.protocol.spec import ApiSpec, Confidence, Severity, load_spec
+from tests.harness import run_checker
 
 _CATALOG = load_spec().catalog.rules
 RP3_CONV = [m for m in _CATALOG if m.code.startswith("RP3") and isinstance(m.bad, list)]
@@ -27,10 +28,6 @@ SETUP = [
      "{topic: EnterOperationMode, type: DelayedResponse, id: 3, data: {seq: 2}}"),
 ]
 
-
-def run(spec: ApiSpec, s: Script, config: CheckConfig | None = None) -> list[Finding]:
-    ch = Checker(spec, config)
-    return ch.feed_all(s.records) + ch.finish()
 
 
 def rp3(findings: list[Finding]) -> list[Finding]:
@@ -48,9 +45,9 @@ def session(*exchanges: tuple[str, ...], conn: int = 1, s: Script | None = None,
 
 @pytest.mark.parametrize("meta", RP3_CONV, ids=[m.code for m in RP3_CONV])
 def test_catalog_conversations(spec: ApiSpec, meta) -> None:  # type: ignore[no-untyped-def]
-    bad = run(spec, Script().open(1).conversation(1, meta.bad).wait(10).close(1))
+    bad = run_checker(spec, Script().open(1).conversation(1, meta.bad).wait(10).close(1))
     assert meta.code in {f.code for f in bad}, bad
-    good = run(spec, Script().open(1).conversation(1, meta.good).wait(10).close(1))
+    good = run_checker(spec, Script().open(1).conversation(1, meta.good).wait(10).close(1))
     assert not [f for f in good if f.severity >= Severity.WARNING], good
 
 
@@ -59,7 +56,7 @@ def test_rp301_unknown_mode_is_not_flagged(spec: ApiSpec) -> None:
     s = session(("{topic: CancelMove, id: 2, data: {robot_name: robot1}}",
                  "{topic: CancelMove, type: Response, id: 2, error: {code: 2001, msg: SERVER_NOT_IN_OPERATION_MODE}}"),
                 setup=False)
-    assert not rp3(run(spec, s))
+    assert not rp3(run_checker(spec, s))
 
 
 def test_rp302_is_error_only_when_strict_and_effect_not_applied(spec: ApiSpec) -> None:
@@ -67,11 +64,11 @@ def test_rp302_is_error_only_when_strict_and_effect_not_applied(spec: ApiSpec) -
                 ("{topic: EnterConfigurationMode, id: 2}", "{topic: EnterConfigurationMode, type: Response, id: 2}"),
                 ("{topic: GetMode, id: 3}", "{topic: GetMode, type: Response, id: 3, data: {mode: CONFIG}}"),
                 setup=False)
-    f = rp3(run(spec, s))
+    f = rp3(run_checker(spec, s))
     assert [x.code for x in f] == ["RP302"], f
     assert f[0].confidence is Confidence.ASSUMED and f[0].severity is Severity.WARNING
     assert f[0].line == 2 and f[0].related_line == 2
-    strict = rp3(run(spec, s, CheckConfig(strict=True)))
+    strict = rp3(run_checker(spec, s, CheckConfig(strict=True)))
     assert strict[0].severity is Severity.ERROR
 
 
@@ -81,7 +78,7 @@ def test_rp303_resynchronises_to_the_controller(spec: ApiSpec) -> None:
                 ("{topic: LoadProject, id: 6, data: {project_name: b}}",
                  "{topic: LoadProject, type: Response, id: 6, data: {seq: 9}}",
                  "{topic: LoadProject, type: DelayedResponse, id: 6, data: {seq: 9}}"))
-    f = rp3(run(spec, s))
+    f = rp3(run_checker(spec, s))
     assert [x.code for x in f] == ["RP303"], f  # once; after it CONFIG is believed, LoadProject is fine
 
 
@@ -96,29 +93,29 @@ def test_rp303_not_during_a_transition_nor_for_a_fault(spec: ApiSpec) -> None:
     session(("{topic: GetMode, id: 7}", "{topic: GetMode, type: Response, id: 7, data: {mode: FAULT}}"),
             ("{topic: GetMode, id: 8}", "{topic: GetMode, type: Response, id: 8, data: {mode: FAULT}}"),
             s=s, setup=False)
-    assert not rp3(run(spec, s))
+    assert not rp3(run_checker(spec, s))
 
 
 def test_rp304_release_then_move_and_reacquire_near_miss(spec: ApiSpec) -> None:
     rel = ("{topic: ReleaseControl, id: 4, data: {robot_name: robot1}}", "{topic: ReleaseControl, type: Response, id: 4}")
     move = ("{topic: Move, id: 5, data: {robot_name: robot1, target: pick_1}}",
             "{topic: Move, type: Response, id: 5, error: {code: 2103, msg: ROBOT_NOT_IN_CONTROL}}")
-    assert [f.code for f in rp3(run(spec, session(rel, move)))] == ["RP304"]
+    assert [f.code for f in rp3(run_checker(spec, session(rel, move)))] == ["RP304"]
     acq = ("{topic: AcquireControl, id: 6, data: {robot_name: robot1}}", "{topic: AcquireControl, type: Response, id: 6}")
     ok = ("{topic: Move, id: 7, data: {robot_name: robot1, target: pick_1}}",
           "{topic: Move, type: Response, id: 7, data: {seq: 3}}", "{topic: Move, type: DelayedResponse, id: 7, data: {seq: 3}}")
-    assert not rp3(run(spec, session(rel, acq, ok)))
+    assert not rp3(run_checker(spec, session(rel, acq, ok)))
     # another robot was not released
     other = ("{topic: Move, id: 8, data: {robot_name: robot2, target: pick_1}}",
              "{topic: Move, type: Response, id: 8, data: {seq: 4}}", "{topic: Move, type: DelayedResponse, id: 8, data: {seq: 4}}")
-    assert not rp3(run(spec, session(rel, other)))
+    assert not rp3(run_checker(spec, session(rel, other)))
 
 
 def test_rp304_from_refusal_code_mid_session(spec: ApiSpec) -> None:
     """Robot state unknown, but the controller says ROBOT_NOT_IN_CONTROL: that is evidence enough."""
     s = session(("{topic: Move, id: 5, data: {robot_name: robot1, target: pick_1}}",
                  "{topic: Move, type: Response, id: 5, error: {code: 2103, msg: ROBOT_NOT_IN_CONTROL}}"), setup=False)
-    assert [f.code for f in rp3(run(spec, s))] == ["RP304"]
+    assert [f.code for f in rp3(run_checker(spec, s))] == ["RP304"]
 
 
 def test_rp305_axes_learnt_from_joint_configuration(spec: ApiSpec) -> None:
@@ -135,11 +132,11 @@ def test_rp305_axes_learnt_from_joint_configuration(spec: ApiSpec) -> None:
     acq = ("{topic: AcquireControl, id: 31, data: {robot_name: robot1}}", "{topic: AcquireControl, type: Response, id: 31}")
     learn = [preset(10, "no_rail"), gj(11, 6), rel, preset(12, "on_rail"), acq, gj(13, 7)]
     bad = session(*learn, preset(14, "no_rail"))
-    f = rp3(run(spec, bad))
+    f = rp3(run_checker(spec, bad))
     assert [x.code for x in f] == ["RP305"] and f[0].line == len(SETUP) + 7, f
     good = session(*learn, ("{topic: ReleaseControl, id: 40, data: {robot_name: robot1}}",
                             "{topic: ReleaseControl, type: Response, id: 40}"), preset(14, "no_rail"))
-    assert not rp3(run(spec, good))
+    assert not rp3(run_checker(spec, good))
 
 
 def test_rp306_setting_lost_after_reload(spec: ApiSpec) -> None:
@@ -158,14 +155,14 @@ def test_rp306_setting_lost_after_reload(spec: ApiSpec) -> None:
                 f"{{topic: Move, type: Response, id: {i}, data: {{seq: {seq}}}}}",
                 f"{{topic: Move, type: DelayedResponse, id: {i}, data: {{seq: {seq}}}}}")
 
-    bad = rp3(run(spec, session(speed, *reload, move(20, 7), move(21, 8))))
+    bad = rp3(run_checker(spec, session(speed, *reload, move(20, 7), move(21, 8))))
     assert [f.code for f in bad] == ["RP306"], bad  # once, at the first move
     assert "SetMaxLinearSpeed" in bad[0].message
     again = ("{topic: SetMaxLinearSpeed, id: 15, data: {robot_name: robot1, speed: 250}}",
              "{topic: SetMaxLinearSpeed, type: Response, id: 15}")
-    assert not rp3(run(spec, session(speed, *reload, again, move(20, 7))))
-    assert not rp3(run(spec, session(speed, *reload, move(20, 7, "robot2"))))  # another robot's move
-    assert not rp3(run(spec, session(speed, move(20, 7))))  # no reload
+    assert not rp3(run_checker(spec, session(speed, *reload, again, move(20, 7))))
+    assert not rp3(run_checker(spec, session(speed, *reload, move(20, 7, "robot2"))))  # another robot's move
+    assert not rp3(run_checker(spec, session(speed, move(20, 7))))  # no reload
 
 
 def test_rp307_two_connections_without_waiting(spec: ApiSpec) -> None:
@@ -176,7 +173,7 @@ def test_rp307_two_connections_without_waiting(spec: ApiSpec) -> None:
     s.controller(1, "{topic: Move, type: Response, id: 10, data: {seq: 7}}")
     s.controller(2, "{topic: SetRobotPreset, type: Response, id: 1}")
     s.controller(1, "{topic: Move, type: DelayedResponse, id: 10, data: {seq: 7}}")
-    f = rp3(run(spec, s))
+    f = rp3(run_checker(spec, s))
     assert [(x.code, x.connection, x.line) for x in f] == [("RP307", 2, 1)], f
     # near miss: connection 2 waits for the DelayedResponse; queries from a second connection are fine
     s = session()
@@ -188,7 +185,7 @@ def test_rp307_two_connections_without_waiting(spec: ApiSpec) -> None:
     s.controller(1, "{topic: Move, type: DelayedResponse, id: 10, data: {seq: 7}}")
     s.client(2, "{topic: SetRobotPreset, id: 2, data: {robot_name: robot1, preset_name: gripper_open}}")
     s.controller(2, "{topic: SetRobotPreset, type: Response, id: 2}")
-    assert not rp3(run(spec, s))
+    assert not rp3(run_checker(spec, s))
 
 
 def test_rp307_later_sent_reported_even_when_its_reply_comes_first(spec: ApiSpec) -> None:
@@ -198,7 +195,7 @@ def test_rp307_later_sent_reported_even_when_its_reply_comes_first(spec: ApiSpec
     s.client(2, "{topic: SetMaxLinearSpeed, id: 1, data: {robot_name: robot1, speed: 200}}")
     s.controller(2, "{topic: SetMaxLinearSpeed, type: Response, id: 1}")
     s.controller(1, "{topic: SetMaxLinearSpeed, type: Response, id: 10}")
-    f = rp3(run(spec, s))
+    f = rp3(run_checker(spec, s))
     assert [(x.code, x.connection, x.line) for x in f] == [("RP307", 2, 1)], f
 
 
@@ -208,12 +205,12 @@ def test_rp308_from_refusal_code_and_rp309_from_known_state(spec: ApiSpec) -> No
                 ("{topic: UnloadProject, id: 3}", "{topic: UnloadProject, type: Response, id: 3, "
                  "error: {code: 2104, msg: SERVER_IN_FAULT_MODE}}"), setup=False)
     # the first refusal shows the FAULT mode (no finding: the mode was unknown), the second is RP308
-    assert [(f.code, f.line) for f in rp3(run(spec, s))] == [("RP308", 2)]
+    assert [(f.code, f.line) for f in rp3(run_checker(spec, s))] == [("RP308", 2)]
     unloaded = session(("{topic: GetMode, id: 1}", "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}"),
                        ("{topic: UnloadProject, id: 2}", "{topic: UnloadProject, type: Response, id: 2}"),
                        ("{topic: EnterOperationMode, id: 3}", "{topic: EnterOperationMode, type: Response, id: 3, "
                         "error: {code: 2101, msg: NO_PROJECT_LOADED}}"), setup=False)
-    assert [f.code for f in rp3(run(spec, unloaded))] == ["RP309"]
+    assert [f.code for f in rp3(run_checker(spec, unloaded))] == ["RP309"]
 
 
 def test_clean_session_through_mcap_has_no_findings(spec: ApiSpec, tmp_path: Path) -> None:
@@ -234,7 +231,7 @@ def test_missing_delayed_response_of_a_transition_leaves_the_mode_unknown(spec: 
                                      "{topic: EnterOperationMode, type: Response, id: 3, data: {seq: 2}}"),
                 ("{topic: Move, id: 5, data: {robot_name: robot1, target: pick_1}}",
                  "{topic: Move, type: Response, id: 5, data: {seq: 3}}"), setup=False)
-    assert not rp3(run(spec, s))
+    assert not rp3(run_checker(spec, s))
 
 
 def test_golden_fault_profiles(spec: ApiSpec) -> None:
@@ -299,7 +296,7 @@ def test_rp307_agrees_with_every_pair_on_random_interleavings(spec: ApiSpec, see
     want = {(x["conn"], x["line"]) for x in cmds for y in cmds
             if x["conn"] != y["conn"] and x["robot"] == y["robot"] and y["sent"] <= x["sent"] < y["done"]}
     config = CheckConfig(thresholds=Thresholds(response_timeout_s=1e6))  # no Response is "settled" early
-    got = {(f.connection, f.line) for f in run(spec, s, config) if f.code == "RP307"}
+    got = {(f.connection, f.line) for f in run_checker(spec, s, config) if f.code == "RP307"}
     assert got == want
 
 

@@ -10,23 +10,17 @@ from pathlib import Path
 
 import pytest
 
-from analyzer.cell import Cell, demo_cell_path, load_cell
+from analyzer.cell import Cell, demo_cell_path
 from analyzer.checks.run import CheckResult, check_capture
-from analyzer.checks.script import T0, UPSTREAM, Script, write_capture
-from analyzer.protocol.framer import LineFramer
-from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord, Record
+from analyzer.checks.script import T0, Script, write_capture
+from analyzer.protocol.records import LineRecord, Record
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.sim.faults import Fault
-from analyzer.sim.state import ControllerState, Send
+from tests.harness import SimDriver
 
 ROOT = Path(__file__).resolve().parents[1]
 HOME = "[0, -20, 0, 0, 110, 0]"
 CLIP = "[0, 24.53, -21.83, 0, 87.3, 0]"
-
-
-@pytest.fixture(scope="module")
-def cell() -> Cell:
-    return load_cell()
 
 
 def _check(tmp_path: Path, spec: ApiSpec, cell: Cell | None, records: list[Record], name: str = "c") -> CheckResult:
@@ -220,87 +214,39 @@ def test_linear_speed_exceeded(tmp_path, spec, cell):
 # ----------------------------------------------------------------------------------------------- simulator
 
 
-class SimDrive:
-    """The real simulator on a fake clock, its traffic framed into capture records (as the recorder would)."""
-
-    def __init__(self, faults: frozenset[Fault] = frozenset(), speedup: float = 1.0) -> None:
-        self.sim = ControllerState(faults=faults, speedup=speedup)
-        self.now = 0.0
-        self.records: list[Record] = []
-        self.framers: dict[Direction, LineFramer] = {}
-
-    def _t(self) -> int:
-        return T0 + round(self.now * 1e9)
-
-    def _emit(self, out: list) -> None:
-        for ev in out:
-            if isinstance(ev, Send):
-                self._line(Direction.CONTROLLER, ev.data)
-
-    def _line(self, d: Direction, data: bytes) -> None:
-        for ln in self.framers.setdefault(d, LineFramer()).feed(data):
-            self.records.append(LineRecord(1, d, self._t(), ln))
-
-    def wait(self, seconds: float) -> SimDrive:
-        end = self.now + seconds
-        while (nxt := self.sim.next_deadline()) is not None and nxt <= end:
-            self.now = max(self.now, nxt)
-            self._emit(self.sim.poll(self.now))
-        self.now = end
-        self._emit(self.sim.poll(self.now))
-        return self
-
-    def open(self) -> SimDrive:
-        self.records.append(ConnectionEvent(1, self._t(), ConnectionEventKind.OPEN, "10.0.0.7:50001", UPSTREAM))
-        self._emit(self.sim.open(1, "10.0.0.7", self.now))
-        return self
-
-    def send(self, line: str, wait: float = 0.05) -> SimDrive:
-        data = line.encode() + b"\r\n"
-        self._line(Direction.CLIENT, data)
-        self._emit(self.sim.receive(1, data, self.now))
-        return self.wait(wait)
-
-    def setup(self) -> SimDrive:
-        self.open()
-        self.send("{topic: LoadProject, id: 1, data: {project_name: demo}}", wait=2.0)
-        self.send("{topic: EnterOperationMode, id: 2}", wait=2.0)
-        return self
-
-
 def test_tcp_offset_fault_of_the_simulator_is_a_tcp_pose_mismatch(tmp_path, spec, cell):
-    d = SimDrive(frozenset({Fault.TCP_OFFSET})).setup()
-    d.send("{topic: Move, id: 3, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=5.0)
-    d.send("{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
-    d.send("{topic: GetTCPPose, id: 5, data: {robot_name: robot1}}")
+    d = SimDriver([Fault.TCP_OFFSET]).open().ready()
+    d.send(1, "{topic: Move, id: 3, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=5.0)
+    d.send(1, "{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
+    d.send(1, "{topic: GetTCPPose, id: 5, data: {robot_name: robot1}}")
     found = [f for f in _rp4(_check(tmp_path, spec, cell, d.records)) if f.rule == "tcp-pose-mismatch"]
     assert len(found) == 1 and found[0].code == "RP404" and "5.00 mm" in found[0].message, found
     # the same session without the fault agrees with the cell model
-    d = SimDrive().setup()
-    d.send("{topic: GetJointConfiguration, id: 6, data: {robot_name: robot1}}")
-    d.send("{topic: Move, id: 3, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=5.0)
-    d.send("{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
-    d.send("{topic: GetTCPPose, id: 5, data: {robot_name: robot1}}")
+    d = SimDriver().open().ready()
+    d.send(1, "{topic: GetJointConfiguration, id: 6, data: {robot_name: robot1}}")
+    d.send(1, "{topic: Move, id: 3, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=5.0)
+    d.send(1, "{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
+    d.send(1, "{topic: GetTCPPose, id: 5, data: {robot_name: robot1}}")
     assert _rp4(_check(tmp_path, spec, cell, d.records, "b")) == []
 
 
 def test_simulator_pick_and_place_cycle_is_clean(tmp_path, spec, cell):
-    d = SimDrive().setup()
-    d.send("{topic: GetJointConfiguration, id: 3, data: {robot_name: robot1}}")
-    d.send("{topic: SetMaxLinearSpeed, id: 4, data: {robot_name: robot1, speed: 400}}")
+    d = SimDriver().open().ready()
+    d.send(1, "{topic: GetJointConfiguration, id: 3, data: {robot_name: robot1}}")
+    d.send(1, "{topic: SetMaxLinearSpeed, id: 4, data: {robot_name: robot1, speed: 400}}")
     i = 10
     for target in ("pick_approach", "pick", "pick_approach", "place_approach", "place", "place_approach", "home"):
-        d.send(f"{{topic: Move, id: {i}, data: {{robot_name: robot1, target: {target}, move_type: direct}}}}", wait=6.0)
-        d.send(f"{{topic: GetJointConfiguration, id: {i + 1}, data: {{robot_name: robot1}}}}")
+        d.send(1, f"{{topic: Move, id: {i}, data: {{robot_name: robot1, target: {target}, move_type: direct}}}}", wait=6.0)
+        d.send(1, f"{{topic: GetJointConfiguration, id: {i + 1}, data: {{robot_name: robot1}}}}")
         i += 2
     # a pose goal (the TCP of `pick`, 20 mm higher), direct linear, then back
     pose = cell.robot("robot1").tcp_pose_xyzrpy(cell.robot("robot1").targets["pick"])
     pose[2] += 20
     p = ", ".join(f"{v:.3f}" for v in pose)
-    d.send(f"{{topic: Move, id: 90, data: {{robot_name: robot1, pose: [{p}], move_type: direct, interp: linear}}}}",
+    d.send(1, f"{{topic: Move, id: 90, data: {{robot_name: robot1, pose: [{p}], move_type: direct, interp: linear}}}}",
            wait=6.0)
-    d.send("{topic: GetJointConfiguration, id: 91, data: {robot_name: robot1}}")
-    d.send("{topic: GetTCPPose, id: 92, data: {robot_name: robot1}}")
+    d.send(1, "{topic: GetJointConfiguration, id: 91, data: {robot_name: robot1}}")
+    d.send(1, "{topic: GetTCPPose, id: 92, data: {robot_name: robot1}}")
     found = _rp4(_check(tmp_path, spec, cell, d.records))
     assert found == [], [f.message for f in found]
 
@@ -340,14 +286,14 @@ def test_replay_trace_for_the_report_panel(tmp_path, spec, cell):
 
 
 def test_csv_replies_combined_moves_and_relative_goals_from_the_simulator(tmp_path, spec, cell):
-    d = SimDrive(frozenset({Fault.TCP_OFFSET})).setup()
-    d.send("{topic: SetResponseType, id: 3, data: {response_type: csv}}")
-    d.send("{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
-    d.send("{topic: CombinedMove, id: 5, data: {robot_name: robot1, moves: [{target: pick_approach, move_type: direct},"
+    d = SimDriver([Fault.TCP_OFFSET]).open().ready()
+    d.send(1, "{topic: SetResponseType, id: 3, data: {response_type: csv}}")
+    d.send(1, "{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}")
+    d.send(1, "{topic: CombinedMove, id: 5, data: {robot_name: robot1, moves: [{target: pick_approach, move_type: direct},"
            " {target: pick, move_type: direct, interp: joint}, {config: [0, 0, -10, 0, 0, 0], relative: yes,"
            " move_type: direct}]}}", wait=10.0)
-    d.send("{topic: GetJointConfiguration, id: 6, data: {robot_name: robot1}}")
-    d.send("{topic: GetTCPPose, id: 7, data: {robot_name: robot1}}")
+    d.send(1, "{topic: GetJointConfiguration, id: 6, data: {robot_name: robot1}}")
+    d.send(1, "{topic: GetTCPPose, id: 7, data: {robot_name: robot1}}")
     assert any(b"CombinedMoveFeedback" in r.line.data for r in d.records if isinstance(r, LineRecord))
     found = _rp4(_check(tmp_path, spec, cell, d.records))
     assert [f.rule for f in found] == ["tcp-pose-mismatch"], [f.message for f in found]  # no RP405: relative ok

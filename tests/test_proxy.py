@@ -22,6 +22,7 @@ from analyzer.protocol.records import (
 )
 from analyzer.proxy.server import HIGH_WATER, Proxy, default_allow, loops_back, parse_allow, parse_hostport
 from analyzer.proxy.tap import Tap
+from tests.harness import run_async
 
 Handler = Callable[[asyncio.StreamReader, asyncio.StreamWriter], Awaitable[None]]
 
@@ -59,13 +60,6 @@ async def echo(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> No
         pass
     finally:
         writer.close()
-
-
-def run(coro: Awaitable[Any], timeout: float = 10.0) -> Any:
-    async def main() -> Any:
-        return await asyncio.wait_for(coro, timeout)
-
-    return asyncio.run(main())
 
 
 async def with_proxy(handler: Handler | None, body: Callable[[Proxy, ListTap], Awaitable[Any]], **kw: Any) -> Any:
@@ -146,7 +140,7 @@ def test_byte_exact_random_chunks_and_garbage(seed: int) -> None:
         assert tap.wire(1, Direction.CLIENT) == to_controller
         assert tap.wire(1, Direction.CONTROLLER) == to_client
 
-    run(with_proxy(upstream, body))
+    run_async(with_proxy(upstream, body))
 
 
 def test_long_request_passes_and_close_is_recorded() -> None:
@@ -168,7 +162,7 @@ def test_long_request_passes_and_close_is_recorded() -> None:
         opened = tap.events[0]
         assert opened.kind is ConnectionEventKind.OPEN and opened.client.startswith("127.0.0.1:")
 
-    run(with_proxy(echo, body))
+    run_async(with_proxy(echo, body))
 
 
 def _rst(sock: socket.socket) -> None:
@@ -202,7 +196,7 @@ def test_client_reset_mid_request_resets_upstream() -> None:
         assert err.closed_by is ClosedBy.CLIENT and err.reason == "reset"
         assert tap.wire(1, Direction.CLIENT) == b"{topic: Move, id: 1, data: {tar"  # the unfinished line too
 
-    run(with_proxy(upstream, body))
+    run_async(with_proxy(upstream, body))
 
 
 def test_upstream_dies_mid_conversation() -> None:
@@ -225,7 +219,7 @@ def test_upstream_dies_mid_conversation() -> None:
         close = tap.events[-1]
         assert close.closed_by is ClosedBy.CONTROLLER and close.reason == "reset"
 
-    run(with_proxy(upstream, body))
+    run_async(with_proxy(upstream, body))
 
 
 def test_upstream_refuses() -> None:
@@ -241,7 +235,7 @@ def test_upstream_refuses() -> None:
         assert tap.events[0].kind is ConnectionEventKind.REFUSED and tap.events[0].reason
         assert proxy.stats.refused == 1
 
-    run(with_proxy(None, body))
+    run_async(with_proxy(None, body))
 
 
 def test_half_close_is_passed_on() -> None:
@@ -261,7 +255,7 @@ def test_half_close_is_passed_on() -> None:
         await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
         assert tap.events[-1].closed_by is ClosedBy.CLIENT and tap.events[-1].reason == "eof"
 
-    run(with_proxy(upstream, body))
+    run_async(with_proxy(upstream, body))
 
 
 def test_slow_client_bounded_memory_then_everything_arrives() -> None:
@@ -294,7 +288,7 @@ def test_slow_client_bounded_memory_then_everything_arrives() -> None:
         got = await loop.run_in_executor(None, read_all)
         assert got == payload
 
-    run(with_proxy(upstream, body), timeout=20)
+    run_async(with_proxy(upstream, body), timeout=20)
 
 
 def test_hundred_concurrent_connections() -> None:
@@ -314,7 +308,7 @@ def test_hundred_concurrent_connections() -> None:
         assert proxy.stats.lines_client == 2000 and proxy.stats.lines_controller == 2000
         assert len({e.connection for e in tap.events}) == 100
 
-    run(with_proxy(echo, body, max_connections=100), timeout=20)
+    run_async(with_proxy(echo, body, max_connections=100), timeout=20)
 
 
 def test_allow_list_rejects_others() -> None:
@@ -327,7 +321,7 @@ def test_allow_list_rejects_others() -> None:
         await wait_for(lambda: bool(tap.events))
         assert tap.events[0].kind is ConnectionEventKind.REJECTED
 
-    run(with_proxy(echo, body, allow=parse_allow(["10.0.0.0/8"])))
+    run_async(with_proxy(echo, body, allow=parse_allow(["10.0.0.0/8"])))
 
 
 def test_stop_closes_open_connections_and_tells_taps() -> None:
@@ -345,7 +339,7 @@ def test_stop_closes_open_connections_and_tells_taps() -> None:
         writer.close()
         upstream.close()
 
-    run(main())
+    run_async(main())
 
 
 # -- admission (probe 2) ---------------------------------------------------------------------------------
@@ -380,7 +374,7 @@ def test_connection_limit_refuses_newcomers_and_keeps_the_working_client() -> No
             wi.close()
         w.close()
 
-    run(with_proxy(echo, body, max_connections=4), timeout=30)
+    run_async(with_proxy(echo, body, max_connections=4), timeout=30)
 
 
 def test_idle_timeout_closes_quiet_connections_only() -> None:
@@ -401,7 +395,7 @@ def test_idle_timeout_closes_quiet_connections_only() -> None:
         busy_w.close()
         quiet_w.close()
 
-    run(with_proxy(echo, body, idle_timeout=0.5), timeout=20)
+    run_async(with_proxy(echo, body, idle_timeout=0.5), timeout=20)
 
 
 def test_upstream_that_is_the_proxy_itself_ends_at_the_first_turn() -> None:
@@ -423,7 +417,7 @@ def test_upstream_that_is_the_proxy_itself_ends_at_the_first_turn() -> None:
         w.close()
         await proxy.stop(drain_seconds=0.1)
 
-    run(main(), timeout=20)
+    run_async(main(), timeout=20)
 
 
 def test_loops_back_and_default_allow() -> None:

@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_replay_helpers import SPEEDUP, record_session, run
 from typer.testing import CliRunner
 
 from analyzer.capture.reader import read_metadata, read_records
@@ -34,6 +33,7 @@ from analyzer.replay.driver import ReplayResult, connection_order, event_loop_fa
 from analyzer.replay.plan import Timing, WaitKind, WaitPolicy, check_target, describe, plan_replay
 from analyzer.replay.source import load_capture
 from analyzer.sim.faults import Fault
+from tests.harness import SPEEDUP, record_session, run_async
 
 FAST = WaitPolicy(factor=4.0, min_s=0.3, max_s=5.0)
 
@@ -41,7 +41,7 @@ FAST = WaitPolicy(factor=4.0, min_s=0.3, max_s=5.0)
 @pytest.fixture(scope="module")
 def original(tmp_path_factory: pytest.TempPathFactory, spec: ApiSpec) -> Path:
     out = tmp_path_factory.mktemp("orig") / "orig.mcap"
-    return run(record_session(out, spec, odd=True))
+    return run_async(record_session(out, spec, odd=True), 20.0)
 
 
 def replay(spec: ApiSpec, capture: Path, out: Path, faults: Sequence[Fault] = (), timing: Timing = Timing.LOCKSTEP,

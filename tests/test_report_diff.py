@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_replay_helpers import SPEEDUP, record_session, run
 from typer.testing import CliRunner
 
 from analyzer.capture.writer import CaptureWriter, metadata_for
@@ -24,6 +23,7 @@ from analyzer.replay.source import load_capture
 from analyzer.report import build_report_data, render_report
 from analyzer.report.diffsection import compare_captures
 from analyzer.sim.faults import Fault
+from tests.harness import SPEEDUP, record_session, run_async
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -51,7 +51,7 @@ def _replay(spec: ApiSpec, capture: Path, out: Path, faults: Sequence[Fault] = (
 @pytest.fixture(scope="module")
 def captures(tmp_path_factory: pytest.TempPathFactory, spec: ApiSpec) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("rdiff")
-    orig = run(record_session(d / "orig.mcap", spec, odd=True))
+    orig = run_async(record_session(d / "orig.mcap", spec, odd=True), 20.0)
     _replay(spec, orig, d / "wrong.mcap", [Fault.WRONG_ID])
     _replay(spec, orig, d / "same.mcap")
     return {"orig": orig, "wrong": d / "wrong.mcap", "same": d / "same.mcap"}

@@ -13,11 +13,7 @@ from analyzer.checks.script import Script, write_capture
 from analyzer.checks.specdiff import overlay_document, spec_diff
 from analyzer.protocol.overlay import OverlayError, apply_overlay
 from analyzer.protocol.spec import ApiSpec, Confidence, Severity, SpecError, load_spec
-
-
-def run(spec: ApiSpec, s: Script, config: CheckConfig | None = None) -> list[Finding]:
-    ch = Checker(spec, config)
-    return ch.feed_all(s.records) + ch.finish()
+from tests.harness import run_checker
 
 
 def by_code(findings: list[Finding], code: str) -> list[Finding]:
@@ -26,7 +22,7 @@ def by_code(findings: list[Finding], code: str) -> list[Finding]:
 
 def one_request(spec: ApiSpec, line: str) -> list[Finding]:
     """The request alone, no reply: nothing outweighs the rules."""
-    return run(spec, Script().open(1).client(1, line).close(1))
+    return run_checker(spec, Script().open(1).client(1, line).close(1))
 
 
 # ------------------------------------------------------------------------- normative sentences of the seed
@@ -47,7 +43,7 @@ def test_boolean_case_insensitive(spec: ApiSpec, value: str) -> None:
 def test_boolean_accepted_by_controller_is_not_rp211(spec: ApiSpec) -> None:
     s = (Script().open(1).client(1, "{topic: SetUnits, id: 1, data: {length: mm, set_ip_default: tRuE}}")
          .controller(1, "{topic: SetUnits, type: Response, id: 1}").close(1))
-    assert not {f.code for f in run(spec, s)} & {"RP113", "RP211"}
+    assert not {f.code for f in run_checker(spec, s)} & {"RP113", "RP211"}
 
 
 @pytest.mark.parametrize("topic", ["OverrideInspectError", "ToggleMonitorFaults", "Calibrate", "calibrate"])
@@ -64,14 +60,14 @@ def test_two_zero_topics_named_as_such(spec: ApiSpec) -> None:
     # a 2.4 controller that still answers it: the controller wins, one warning, no RP211
     s = (Script().open(1).client(1, "{topic: ClearDSM, id: 4}").controller(1, "{topic: ClearDSM, type: Response, id: 4}")
          .close(1))
-    out = run(spec, s)
+    out = run_checker(spec, s)
     assert [f.severity for f in by_code(out, "RP105")] == [Severity.WARNING] and not by_code(out, "RP211")
 
 
 def test_data_on_error_reply(spec: ApiSpec) -> None:
     """3.3: "If an error occurs, data will not be returned"; error holds code and msg (RP216)."""
     def reply(line: str) -> list[Finding]:
-        return run(spec, Script().open(1).client(1, "{topic: GetMode, id: 1}").controller(1, line).close(1))
+        return run_checker(spec, Script().open(1).client(1, "{topic: GetMode, id: 1}").controller(1, line).close(1))
 
     (f,) = by_code(reply("{topic: GetMode, type: Response, id: 1, error: {code: 1001, msg: X}, data: {mode: CONFIG}}"),
                    "RP216")
@@ -83,7 +79,7 @@ def test_data_on_error_reply(spec: ApiSpec) -> None:
          .controller(1, "{topic: LoadProject, type: Response, id: 2, data: {seq: 5}}")
          .controller(1, "{topic: LoadProject, type: DelayedResponse, id: 2, error: {code: 3002, msg: PROJECT_NOT_FOUND}, "
                         "data: {seq: 5}}").close(1))
-    assert not {f.code for f in run(spec, s)} & {"RP216", "RP217", "RP206"}
+    assert not {f.code for f in run_checker(spec, s)} & {"RP216", "RP217", "RP206"}
 
 
 @pytest.mark.parametrize("delayed", [
@@ -101,7 +97,7 @@ def test_delayed_without_seq(spec: ApiSpec, delayed: str) -> None:
     s.client(1, "{topic: LoadProject, id: 2, data: {project_name: a}}")
     s.controller(1, "LoadProject,0,5" if csv else "{topic: LoadProject, type: Response, id: 2, data: {seq: 5}}")
     s.controller(1, delayed).close(1)
-    (f,) = by_code(run(spec, s), "RP217")
+    (f,) = by_code(run_checker(spec, s), "RP217")
     assert f.severity is Severity.ERROR and f.confidence is Confidence.DOCUMENTED and "seq 5" in f.message
 
 
@@ -130,7 +126,7 @@ def test_id_echo_in_later_replies(spec: ApiSpec) -> None:
     s = (Script().open(1).client(1, "{topic: LoadProject, id: 7, data: {project_name: a}}")
          .controller(1, "{topic: LoadProject, type: Response, id: 7, data: {seq: 1}}")
          .controller(1, "{topic: LoadProject, type: DelayedResponse, id: 8, data: {seq: 1}}").close(1))
-    (f,) = by_code(run(spec, s), "RP204")
+    (f,) = by_code(run_checker(spec, s), "RP204")
     assert f.confidence is Confidence.DOCUMENTED and f.severity is Severity.ERROR
 
 
@@ -156,7 +152,7 @@ def test_clean_csv_session_has_no_warning(spec: ApiSpec) -> None:
         if req is not None:
             s.client(1, req)
         s.controller(1, rep)
-    out = [f for f in run(spec, s.close(1)) if f.severity >= Severity.WARNING]
+    out = [f for f in run_checker(spec, s.close(1)) if f.severity >= Severity.WARNING]
     assert out == []
 
 
@@ -165,10 +161,10 @@ def test_slow_connect_threshold_is_the_vendor_clients(spec: ApiSpec) -> None:
         return (Script().open(1).client(1, f"{{topic: {topic}, id: 1}}")
                 .controller(1, f"{{topic: {topic}, type: Response, id: 1}}", after=after).close(1))
 
-    assert not by_code(run(spec, s("EnterOperationMode", 20.0)), "RP214")
-    assert not by_code(run(spec, s("Connect", 20.0)), "RP214")
-    assert by_code(run(spec, s("Connect", 61.0)), "RP214")
-    assert by_code(run(spec, s("GetMode", 3.0)), "RP214")
+    assert not by_code(run_checker(spec, s("EnterOperationMode", 20.0)), "RP214")
+    assert not by_code(run_checker(spec, s("Connect", 20.0)), "RP214")
+    assert by_code(run_checker(spec, s("Connect", 61.0)), "RP214")
+    assert by_code(run_checker(spec, s("GetMode", 3.0)), "RP214")
 
 
 # ------------------------------------------------------------------------- confidence = weakest fact
@@ -240,7 +236,7 @@ def test_real_cell_values_are_not_errors(spec: ApiSpec) -> None:
 
 
 def _accepted(spec: ApiSpec, request: str, topic: str = "Move") -> list[Finding]:
-    return run(spec, Script().open(1).client(1, request)
+    return run_checker(spec, Script().open(1).client(1, request)
                .controller(1, f"{{topic: {topic}, type: Response, id: 1, data: {{seq: 9}}}}")
                .controller(1, f"{{topic: {topic}, type: DelayedResponse, id: 1, data: {{seq: 9}}}}").close(1))
 
@@ -257,7 +253,7 @@ def test_failed_delayed_response_keeps_the_error(spec: ApiSpec) -> None:
          .controller(1, "{topic: Move, type: Response, id: 1, data: {seq: 9}}")
          .controller(1, "{topic: Move, type: DelayedResponse, id: 1, error: {code: 2003, msg: ARGUMENTS_INVALID}, "
                         "data: {seq: 9}}").close(1))
-    assert [f.severity for f in by_code(run(spec, s), "RP111")] == [Severity.ERROR]
+    assert [f.severity for f in by_code(run_checker(spec, s), "RP111")] == [Severity.ERROR]
 
 
 def test_documented_rule_accepted_keeps_error_and_rp211(spec: ApiSpec) -> None:
@@ -307,10 +303,10 @@ def test_overlay_turns_accepted_values_into_observed_facts(spec: ApiSpec, tmp_pa
     assert move is not None
     speed = move.arg("speed")
     assert speed is not None and speed.range == (0.01, 1.5) and speed.conf("range") is Confidence.OBSERVED
-    out = run(site, Script().open(1).client(1, "{topic: Move, data: {robot_name: r, target: t, speed: 1.5, "
+    out = run_checker(site, Script().open(1).client(1, "{topic: Move, data: {robot_name: r, target: t, speed: 1.5, "
                                               "interp: c, move_type: 7}}").close(1))
     assert not {f.code for f in out} & {"RP110", "RP111"}
-    still = run(site, Script().open(1).client(1, "{topic: Move, data: {robot_name: r, target: t, speed: 1.7}}").close(1))
+    still = run_checker(site, Script().open(1).client(1, "{topic: Move, data: {robot_name: r, target: t, speed: 1.7}}").close(1))
     assert [f.confidence for f in by_code(still, "RP111")] == [Confidence.OBSERVED]
     again = spec_diff([cap], site, "site.mcap")
     assert not [r for r in again.rows if r.fact.startswith("formation:")]
@@ -349,7 +345,7 @@ def test_accepted_in_wrong_mode_rests_on_the_mode_facts(spec: ApiSpec) -> None:
              .controller(1, "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}")
              .client(1, f"{{topic: {topic}, id: 2{data}}}").controller(1, f"{{topic: {topic}, type: Response, id: 2}}")
              .close(1))
-        return by_code(run(spec, s), "RP302")
+        return by_code(run_checker(spec, s), "RP302")
 
     # CancelMove is only accepted in OPERATION mode (documented, revision 2022/05/12), but that the controller was
     # in CONFIG rests on how GetMode reports the mode (not documented): the weakest fact decides, so a warning.

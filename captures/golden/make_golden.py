@@ -2,9 +2,10 @@
 
 One command: `.venv/bin/python captures/golden/make_golden.py` (rewrites `*.mcap` and `*.findings.json` here).
 
-How this works: the simulator's sans-IO `ControllerState` runs on a fake clock (no sockets, no wall time), so
-every run gives byte-identical traffic; the client and controller byte streams are framed by the real
-`LineFramer` into the records the proxy's recorder would produce and written with the real `CaptureWriter`.
+How this works: the simulator's sans-IO `ControllerState` runs on a fake clock (no sockets, no wall time) in the
+tests' `SimDriver` (tests/harness.py), so every run gives byte-identical traffic; the client and controller byte
+streams are framed by the real `LineFramer` into the records the proxy's recorder would produce and written with
+the real `CaptureWriter`.
 The expected findings are the current `check --format json` output; `tests/test_checks_golden.py` re-checks
 each capture and compares. Review the diff of the `.findings.json` files when a rule changes.
 """
@@ -19,96 +20,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from analyzer.protocol.records import (  # noqa: E402
-    ClosedBy,
-    ConnectionEvent,
-    ConnectionEventKind,
-    Direction,
-    LineRecord,
-    Record,
-)
-from analyzer.checks.script import T0, UPSTREAM, write_capture  # noqa: E402
-from analyzer.protocol.framer import LineFramer  # noqa: E402
+from analyzer.checks.script import write_capture  # noqa: E402
 from analyzer.sim.faults import Fault  # noqa: E402
-from analyzer.sim.state import Close, ControllerState, Send  # noqa: E402
+from tests.harness import SimDriver  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 PROJECT = "demo"
 
 
-class Drive:
-    """Scripted clients talking to a ControllerState on a fake clock; collects capture records."""
-
-    def __init__(self, faults: frozenset[Fault] = frozenset(), speedup: float = 20.0) -> None:
-        self.sim = ControllerState(faults=faults, speedup=speedup)
-        self.now = 0.0
-        self.records: list[Record] = []
-        self.framers: dict[tuple[int, Direction], LineFramer] = {}
-        self.peers: dict[int, str] = {}
-        self.closed: set[int] = set()
-
-    def _t(self) -> int:
-        return T0 + round(self.now * 1e9)
-
-    def _emit(self, out: list) -> None:
-        for ev in out:
-            if isinstance(ev, Send):
-                self._line(ev.conn, Direction.CONTROLLER, ev.data)
-            elif isinstance(ev, Close) and ev.conn not in self.closed:
-                self._close(ev.conn, ClosedBy.CONTROLLER, "reset" if ev.reset else "eof")
-
-    def _line(self, conn: int, d: Direction, data: bytes) -> None:
-        fr = self.framers.setdefault((conn, d), LineFramer())
-        for ln in fr.feed(data):
-            self.records.append(LineRecord(conn, d, self._t(), ln))
-
-    def _close(self, conn: int, by: ClosedBy, reason: str) -> None:
-        for d in Direction:
-            fr = self.framers.pop((conn, d), None)
-            if fr is not None:
-                for ln in fr.close():
-                    self.records.append(LineRecord(conn, d, self._t(), ln))
-        if reason == "reset":
-            self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.ERROR, self.peers[conn],
-                                                UPSTREAM, by, "reset"))
-        self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.CLOSE, self.peers[conn], UPSTREAM,
-                                            by, reason))
-        self.closed.add(conn)
-        self.sim.close(conn, self.now)
-
-    def wait(self, seconds: float) -> Drive:
-        end = self.now + seconds
-        while True:
-            nxt = self.sim.next_deadline()
-            if nxt is None or nxt > end:
-                break
-            self.now = max(self.now, nxt)
-            self._emit(self.sim.poll(self.now))
-        self.now = end
-        self._emit(self.sim.poll(self.now))
-        return self
-
-    def open(self, conn: int, ip: str = "10.0.0.7") -> Drive:
-        self.peers[conn] = f"{ip}:{50000 + conn}"
-        self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.OPEN, self.peers[conn], UPSTREAM))
-        self._emit(self.sim.open(conn, ip, self.now))
-        return self
-
-    def send(self, conn: int, line: str | bytes, wait: float = 0.05) -> Drive:
-        data = line if isinstance(line, bytes) else line.encode() + b"\r\n"
-        if conn in self.closed:
-            return self
-        self._line(conn, Direction.CLIENT, data)
-        self._emit(self.sim.receive(conn, data, self.now))
-        return self.wait(wait)
-
-    def close(self, conn: int) -> Drive:
-        if conn not in self.closed:
-            self._close(conn, ClosedBy.CLIENT, "eof")
-        return self
+def drive(faults: frozenset[Fault] = frozenset(), speedup: float = 20.0) -> SimDriver:
+    return SimDriver(faults, speedup)
 
 
-def setup(d: Drive, conn: int = 1) -> Drive:
+def setup(d: SimDriver, conn: int = 1) -> SimDriver:
     d.open(conn)
     d.send(conn, "{topic: GetMode, id: 1}")
     d.send(conn, f"{{topic: LoadProject, id: 2, data: {{project_name: {PROJECT}}}}}", wait=2.0)
@@ -116,7 +40,7 @@ def setup(d: Drive, conn: int = 1) -> Drive:
     return d
 
 
-def cycle(d: Drive, conn: int, n: int, first_id: int = 10) -> Drive:
+def cycle(d: SimDriver, conn: int, n: int, first_id: int = 10) -> SimDriver:
     i = first_id
     for _ in range(n):
         for target in ("pick_approach", "pick", "pick_approach", "place_approach", "place", "home"):
@@ -128,8 +52,8 @@ def cycle(d: Drive, conn: int, n: int, first_id: int = 10) -> Drive:
     return d
 
 
-def clean() -> Drive:
-    d = setup(Drive())
+def clean() -> SimDriver:
+    d = setup(drive())
     cycle(d, 1, 2)
     d.send(1, "{topic: SetResponseType, id: 90, data: {response_type: csv, set_ip_default: yes}}")
     d.send(1, "{topic: GetMode, id: 91}")
@@ -144,9 +68,9 @@ def clean() -> Drive:
     return d.close(1)
 
 
-def client_mistakes() -> Drive:
+def client_mistakes() -> SimDriver:
     """Formation mistakes a PLC programmer makes, repeated every cycle (grouping)."""
-    d = setup(Drive())
+    d = setup(drive())
     for k in range(3):
         d.send(1, f"{{topic: Move, id: {100 + k}, data: {{robot_name: robot1, target: pick, sped: 0.2}}}}", wait=3.0)
         d.send(1, "{topic: ClearFaults, data: {reset_connection: maybe}}")
@@ -167,10 +91,10 @@ def _vendor(obj: dict[str, object]) -> str:
     return yaml.safe_dump(obj, default_flow_style=True, width=float("inf")).strip()
 
 
-def vendor_client() -> Drive:
+def vendor_client() -> SimDriver:
     """A session written the way the vendor's own 2.0 client writes it, with the argument values a real 2022 UR5
     pick-and-place cell sent (../shared/spec/vendor-client-2.0-facts.md), on two pooled sockets."""
-    d = Drive()
+    d = drive()
     d.open(1)
     d.send(1, _vendor({"topic": "GetMode"}))
     d.send(1, _vendor({"topic": "LoadProject", "data": {"project_name": PROJECT}}), wait=2.0)
@@ -199,9 +123,9 @@ def vendor_client() -> Drive:
     return d.close(1)
 
 
-def faulty(fault: Fault, body: Callable[[Drive], None] | None = None, speedup: float = 20.0) -> Callable[[], Drive]:
-    def make() -> Drive:
-        d = setup(Drive(frozenset({fault}), speedup))
+def faulty(fault: Fault, body: Callable[[SimDriver], None] | None = None, speedup: float = 20.0) -> Callable[[], SimDriver]:
+    def make() -> SimDriver:
+        d = setup(drive(frozenset({fault}), speedup))
         if body is not None:
             body(d)
         else:
@@ -212,22 +136,22 @@ def faulty(fault: Fault, body: Callable[[Drive], None] | None = None, speedup: f
     return make
 
 
-def _csv(d: Drive) -> None:
+def _csv(d: SimDriver) -> None:
     d.send(1, "{topic: SetResponseType, id: 50, data: {response_type: csv}}")
     d.send(1, "{topic: GetMode}")
     d.send(1, "{topic: GetJointConfiguration, data: {robot_name: robot1}}")
 
 
-def _wrong_mode(d: Drive) -> None:
+def _wrong_mode(d: SimDriver) -> None:
     d.send(1, "{topic: EnterConfigurationMode, id: 60}", wait=2.0)
     d.send(1, "{topic: CancelMove, id: 61, data: {robot_name: robot1}}")
 
 
-def _reset(d: Drive) -> None:
+def _reset(d: SimDriver) -> None:
     d.send(1, "{topic: Move, id: 70, data: {robot_name: robot1, target: pick, move_type: direct}}", wait=5.0)
 
 
-SCENARIOS: dict[str, Callable[[], Drive]] = {
+SCENARIOS: dict[str, Callable[[], SimDriver]] = {
     "clean": clean,
     "client-mistakes": client_mistakes,
     "vendor-client": vendor_client,
