@@ -40,7 +40,6 @@ from analyzer.protocol.records import (
     ConnectionEventKind,
     Direction,
     LineRecord,
-    Record,
 )
 from analyzer.protocol.spec import ApiSpec
 from analyzer.sim.faults import Fault
@@ -48,6 +47,7 @@ from analyzer.sim.faults import Fault
 if TYPE_CHECKING:
     from pathlib import Path
 
+    from analyzer.protocol.records import Record
     from analyzer.replay.client import LineClient
     from analyzer.sim.state import Close, Outgoing
 

@@ -109,13 +109,17 @@ class Scene(ControllerBase):
         self.session.frames[name] = (pose, parent)
         return Accepted()
 
-    def _h_RemoveFrames(self, x: Ctx) -> Accepted:
-        names = [str(n) for n in x.args.get("frame_names", list(self.session.frames))]  # none named: all
-        if any(n not in self.session.frames for n in names):
-            raise Refused("frame_not_found")
+    def _remove(self, x: Ctx, key: str, table: dict[str, Any], missing: str) -> Accepted:
+        """RemoveFrames / RemoveBoxes / RemoveObjects: the ones named (none named: all), or none if one is unknown."""
+        names = [str(n) for n in x.args.get(key, list(table))]
+        if any(n not in table for n in names):
+            raise Refused(missing)
         for n in names:
-            del self.session.frames[n]
+            del table[n]
         return Accepted()
+
+    def _h_RemoveFrames(self, x: Ctx) -> Accepted:
+        return self._remove(x, "frame_names", self.session.frames, "frame_not_found")
 
     def _h_AddBox(self, x: Ctx) -> Accepted:
         name, parent = str(x.args["box_name"]), str(x.args.get("parent_frame", "world"))
@@ -141,20 +145,10 @@ class Scene(ControllerBase):
         return Accepted()
 
     def _h_RemoveBoxes(self, x: Ctx) -> Accepted:
-        names = [str(n) for n in x.args.get("box_names", list(self.session.boxes))]  # none named: all
-        if any(n not in self.session.boxes for n in names):
-            raise Refused("box_not_found")
-        for n in names:
-            del self.session.boxes[n]
-        return Accepted()
+        return self._remove(x, "box_names", self.session.boxes, "box_not_found")
 
     def _h_RemoveObjects(self, x: Ctx) -> Accepted:
-        names = [str(n) for n in x.args.get("object_names", list(self.session.objects))]  # none named: all
-        if any(n not in self.session.objects for n in names):
-            raise Refused("object_not_found")
-        for n in names:
-            del self.session.objects[n]
-        return Accepted()
+        return self._remove(x, "object_names", self.session.objects, "object_not_found")
 
     def _parent_of(self, name: str) -> str | None:
         s = self.session
