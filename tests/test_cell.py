@@ -19,6 +19,7 @@ from analyzer.cell import (
     load_cell,
     xyzrpy_to_matrix,
 )
+from analyzer.cell.units import ANGLE_DEG, LENGTH_MM, Units
 
 DEMO_DIR = demo_cell_path().parent
 FLANGE_TO_TCP = 180.0  # cell.yaml tcp: [0, 0, 180, 0, 0, 0]
@@ -79,6 +80,17 @@ def test_rpy_is_fixed_axis_xyz():
     r = xyzrpy_to_matrix([0, 0, 0, 90, 0, 90])[:3, :3]  # roll first, then yaw about fixed z
     assert r @ np.array([0, 1, 0]) == pytest.approx([0, 0, 1], abs=1e-12)
     assert r @ np.array([1, 0, 0]) == pytest.approx([0, 1, 0], abs=1e-12)
+
+
+def test_api_units_convert_to_mm_and_degrees_and_back():
+    u = Units("m", "rad")
+    pose = u.pose_in([0.5, -0.25, 1, math.pi, 0, -math.pi / 2])
+    assert pose == pytest.approx([500, -250, 1000, 180, 0, -90])
+    assert u.pose_out(pose) == pytest.approx([0.5, -0.25, 1, math.pi, 0, -math.pi / 2])
+    # a prismatic joint takes the length unit, a revolute one the angle unit
+    assert Units("in", "deg").joints_in([2, 45], [True, False]) == pytest.approx([50.8, 45])
+    assert Units("cm", "rad").joints_out([10, 180], [True, False]) == pytest.approx([1, math.pi])
+    assert set(LENGTH_MM) == {"mm", "cm", "m", "in", "ft"} and set(ANGLE_DEG) == {"deg", "rad"}
 
 
 def test_base_placement_is_not_in_tcp_pose(tmp_path):
