@@ -97,7 +97,8 @@ async def _watch(ws_port: int, proxy_port: int) -> tuple[list[Any], list[Any], l
 
 def test_a_foxglove_client_sees_the_session_live_and_the_bytes_pass_unchanged(tmp_path: Path) -> None:
     sim_port, proxy_port, ws_port = free_port(), free_port(), free_port()
-    sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path, text=True)
+    sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path,
+                text=True)
     rec = None
     try:
         wait_listening(sim_port, sim)
@@ -177,24 +178,23 @@ async def _robot_rows(ws_port: int, proxy_port: int, script: list[bytes]) -> lis
 
 
 def test_a_late_foxglove_client_sees_each_robots_state_as_the_live_checker_follows_it(tmp_path: Path) -> None:
-    sim_port, proxy_port, ws_port = _free_port(), _free_port(), _free_port()
-    sim = _spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path)
+    sim_port, proxy_port, ws_port = free_port(), free_port(), free_port()
+    sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "50", "--quiet", cwd=tmp_path,
+                text=True)
     rec = None
     script = [b"{topic: LoadProject, id: 1, data: {project_name: demo}}\r\n",
               b"{topic: GetJointConfiguration, id: 2, data: {robot_name: robot1}}\r\n"]
     try:
-        _wait_port(sim_port, sim)
-        rec = _spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
-                     "--out", "live.mcap", "--no-live", "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path)
-        _wait_port(proxy_port, rec)
+        wait_listening(sim_port, sim)
+        rec = spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
+                    "--out", "live.mcap", "--no-live", "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path,
+                    text=True)
+        wait_listening(proxy_port, rec)
         rows = asyncio.run(_robot_rows(ws_port, proxy_port, script))
         rec.send_signal(signal.SIGINT)
         rec.communicate(timeout=30)
     finally:
-        for p in (rec, sim):
-            if p is not None and p.poll() is None:
-                p.kill()
-                p.communicate()
+        stop_all(rec, sim)
     assert len(rows) >= 2, rows
     assert rows[-1]["robot"] == "robot1" and rows[-1]["known"] is True, rows
     assert set(rows[-1]) == {"robot", "active", "connected", "control", "preset", "known"}
