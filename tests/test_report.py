@@ -63,6 +63,41 @@ def test_pairs_requests_replies_moves_and_modes(session: Path) -> None:
     assert next(f for f in d.findings if f["code"] == "RP113")["robot"] == "robot1"
 
 
+FAULT_SESSION = [
+    (1, "client", "{topic: GetMode, id: 1}"),
+    (1, "controller", "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}"),
+    (1, "client", "{topic: LoadProject, id: 2, data: {project_name: cell_a}}"),
+    (1, "controller", "{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}"),
+    (1, "controller", "{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}"),
+    (1, "client", "{topic: EnterOperationMode, id: 3}"),
+    (1, "controller", "{topic: EnterOperationMode, type: Response, id: 3}"),
+    (1, "client", "{topic: Move, id: 4, data: {robot_name: robot1, target: home}}"),
+    (1, "controller", "{topic: Move, type: Response, id: 4, error: {code: 2104, msg: SERVER_IN_FAULT_MODE}}"),
+    (1, "client", "{topic: Jog, id: 5, data: {robot_name: robot1}}"),
+    (1, "controller", "{topic: Jog, type: Response, id: 5, error: {code: 1001, msg: UNKNOWN_TOPIC}}"),
+    (1, "client", "{topic: ClearFaults, id: 6}"),
+    (1, "controller", "{topic: ClearFaults, type: Response, id: 6}"),
+    (1, "client", "{topic: GetMode, id: 7}"),
+    (1, "controller", "{topic: GetMode, type: Response, id: 7, data: {mode: CONFIG}}"),
+]
+
+
+def test_mode_band_follows_the_mode_tracker(tmp_path: Path) -> None:
+    """The band is the RP3xx tracker's mode: a refusal with the in-fault code is FAULT, ClearFaults is CONFIG."""
+    from analyzer.report.sample import T0
+
+    d = build_report_data(str(write_script(tmp_path / "f.mcap", FAULT_SESSION)))
+    at = {text: d.lines.time_ns[r] for r, text in enumerate(d.lines.text)}
+    band = [(iv.mode, iv.start_ns) for iv in d.modes]
+    assert [m for m, _ in band] == ["UNKNOWN", "CONFIG", "OPERATION", "FAULT", "CONFIG"]
+    assert band[0][1] == T0
+    assert band[2][1] == at[FAULT_SESSION[6][2]]  # EnterOperationMode's Response (no seq: it took effect there)
+    assert band[3][1] == at[FAULT_SESSION[8][2]]
+    assert band[4][1] == at[FAULT_SESSION[12][2]]
+    assert d.modes[-1].end_ns >= at[FAULT_SESSION[14][2]]
+    assert [m.topic for m in d.moves] == ["Move"]  # Jog is no command of the API: not a move bar
+
+
 def test_render_is_self_contained(session: Path, tmp_path: Path) -> None:
     out = tmp_path / "r.html"
     page = render_report(build_report_data(str(session), session_findings()), out)

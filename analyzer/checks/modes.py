@@ -403,6 +403,16 @@ def current_mode(ctx: Context) -> str | None:
     return t.api.mode.value
 
 
+def state_mode(ctx: Context) -> str | None:
+    """The mode in this run's tracked state; None while it is unknown. Unlike `current_mode` it keeps the old
+    mode while a change waits for its DelayedResponse, as the state does until the change completes: the report's
+    mode band draws this."""
+    t = ctx.state.get(__name__)
+    if not isinstance(t, Tracker) or not t.mode_known:
+        return None
+    return t.api.mode.value
+
+
 @dataclass(frozen=True, slots=True)
 class TrackedState:
     """What the RP3xx tracker follows, for viewers (the Foxglove export): the mode (None while unknown or a

@@ -12,6 +12,7 @@ from analyzer.capture.reader import ReadReport, read_metadata, read_records
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
+from analyzer.checks.modes import state_mode
 from analyzer.protocol.records import Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity
 
@@ -52,6 +53,7 @@ class CheckResult:
     spec_diff: SpecDiff | None = None  # with check_capture(spec_diff=True): the same pass's spec-diff
     report: ReadReport | None = None  # what reading the files found: damage, a lost tail, bytes unread
     moves_unchecked: bool = False  # the capture holds Move/CombinedMove requests and no cell was given
+    modes: list[tuple[int, str | None]] | None = None  # with check_capture(modes=True): `ModeBand.points`
 
     def skipped_rules(self) -> list[RuleMeta]:
         """The kinematic rules (RP4xx) that did not run because no cell model was given, when there were moves
@@ -68,14 +70,33 @@ class CheckResult:
         return self.counts()[Severity.ERROR] > 0
 
 
+class ModeBand:
+    """The controller mode over a capture as the RP3xx tracker's state holds it: `points` are (time_ns, mode) at
+    each change, mode None while unknown. Read after each controller line: the tracker changes only on replies."""
+
+    __slots__ = ("_ctx", "_last", "points")
+
+    def __init__(self, checker: Checker) -> None:
+        self._ctx = checker.ctx
+        self._last: str | None = None
+        self.points: list[tuple[int, str | None]] = []
+
+    def after(self, time_ns: int) -> None:
+        m = state_mode(self._ctx)
+        if m != self._last:
+            self._last = m
+            self.points.append((time_ns, m))
+
+
 def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | None = None, capture: str = "",
                   session: bool = True, cell: Any = None, spec_diff: bool = False,
-                  every: bool = False, progress: Progress | None = None) -> CheckResult:
+                  every: bool = False, progress: Progress | None = None, modes: bool = False) -> CheckResult:
     """Check the files of one capture; CaptureError propagates for files that cannot be read at all.
 
     `spec_diff` (the fleet batch) also collects spec-diff's rows in the same pass, through the checker's observer
     slot, which the Session tables need otherwise: it requires `session=False` and every RP3xx rule enabled.
     `every`: keep each occurrence of a grouped finding (FindingGroup.every), for the report's timeline.
+    `modes`: follow the RP3xx tracker's mode through the pass (`ModeBand`), for the report's mode band.
     `progress(paths, records)` wraps the record stream (the CLI's progress bar)."""
     meta = read_metadata(paths)
     builder = None
@@ -99,6 +120,7 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
     if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
         replay = checker.ctx.kinematics.replay
         replay.trace = []
+    band = ModeBand(checker) if modes else None
     groups = FindingGroups(every)
     report = ReadReport()
     feed = checker.feed
@@ -117,10 +139,13 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
             look_for_moves, moves = False, True
         for f in feed(r):
             add(f)
+        if band is not None and type(r) is LineRecord and r.direction is Direction.CONTROLLER:
+            band.after(r.time_ns)
     for f in checker.finish(report):
         add(f)
     sess = builder.build(paths, report, meta) if builder is not None else None
     name = capture or ", ".join(str(p) for p in paths)
     return CheckResult(name, spec, groups, checker.lines, checker.requests, len(checker.connections), sess, replay,
                        first_ns, checker.last_time_ns if first_ns is not None else None, tuple(report.problems),
-                       collector.result(name, report) if collector is not None else None, report, moves)
+                       collector.result(name, report) if collector is not None else None, report, moves,
+                       band.points if band is not None else None)

@@ -39,7 +39,7 @@ def demo(
         rec = asyncio.run(record_demo(capture, spec, speedup))
         typer.echo("demo: checking the capture, with the kinematic replay through the demo cell ...")
         cell = load_cell(rec.cell)
-        result = check_capture([capture], spec, capture=str(capture), cell=cell, every=True)
+        result = check_capture([capture], spec, capture=str(capture), cell=cell, every=True, modes=True)
     except (CaptureError, SpecError, CellError) as e:
         fail(str(e))
     except OSError as e:
@@ -49,7 +49,8 @@ def demo(
     from analyzer.kinematics.report import to_report
 
     kin = to_report(result.replay, cell, "demo cell") if result.replay is not None else None
-    data = from_session(result.session, str(capture), report_findings(result), kinematics=kin)
+    data = from_session(result.session, str(capture), report_findings(result), kinematics=kin,
+                        modes=result.modes or ())
     from analyzer.cell.bundle import bundle_of
 
     b = bundle_of(cell)  # the recording stored it (record --cell does the same)

@@ -5,11 +5,11 @@ How this works: `ReportData` is built once from a capture (`build_report_data`) 
 of the `check --format json` contract. The lines table is columnar (one list per column) so a 1,000,000-line
 capture costs a few lists, not a million objects.
 
-`build_report_data` runs the checker once (`analyzer.checks.run.check_capture`), which yields both the findings
-and the `Session` tables; `from_session` turns those tables into the report's: each reply gets the row of its
-request (from the checker's links), moves become bars from Response to DelayedResponse, and GetMode replies and
-successful EnterOperationMode / EnterConfigurationMode completions become mode intervals. Nothing here decides
-what is wrong: that is the checker's job.
+`build_report_data` runs the checker once (`analyzer.checks.run.check_capture`), which yields the findings, the
+`Session` tables and the mode the RP3xx tracker followed; `from_session` turns those into the report's: each
+reply gets the row of its request (from the checker's links), moves (`MOVE_TOPICS` of the protocol core) become
+bars from Response to DelayedResponse, and the tracker's mode changes become the mode band. Nothing here decides
+what is wrong or which mode the controller is in: that is the checker's job.
 """
 
 from __future__ import annotations
@@ -22,13 +22,13 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
+from analyzer.protocol.messages import MOVE_TOPICS
+
 if TYPE_CHECKING:
     from analyzer.capture.session import Session
 
 # kind of each line, as embedded in the report (keep in sync with KIND_LABELS in report.js)
 KIND_REQUEST, KIND_RESPONSE, KIND_FEEDBACK, KIND_DELAYED, KIND_OTHER = 0, 1, 2, 3, 4
-MOVE_TOPICS = frozenset({"move", "combinedmove", "jog", "movepreset"})
-_MODE_AFTER = {"enteroperationmode": "OPERATION", "enterconfigurationmode": "CONFIG"}
 
 
 @dataclass(slots=True)
@@ -189,7 +189,6 @@ def responsibilities_table() -> dict[str, dict[str, str]]:
 
 
 _ROBOT = re.compile(r"robot_name\s*:\s*'?([^,}'\s]+)")
-_MODE = re.compile(r"mode\s*:\s*([A-Za-z]+)")
 _KIND_BY_NAME = {"request": KIND_REQUEST, "Response": KIND_RESPONSE, "Feedback": KIND_FEEDBACK,
                  "DelayedResponse": KIND_DELAYED}
 
@@ -222,7 +221,7 @@ def build_report_data(
     paths = resolve_capture_paths(capture)
     spec = spec or load_spec()
     result = check_capture(paths, spec, config, capture=capture, cell=cell, every=findings is None,
-                           progress=progress)
+                           progress=progress, modes=True)
     info = dict(cell_info or {})
     if cell is not None and kinematics is None and result.replay is not None:
         from analyzer.kinematics.report import to_report
@@ -231,7 +230,7 @@ def build_report_data(
     found = report_findings(result) if findings is None else [dict(f) for f in findings]
     assert result.session is not None
     data = from_session(result.session, capture, found, kinematics=kinematics, cell_note=cell_note,
-                        problems=problems, n_paths=len(paths))
+                        problems=problems, n_paths=len(paths), modes=result.modes or ())
     data.cell_arg = cell_arg
     if cell is not None or info:
         data.cell = cell_reference(capture, info, cell_arg)
@@ -281,8 +280,10 @@ def from_session(
     cell_note: str | None = None,
     problems: Iterable[str] = (),
     n_paths: int = 1,
+    modes: Sequence[tuple[int, str | None]] = (),
 ) -> ReportData:
-    """The adapter from the checker's Session tables (lines, links, connections) to ReportData."""
+    """The adapter from the checker's Session tables (lines, links, connections) to ReportData. `modes`: the
+    mode changes the checker's RP3xx tracker followed (`CheckResult.modes`; None: not known)."""
     lf = session.lines
     n = len(lf)
     conn = lf["connection"].astype("int64").to_numpy().tolist()
@@ -300,7 +301,6 @@ def from_session(
     lines = Lines(conn, direc, index, times, texts, related, kind, seq)
 
     moves: list[Move] = []
-    mode_points: list[tuple[int, str]] = []
     lk = session.links
     if len(lk):
         cols = {c: lk[c].astype(object).where(lk[c].notna(), None).to_numpy().tolist() for c in (
@@ -315,36 +315,24 @@ def from_session(
                 if rr >= 0:
                     related[rr] = req
             topic = str(cols["topic"][i] or "")
-            low = topic.lower()
             resp_ns = cols["response_ns"][i]
-            if resp_ns is None:
+            if resp_ns is None or topic not in MOVE_TOPICS:  # the canonical command name (else as written)
                 continue
-            code = cols["response_code"][i]
-            dl = cols["delayed_line"][i]
-            drow = ctl_row.get((c, int(dl)), -1) if dl is not None else -1
-            done_ns = times[drow] if drow >= 0 else None
-            if low == "getmode" and code == 0 and rows and rows[0] >= 0:
-                m = _MODE.search(texts[rows[0]])
-                if m or texts[rows[0]].count(",") >= 2:
-                    mode_points.append((int(resp_ns), (m.group(1) if m else texts[rows[0]].split(",")[2]).upper()))
-            if low in _MODE_AFTER:
-                if cols["seq"][i] is None and code == 0:
-                    mode_points.append((int(resp_ns), _MODE_AFTER[low]))
-                elif done_ns is not None and cols["delayed_code"][i] == 0:
-                    mode_points.append((done_ns, _MODE_AFTER[low]))
-            if low in MOVE_TOPICS:
-                rm = _ROBOT.search(texts[req]) if req >= 0 else None
-                s = cols["seq"][i]
-                if s is None:
-                    end: int | None = int(resp_ns)
-                    mcode = int(code) if code is not None else None
-                else:
-                    end = done_ns
-                    dc = cols["delayed_code"][i]
-                    mcode = int(dc) if dc is not None else None
-                ident = cols["id"][i]
-                moves.append(Move(rm.group(1) if rm else "?", None if s is None else int(s), topic, c, int(resp_ns),
-                                  end, mcode, req, None if ident is None else str(ident)))
+            rm = _ROBOT.search(texts[req]) if req >= 0 else None
+            s = cols["seq"][i]
+            if s is None:
+                end: int | None = int(resp_ns)
+                code = cols["response_code"][i]
+                mcode = int(code) if code is not None else None
+            else:
+                dl = cols["delayed_line"][i]
+                drow = ctl_row.get((c, int(dl)), -1) if dl is not None else -1
+                end = times[drow] if drow >= 0 else None
+                dc = cols["delayed_code"][i]
+                mcode = int(dc) if dc is not None else None
+            ident = cols["id"][i]
+            moves.append(Move(rm.group(1) if rm else "?", None if s is None else int(s), topic, c, int(resp_ns),
+                              end, mcode, req, None if ident is None else str(ident)))
     moves.sort(key=lambda m: m.start_ns)
 
     connections = []
@@ -362,7 +350,7 @@ def from_session(
         lines=lines,
         connections=connections,
         moves=moves,
-        modes=mode_intervals(mode_points, start, stop),
+        modes=mode_intervals([(t, m or "UNKNOWN") for t, m in modes], start, stop),
         kinematics=kinematics,
         rules=rules_table(),
         problems=[*session.report.problems, *problems],
