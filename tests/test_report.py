@@ -109,6 +109,29 @@ def test_render_is_self_contained(session: Path, tmp_path: Path) -> None:
     assert len(data["findings"]) == 5 and data["findings"][0]["t"] >= 0
 
 
+def test_every_tab_has_its_panel(session: Path) -> None:
+    """The one list of tabs: each has a section in the page, a link in the bar and a script that registers its
+    panel; no panel script is left without a tab."""
+    from importlib import resources
+
+    from analyzer.report.static import TABS
+
+    templates = resources.files("analyzer.report").joinpath("templates")
+    scripts = {p.name for p in templates.iterdir() if p.name.startswith("panel-")}
+    assert scripts == {t.script for t in TABS}
+    for t in TABS:
+        assert f'panel("{t.id}", ' in templates.joinpath(t.script).read_text("utf-8"), t.script
+    data = build_report_data(str(session), session_findings())
+    for diff in (None, {"summary": {"differences": 0}, "differences": [], "old": "a", "new": "b"}):
+        data.diff = diff
+        page = render_report(data)
+        shown = _data_block(page)["tabs"]
+        assert shown == [t.id for t in TABS if t.id != "replay-diff" or diff is not None]
+        nav = re.search(r'<div class="wrap" id="tabs">(.*?)</div>', page, re.S)
+        assert nav and re.findall(r'href="#([\w-]+)"', nav.group(1)) == shown
+        assert re.findall(r'<section class="panel" id="([\w-]+)"', page) == shown
+
+
 def test_xss_strings_stay_inside_the_data(tmp_path: Path) -> None:
     cap = write_script(tmp_path / "x.mcap", XSS_SESSION, clients={1: '<img src=x onerror=alert("c")>:1'})
     page = render_report(build_report_data(str(cap), xss_findings()))

@@ -54,6 +54,15 @@ class Page:
         self.ctx.close()
 
 
+def assert_every_tab_has_its_panel(page: object) -> None:
+    """Each link of the tab bar leads to a panel the script drew (no placeholder left)."""
+    tabs = page.eval_on_selector_all("nav.tabs a", "els => els.map(a => a.getAttribute('href'))")  # type: ignore[attr-defined]
+    assert tabs and tabs[:2] == ["#findings", "#latency"]
+    for href in tabs:
+        assert page.locator(f"main > section.panel{href}").count() == 1, href  # type: ignore[attr-defined]
+        assert page.locator(f"{href} .needs-js").count() == 0, href  # type: ignore[attr-defined]
+
+
 def _render(tmp_path: Path, name: str, script: list, extra: list | None = None, **kw: object) -> Path:
     cap = write_script(tmp_path / f"{name}.mcap", script, **kw)  # type: ignore[arg-type]
     data = build_report_data(str(cap))
@@ -95,6 +104,7 @@ def test_report_in_browser(browser: object, tmp_path: Path) -> None:
         page.click("text=Zoom in")
         assert page.locator("#timeline-svg").count() == 1
         assert "no cell model given (use --cell)" in page.inner_text("#kinematics")
+        assert_every_tab_has_its_panel(page)
         assert pg.errors == [] and pg.requests == [] and pg.dialogs == []
     finally:
         pg.close()

@@ -24,6 +24,7 @@ from analyzer.report import build_report_data, render_report
 from analyzer.report.diffsection import compare_captures
 from analyzer.sim.faults import Fault
 from tests.harness import SPEEDUP, record_session, run_async
+from tests.test_report_browser import assert_every_tab_has_its_panel
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -219,6 +220,7 @@ def test_a_diff_without_differences_says_so(browser: Any, captures: dict[str, Pa
         assert page.inner_text("#diff-summary").startswith("No differences")
         assert page.locator("#diff-list").count() == 0
         assert page.locator("nav.tabs a[href='#replay-diff']").count() == 1
+        assert_every_tab_has_its_panel(page)
         assert seen["errors"] == [] and seen["requests"] == []
     finally:
         ctx.close()

@@ -27,7 +27,7 @@ from analyzer.protocol.messages import MOVE_TOPICS
 if TYPE_CHECKING:
     from analyzer.capture.session import Session
 
-# kind of each line, as embedded in the report (keep in sync with KIND_LABELS in report.js)
+# kind of each line, as embedded in the report (the index of KIND and KIND_LONG in templates/panel-conversation.js)
 KIND_REQUEST, KIND_RESPONSE, KIND_FEEDBACK, KIND_DELAYED, KIND_OTHER = 0, 1, 2, 3, 4
 
 

@@ -23,7 +23,7 @@ from typing import Any
 
 import analyzer
 from analyzer.report.data import Kinematics, Lines, ReportData
-from analyzer.report.static import commands, render_static
+from analyzer.report.static import TABS, commands, render_static, tabs_of
 
 MAX_PER_RULE = 100  # findings listed one by one per rule; the rest are counted (and summarised by the checker)
 OCC_LIMIT = 2000  # occurrences of one group embedded one by one for the timeline; above: OCC_BINS counts
@@ -185,6 +185,7 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
         "slowest": [{**{k: v for k, v in x.items() if k != "time_ns"}, "t": x["time_ns"] - t0} for x in data.slowest],
         "cell": data.cell,
         "commands": commands(data),
+        "tabs": [t.id for t in tabs_of(data)],
         "lines": None,
         "lines_note": "",
     }
@@ -199,6 +200,11 @@ def build_payload(data: ReportData, max_per_rule: int = MAX_PER_RULE) -> tuple[d
     return payload, packed
 
 
+def script() -> str:
+    """The page's script: the shared part, then every tab's panel (they register themselves; start() runs last)."""
+    return "\n".join([_template("report.js"), *(_template(t.script) for t in TABS)])
+
+
 def render_report(data: ReportData, out: Path | str | None = None, *, max_per_rule: int = MAX_PER_RULE) -> str:
     """Render `data` as one self-contained HTML document; write it to `out` when given. Returns the HTML."""
     payload, packed = build_payload(data, max_per_rule)
@@ -207,7 +213,7 @@ def render_report(data: ReportData, out: Path | str | None = None, *, max_per_ru
         "TITLE": html.escape(data.capture),
         "GENERATOR": html.escape(analyzer.__version__),
         "CSS": _template("report.css"),
-        "JS": _template("report.js"),
+        "JS": script(),
         "DATA": script_json(payload),
         "LINES": packed,  # base64 alphabet only
     }

@@ -3,12 +3,16 @@
 How this works: `render_static(data, payload)` writes plain HTML (every capture string through `html.escape`)
 from the same payload the page's script reads, so a mail preview, a ticket viewer or a browser with scripts
 off shows the verdict and every listed finding with its lines; the script then adds filters, links into the
-conversation, the timeline, the conversation and the charts on top (report.js), without drawing these again.
+conversation, the timeline, the conversation and the charts on top (templates/*.js), without drawing these again.
+
+`TABS` is the one list of the report's panels: the tab bar, the page's sections (the script-free panel, or a
+placeholder) and the scripts that draw them (templates/panel-<id>.js) all come from it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from html import escape
 from pathlib import Path, PurePosixPath
@@ -380,23 +384,54 @@ def _latency(payload: Mapping[str, Any]) -> str:
 # ------------------------------------------------------------------------------------------------ page
 
 
-def _placeholder(sid: str, title: str, what: str) -> str:
-    return (f'<section class="panel" id="{sid}"><h2>{e(title)}</h2><p class="empty needs-js">{e(what)} needs '
-            "scripts: open this file in a browser with JavaScript on.</p></section>")
+@dataclass(frozen=True, slots=True)
+class Tab:
+    """One panel: its tab, its `<section id=id>` and its script, templates/panel-<id>.js.
+
+    `html` renders the script-free panel (the script adds to it); None: a placeholder saying `needs` needs
+    scripts, which the script replaces. `shown`: whether this report has the panel (default: always)."""
+
+    id: str
+    title: str
+    html: Callable[[ReportData, Mapping[str, Any], Mapping[str, str]], str] | None = None
+    needs: str = ""
+    shown: Callable[[ReportData], bool] | None = None
+
+    @property
+    def script(self) -> str:
+        return f"panel-{self.id}.js"
+
+
+TABS: tuple[Tab, ...] = (
+    Tab("findings", "Findings", _findings),
+    Tab("latency", "Latency", lambda data, payload, cmds: _latency(payload)),
+    Tab("replay-diff", "Replay diff", needs="The replay diff", shown=lambda data: data.diff is not None),
+    Tab("timeline", "Timeline", needs="The timeline (modes, connections, moves, findings over time)"),
+    Tab("conversation", "Conversation", needs="The full conversation"),
+    Tab("kinematics", "Kinematics", needs="The joint, clearance and collision charts"),
+)
+
+
+def tabs_of(data: ReportData) -> list[Tab]:
+    """The tabs this report shows, in page order."""
+    return [t for t in TABS if t.shown is None or t.shown(data)]
+
+
+def _placeholder(tab: Tab) -> str:
+    return (f'<section class="panel" id="{tab.id}"><h2>{e(tab.title)}</h2><p class="empty needs-js">{e(tab.needs)} '
+            "needs scripts: open this file in a browser with JavaScript on.</p></section>")
 
 
 def render_static(data: ReportData, payload: Mapping[str, Any]) -> str:
-    """The script-free page body: header, tabs, findings, latency, and placeholders the script fills."""
+    """The script-free page body: header, tabs, their panels (placeholders for those the script draws)."""
     cmds = commands(data)
-    tabs = [("#findings", "Findings"), ("#latency", "Latency"), ("#timeline", "Timeline"),
-            ("#conversation", "Conversation"), ("#kinematics", "Kinematics")]
-    nav = '<nav class="tabs"><div class="wrap" id="tabs">' + "".join(f'<a href="{h}">{t}</a>' for h, t in tabs) + "</div></nav>"
+    by_id = {t.id: t for t in TABS}
+    tabs = [by_id[i] for i in payload["tabs"]]
+    nav = ('<nav class="tabs"><div class="wrap" id="tabs">' + "".join(f'<a href="#{t.id}">{e(t.title)}</a>' for t in tabs)
+           + "</div></nav>")
     return "".join([
         _header(data, payload), nav, '<main class="wrap" id="main">',
-        _findings(data, payload, cmds), _latency(payload),
-        _placeholder("timeline", "Timeline", "The timeline (modes, connections, moves, findings over time)"),
-        _placeholder("conversation", "Conversation", "The full conversation"),
-        _placeholder("kinematics", "Kinematics", "The joint, clearance and collision charts"),
+        *(t.html(data, payload, cmds) if t.html is not None else _placeholder(t) for t in tabs),
         '<footer>Self-contained report: no network access, everything is embedded in this file. '
         f'<span>{e(payload["lines_note"])}</span></footer></main>',
     ])
