@@ -64,11 +64,7 @@ def test_pairs_requests_replies_moves_and_modes(session: Path) -> None:
 
 
 FAULT_SESSION = [
-    (1, "client", "{topic: GetMode, id: 1}"),
-    (1, "controller", "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}"),
-    (1, "client", "{topic: LoadProject, id: 2, data: {project_name: cell_a}}"),
-    (1, "controller", "{topic: LoadProject, type: Response, id: 2, data: {seq: 1}}"),
-    (1, "controller", "{topic: LoadProject, type: DelayedResponse, id: 2, data: {seq: 1}}"),
+    *SESSION[:5],  # GetMode: CONFIG; LoadProject
     (1, "client", "{topic: EnterOperationMode, id: 3}"),
     (1, "controller", "{topic: EnterOperationMode, type: Response, id: 3}"),
     (1, "client", "{topic: Move, id: 4, data: {robot_name: robot1, target: home}}"),
