@@ -13,6 +13,7 @@ from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
 from analyzer.checks.modes import state_mode
+from analyzer.protocol.messages import MOVE_TOPICS
 from analyzer.protocol.records import Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec, RuleMeta, Severity
 
@@ -22,7 +23,7 @@ if TYPE_CHECKING:  # the tables need pandas, which `check --format json` (CI) ne
     from analyzer.checks.specdiff import SpecDiff
 
 
-_MOVE = re.compile(rb"topic\s*:\s*['\"]?(?:Move|CombinedMove)\b")
+_MOVE = re.compile(rb"topic\s*:\s*['\"]?(?:" + b"|".join(t.encode() for t in sorted(MOVE_TOPICS)) + rb")\b")
 
 
 def tune_gc_for_batch() -> None:
