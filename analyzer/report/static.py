@@ -22,7 +22,6 @@ from analyzer.report.data import KIND_REQUEST, ReportData
 
 SEVERITIES = ("error", "warning", "info")
 _RANK = {"error": 0, "warning": 1, "info": 2}
-_KIND_WORD = ("request", "Response", "Feedback", "DelayedResponse", "line")
 _SAFE_ARG = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_@%+=:,./-")
 
 
