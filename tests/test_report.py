@@ -63,6 +63,37 @@ def test_pairs_requests_replies_moves_and_modes(session: Path) -> None:
     assert next(f for f in d.findings if f["code"] == "RP113")["robot"] == "robot1"
 
 
+FAULT_SESSION = [
+    *SESSION[:5],  # GetMode: CONFIG; LoadProject
+    (1, "client", "{topic: EnterOperationMode, id: 3}"),
+    (1, "controller", "{topic: EnterOperationMode, type: Response, id: 3}"),
+    (1, "client", "{topic: Move, id: 4, data: {robot_name: robot1, target: home}}"),
+    (1, "controller", "{topic: Move, type: Response, id: 4, error: {code: 2104, msg: SERVER_IN_FAULT_MODE}}"),
+    (1, "client", "{topic: Jog, id: 5, data: {robot_name: robot1}}"),
+    (1, "controller", "{topic: Jog, type: Response, id: 5, error: {code: 1001, msg: UNKNOWN_TOPIC}}"),
+    (1, "client", "{topic: ClearFaults, id: 6}"),
+    (1, "controller", "{topic: ClearFaults, type: Response, id: 6}"),
+    (1, "client", "{topic: GetMode, id: 7}"),
+    (1, "controller", "{topic: GetMode, type: Response, id: 7, data: {mode: CONFIG}}"),
+]
+
+
+def test_mode_band_follows_the_mode_tracker(tmp_path: Path) -> None:
+    """The band is the RP3xx tracker's mode: a refusal with the in-fault code is FAULT, ClearFaults is CONFIG."""
+    from analyzer.report.sample import T0
+
+    d = build_report_data(str(write_script(tmp_path / "f.mcap", FAULT_SESSION)))
+    at = {text: d.lines.time_ns[r] for r, text in enumerate(d.lines.text)}
+    band = [(iv.mode, iv.start_ns) for iv in d.modes]
+    assert [m for m, _ in band] == ["UNKNOWN", "CONFIG", "OPERATION", "FAULT", "CONFIG"]
+    assert band[0][1] == T0
+    assert band[2][1] == at[FAULT_SESSION[6][2]]  # EnterOperationMode's Response (no seq: it took effect there)
+    assert band[3][1] == at[FAULT_SESSION[8][2]]
+    assert band[4][1] == at[FAULT_SESSION[12][2]]
+    assert d.modes[-1].end_ns >= at[FAULT_SESSION[14][2]]
+    assert [m.topic for m in d.moves] == ["Move"]  # Jog is no command of the API: not a move bar
+
+
 def test_render_is_self_contained(session: Path, tmp_path: Path) -> None:
     out = tmp_path / "r.html"
     page = render_report(build_report_data(str(session), session_findings()), out)
@@ -72,6 +103,29 @@ def test_render_is_self_contained(session: Path, tmp_path: Path) -> None:
     data = _data_block(page)
     assert data["lines"]["x"][0] == "{topic: GetMode, id: 1}"
     assert len(data["findings"]) == 5 and data["findings"][0]["t"] >= 0
+
+
+def test_every_tab_has_its_panel(session: Path) -> None:
+    """The one list of tabs: each has a section in the page, a link in the bar and a script that registers its
+    panel; no panel script is left without a tab."""
+    from importlib import resources
+
+    from analyzer.report.static import TABS
+
+    templates = resources.files("analyzer.report").joinpath("templates")
+    scripts = {p.name for p in templates.iterdir() if p.name.startswith("panel-")}
+    assert scripts == {t.script for t in TABS}
+    for t in TABS:
+        assert f'panel("{t.id}", ' in templates.joinpath(t.script).read_text("utf-8"), t.script
+    data = build_report_data(str(session), session_findings())
+    for diff in (None, {"summary": {"differences": 0}, "differences": [], "old": "a", "new": "b"}):
+        data.diff = diff
+        page = render_report(data)
+        shown = _data_block(page)["tabs"]
+        assert shown == [t.id for t in TABS if t.id != "replay-diff" or diff is not None]
+        nav = re.search(r'<div class="wrap" id="tabs">(.*?)</div>', page, re.S)
+        assert nav and re.findall(r'href="#([\w-]+)"', nav.group(1)) == shown
+        assert re.findall(r'<section class="panel" id="([\w-]+)"', page) == shown
 
 
 def test_xss_strings_stay_inside_the_data(tmp_path: Path) -> None:
