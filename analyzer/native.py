@@ -27,7 +27,7 @@ from pathlib import Path
 from types import ModuleType
 
 # The hot path of `check`, `parse` and the live checker: framing, parsing, validation, the capture reader, the
-# reply lifecycle and the rule units. Everything else (CLI, proxy, report, kinematics) stays interpreted: it is
+# reply lifecycle and the rule units. Everything else (CLI, proxy, report, motion) stays interpreted: it is
 # I/O-bound or spends its time in C libraries already.
 MODULES: tuple[str, ...] = (
     "analyzer.protocol.framer", "analyzer.protocol.inline_yaml", "analyzer.protocol.messages",

@@ -161,7 +161,7 @@ def test_demo_export_validates_and_draws_the_cell(demo_export: Path) -> None:
 
 def test_demo_collision_marker_is_at_the_contact(demo_capture: Path, demo_export: Path, spec) -> None:
     from analyzer.cell import CollisionChecker, Shape, load_cell
-    from analyzer.kinematics.report import replay_capture
+    from analyzer.report.kinematics import replay_capture
 
     cell = load_cell(CELL)
     replay = replay_capture([demo_capture], spec, cell)

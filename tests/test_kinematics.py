@@ -271,7 +271,7 @@ def test_check_command_runs_rp4_with_the_cell(tmp_path):
 
 
 def test_replay_trace_for_the_report_panel(tmp_path, spec, cell):
-    from analyzer.kinematics.report import replay_capture, to_report
+    from analyzer.report.kinematics import replay_capture, to_report
 
     c = Conv().joints(HOME).move("target: fixture_clip, move_type: direct, interp: joint").joints(CLIP)
     c.move("target: home, move_type: roadmap")

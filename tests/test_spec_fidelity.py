@@ -105,6 +105,7 @@ def test_set_ip_default_units_carried(spec: ApiSpec) -> None:
     """6.3 with revision 2022/05/04: SetUnits' set_ip_default reaches NEW connections from the same IP (while that
     IP keeps one open), as SetResponseType's does. Seen through the kinematic replay, which converts poses."""
     from analyzer.cell import demo_cell_path, load_cell
+    from analyzer.checks.cellmodel import motion_replay
 
     cell = load_cell(demo_cell_path())
     seen: list[tuple[int, tuple[str, ...]]] = []
@@ -117,7 +118,8 @@ def test_set_ip_default_units_carried(spec: ApiSpec) -> None:
          .open(4, "10.1.1.1:4003").close(4))
     ch.feed_all(s.records)
     assert seen == [(2, ("m", "rad"))]  # not another IP, not after the IP's last connection closed
-    assert ch.ctx.kinematics.replay._units[2].length == "m"
+    replay = motion_replay(ch.ctx)
+    assert replay is not None and replay._units[2].length == "m"
 
 
 def test_id_echo_in_later_replies(spec: ApiSpec) -> None:

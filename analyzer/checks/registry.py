@@ -15,6 +15,12 @@ Hooks (what a rule function receives, see analyzer/protocol/events.py):
 - `undelayed`  — an announced seq whose DelayedResponse never came (UndelayedEvent)
 - `connection` — a connection event, with what was left outstanding on a close (ConnectionSeen)
 - `gap`        — a GapRecord;  `capture` — the ReadReport at the end of reading
+- `setting`    — a connection setting applied without a request on it (SettingEvent: set_ip_default)
+
+A rule that follows several events (the RP4xx replay) registers its symbol on each of those hooks: `registry()`
+then holds one entry per hook, the first under the symbol and each further one under `symbol@hook`; a
+dispatcher reads `impl.symbol` and `impl.hook`, never the key, and calls a function once per event however many
+symbols it implements.
 """
 
 from __future__ import annotations
@@ -26,11 +32,12 @@ from typing import Any
 
 from analyzer.protocol.spec import ApiSpec
 
-HOOKS = ("violation", "request", "reply", "malformed", "unanswered", "undelayed", "connection", "gap", "capture")
+HOOKS = ("violation", "request", "reply", "malformed", "unanswered", "undelayed", "connection", "gap", "capture",
+         "setting")
 
 # The modules that hold rule units.
 RULE_MODULES = ("analyzer.checks.formation", "analyzer.checks.pairing", "analyzer.checks.transport",
-                "analyzer.checks.kinematics", "analyzer.checks.modes", "analyzer.checks.robots",
+                "analyzer.checks.cellmodel", "analyzer.checks.modes", "analyzer.checks.robots",
                 "analyzer.checks.identity")
 
 # Catalog families this build must implement completely.
@@ -60,16 +67,18 @@ def rule(symbol: str, hook: str) -> Callable[[RuleFn], RuleFn]:
         raise ValueError(f"unknown hook {hook!r}")
 
     def deco(fn: RuleFn) -> RuleFn:
-        if symbol in _IMPLS:
-            raise RegistryError(f"rule {symbol} registered twice ({_IMPLS[symbol].module}, {fn.__module__})")
-        _IMPLS[symbol] = RuleImpl(symbol, hook, fn, fn.__module__)
+        first = _IMPLS.get(symbol)
+        key = symbol if first is None else f"{symbol}@{hook}"
+        if first is not None and (first.module != fn.__module__ or first.hook == hook or key in _IMPLS):
+            raise RegistryError(f"rule {symbol} registered twice ({first.module}, {fn.__module__})")
+        _IMPLS[key] = RuleImpl(symbol, hook, fn, fn.__module__)
         return fn
 
     return deco
 
 
 def registry() -> dict[str, RuleImpl]:
-    """symbol -> implementation, after importing every module of RULE_MODULES."""
+    """symbol (or symbol@hook, see above) -> implementation, after importing every module of RULE_MODULES."""
     for m in RULE_MODULES:
         importlib.import_module(m)
     return dict(_IMPLS)
@@ -81,8 +90,8 @@ def verify_registry(spec: ApiSpec) -> None:
     for meta in spec.catalog.rules:
         if meta.code.startswith(IMPLEMENTED_FAMILIES) and meta.symbol not in impls:
             problems.append(f"{meta.code} {meta.symbol}: in the catalog, not implemented")
-    for sym, impl in impls.items():
-        if spec.catalog.get(sym) is None:
-            problems.append(f"{sym}: implemented in {impl.module}, not in the catalog")
+    for key, impl in impls.items():
+        if key == impl.symbol and spec.catalog.get(impl.symbol) is None:
+            problems.append(f"{impl.symbol}: implemented in {impl.module}, not in the catalog")
     if problems:
         raise RegistryError("; ".join(problems))

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from analyzer.capture.reader import ReadReport, read_metadata, read_records
+from analyzer.checks.cellmodel import motion_replay
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import FindingGroups
@@ -47,7 +48,7 @@ class CheckResult:
     requests: int
     connections: int
     session: Session | None
-    replay: Any = None  # the kinematic replay with per-move traces (analyzer.kinematics), when a cell was given
+    replay: Any = None  # the kinematic replay with per-move traces (analyzer.motion), when a cell was given
     first_ns: int | None = None  # time of the first and last record read (None: nothing readable)
     last_ns: int | None = None
     problems: tuple[str, ...] = ()  # one line per damaged file (RP503 says the same as a finding)
@@ -119,7 +120,8 @@ def check_capture(paths: Sequence[Path], spec: ApiSpec, config: CheckConfig | No
         checker.describe_capture(meta[0])
     replay = None
     if cell is not None and builder is not None:  # a report will show the kinematic panels: trace each move
-        replay = checker.ctx.kinematics.replay
+        replay = motion_replay(checker.ctx)
+        assert replay is not None
         replay.trace = []
     band = ModeBand(checker) if modes else None
     groups = FindingGroups(every)

@@ -46,7 +46,7 @@ def demo(
         fail(f"demo: {e.strerror or e}")
     assert result.session is not None
     groups = result.groups.sorted()
-    from analyzer.kinematics.report import to_report
+    from analyzer.report.kinematics import to_report
 
     kin = to_report(result.replay, cell, "demo cell") if result.replay is not None else None
     data = from_session(result.session, str(capture), report_findings(result), kinematics=kin,

@@ -5,7 +5,7 @@ state) into `foxglove.messages` values on named topics, one place for both uses;
 (pinocchio model, coal geometry, obstacles) and the kinematic replay's traced moves into frame transforms,
 joint states and scene entities in metres; `export` writes a derived MCAP with the official foxglove-sdk writer;
 `live` is the proxy tap that serves the same channels over the SDK's WebSocket server. Depends on the core
-(capture, checks, cell, kinematics); nothing in the core imports it. See docs/foxglove.md.
+(capture, checks, cell, motion); nothing in the core imports it. See docs/foxglove.md.
 """
 
 from __future__ import annotations

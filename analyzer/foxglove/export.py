@@ -42,6 +42,7 @@ from analyzer import __version__
 from analyzer.capture import CaptureError
 from analyzer.capture.reader import ReadReport, read_records
 from analyzer.cell import Cell, CollisionChecker, Shape
+from analyzer.checks.cellmodel import motion_replay
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
@@ -49,7 +50,7 @@ from analyzer.checks.modes import tracked_state
 from analyzer.checks.run import tune_gc_for_batch
 from analyzer.foxglove import scene as sc
 from analyzer.foxglove.topics import Conversation, timestamp
-from analyzer.kinematics.replay import KinematicReplay, MoveTrace
+from analyzer.motion import KinematicReplay, MoveTrace
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec
 
@@ -146,9 +147,8 @@ class FoxgloveExport:
         self._scene: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._cell_boxes = {o.name: o for o in cell.obstacles if o.shape is Shape.BOX} if cell is not None else {}
         if cell is not None:
-            state = self.checker.ctx.kinematics
-            assert state is not None
-            self.replay = state.replay
+            self.replay = motion_replay(self.checker.ctx)
+            assert self.replay is not None
             self.replay.trace = []
             names = sc.frame_names(cell)
             for name, robot in cell.robots.items():

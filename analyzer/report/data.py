@@ -224,7 +224,7 @@ def build_report_data(
                            progress=progress, modes=True)
     info = dict(cell_info or {})
     if cell is not None and kinematics is None and result.replay is not None:
-        from analyzer.kinematics.report import to_report
+        from analyzer.report.kinematics import to_report
 
         kinematics = to_report(result.replay, cell, info.get("name") or cell_arg)
     found = report_findings(result) if findings is None else [dict(f) for f in findings]

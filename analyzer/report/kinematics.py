@@ -1,11 +1,12 @@
-"""The replay as the HTML report's kinematics panel: per move, joint series, clearance and collision snapshots.
+"""The kinematic replay as the HTML report's kinematics panel: per move, joint series, clearance and collision
+snapshots.
 
-    replay = replay_capture(paths, spec, cell)         # one offline pass with tracing on
+    replay = replay_capture(paths, spec, cell)             # one offline pass with tracing on
     kin = to_report(replay, cell, cell_name="cell.yaml")   # analyzer.report.data.Kinematics
 
 Snapshots are the robot's joint origins (base -> ... -> TCP) and the scene boxes (named) projected to the cell's XZ
 plane (side view) and XY plane (top view), mm, with the contact point at the TCP-nearest link end and the obstacle
-hit named when a collision was found.
+hit named when a collision was found. Imported only when a cell is given: it brings numpy and pinocchio.
 """
 
 from __future__ import annotations
@@ -13,37 +14,26 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from analyzer.capture.reader import ReadReport, read_records
-from analyzer.cell import Cell, RobotModel
-from analyzer.cell.robot import JointKind
-from analyzer.checks.checker import Checker
+from analyzer.cell import Cell, JointKind, RobotModel
 from analyzer.checks.config import CheckConfig
-from analyzer.kinematics.replay import KinematicReplay, MoveTrace
+from analyzer.checks.run import check_capture
+from analyzer.motion import KinematicReplay, MoveTrace
 from analyzer.protocol.spec import ApiSpec
-
-if TYPE_CHECKING:
-    from analyzer.report.data import CollisionSnapshot, Kinematics
+from analyzer.report.data import CollisionSnapshot, JointSeries, Kinematics, MoveKinematics
 
 MM_PER_M = 1000.0
 
 
 def replay_capture(paths: Sequence[Path], spec: ApiSpec, cell: Cell, config: CheckConfig | None = None
                    ) -> KinematicReplay:
-    """Run the checker with the cell over the capture, tracing every checked move; return the replay."""
-    checker = Checker(spec, config, None, cell=cell)
-    state = checker.ctx.kinematics
-    assert state is not None
-    replay: KinematicReplay = state.replay
-    replay.trace = []
-    report = ReadReport()
-    for r in read_records(paths, report):
-        checker.feed(r)
-    checker.finish(report)
+    """Check the capture with the cell, tracing every checked move (as `check --cell` and the report do); return
+    the replay."""
+    replay: KinematicReplay | None = check_capture(paths, spec, config, cell=cell).replay
+    assert replay is not None
     return replay
 
 
@@ -72,9 +62,7 @@ def _box_2d(size: np.ndarray, pose: np.ndarray, axes: tuple[int, int]) -> tuple[
 
 
 def to_report(replay: KinematicReplay, cell: Cell, cell_name: str | None = None) -> Kinematics:
-    """`analyzer.report.data.Kinematics` for the traced moves (imported lazily: the report is optional here)."""
-    from analyzer.report.data import JointSeries, Kinematics, MoveKinematics
-
+    """`analyzer.report.data.Kinematics` for the traced moves."""
     moves = []
     for tr in replay.trace or []:
         robot = cell.robot(tr.robot)
@@ -92,8 +80,6 @@ def to_report(replay: KinematicReplay, cell: Cell, cell_name: str | None = None)
 def _snapshot(tr: MoveTrace, robot: RobotModel, view: str) -> CollisionSnapshot:
     """The robot's joint chain and the scene boxes at the collision, projected to `view` (XZ or XY), with the
     obstacle hit named (None: the robot hit itself)."""
-    from analyzer.report.data import CollisionSnapshot
-
     assert tr.collision is not None
     t, q, pair = tr.collision
     a, b = VIEWS[view]
