@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from analyzer.cell import matrix_to_xyzrpy, xyzrpy_to_matrix
-from analyzer.motion.model import Goal, Req, RobotState, Units, floats, num, truthy
+from analyzer.cell.units import Units
+from analyzer.motion.model import Goal, Req, RobotState, floats, num, truthy
 from analyzer.motion.units import joints_in, pose_in
 from analyzer.protocol.spec import Confidence
 

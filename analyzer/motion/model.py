@@ -6,7 +6,6 @@ Everything here is in the cell's units (mm / deg); values on the wire are conver
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -14,10 +13,8 @@ from typing import Any
 import numpy as np
 
 from analyzer.cell import RobotModel
+from analyzer.cell.units import Units
 from analyzer.protocol.spec import Confidence
-
-LENGTH_MM = {"m": 1000.0, "cm": 10.0, "mm": 1.0, "ft": 304.8, "in": 25.4}
-ANGLE_DEG = {"deg": 1.0, "rad": 180.0 / math.pi}
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,22 +31,6 @@ class KinFinding:
     key: str = ""
     related_line: int | None = None
     related_direction: str | None = None
-
-
-@dataclass(slots=True)
-class Units:
-    """The units in force on a connection (SetUnits), as factors to mm / deg."""
-
-    length: str = "mm"
-    angle: str = "deg"
-
-    @property
-    def lf(self) -> float:
-        return LENGTH_MM[self.length]
-
-    @property
-    def af(self) -> float:
-        return ANGLE_DEG[self.angle]
 
 
 @dataclass(slots=True)

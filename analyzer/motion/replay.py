@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from analyzer.cell import Cell, Shape, matrix_to_xyzrpy, xyzrpy_to_matrix
+from analyzer.cell.units import Units
 from analyzer.motion.goals import GoalSolver, move_goals
 from analyzer.motion.model import (
     Goal,
@@ -41,7 +42,6 @@ from analyzer.motion.model import (
     Req,
     RobotState,
     Stopped,
-    Units,
     emit,
     floats,
     fmt,

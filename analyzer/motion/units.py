@@ -1,5 +1,6 @@
-"""Units on the wire: SetUnits' names, the conversion of joint values and poses to mm / deg, and RP409's
-heuristics (magnitudes that suggest metres sent as millimetres, radians as degrees, or the reverse).
+"""Units on the wire as the replay reads them: SetUnits' names and aliases, joint values and poses to mm / deg as
+arrays (the factors are cell/units.py's), and RP409's heuristics (magnitudes that suggest metres sent as
+millimetres, radians as degrees, or the reverse).
 """
 
 from __future__ import annotations
@@ -10,7 +11,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from analyzer.cell import JointKind, RobotModel
-from analyzer.motion.model import ANGLE_DEG, LENGTH_MM, Units, fmt
+from analyzer.cell.units import ANGLE_DEG, LENGTH_MM, Units
+from analyzer.motion.model import fmt
 
 _LENGTH_ALIASES = {"0": "m", "1": "cm", "2": "mm", "3": "ft", "4": "in", "meter": "m", "meters": "m",
                    "centimeter": "cm", "millimeter": "mm", "foot": "ft", "inch": "in"}
