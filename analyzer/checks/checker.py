@@ -59,11 +59,7 @@ class Checker(Rules):
                 fns = self._hooks.setdefault(impl.hook, [])
                 if impl.fn not in fns:
                     fns.append(impl.fn)
-        if cell is not None:  # RP4xx: the kinematic replay collects from every request and reply
-            from analyzer.checks.kinematics import install
-
-            self.ctx.cell = cell
-            install(self.ctx, self._hooks)
+        self.ctx.cell = cell  # RP4xx runs when a cell is given (analyzer.checks.cellmodel)
         self.requests_wanted = "request" in self._hooks
         self.observer = observer
         self.lifecycle = Lifecycle(spec, self.config.thresholds, observer, self)

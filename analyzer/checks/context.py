@@ -20,7 +20,7 @@ class Context:
     """What a rule unit gets: the spec, the configuration and `emit()`. `emit` fills in code and severity from
     the catalog and configuration and caps findings that rest on an `assumed` fact at warning unless strict."""
 
-    __slots__ = ("_meta", "_sev", "cell", "config", "kinematics", "out", "spec", "state", "strict")
+    __slots__ = ("_meta", "_sev", "cell", "config", "out", "spec", "state", "strict")
 
     def __init__(self, spec: ApiSpec, config: CheckConfig, enabled: Iterable[RuleMeta]) -> None:
         self.spec = spec
@@ -28,7 +28,6 @@ class Context:
         self.strict = config.strict
         self.out: list[Finding] = []
         self.cell: Any = None  # analyzer.cell.Cell when RP4xx runs (check --cell)
-        self.kinematics: Any = None  # the RP4xx replay state (analyzer.checks.kinematics)
         self.state: dict[str, Any] = {}  # per-run state of rule modules, by module (e.g. the RP3xx tracker)
         self._meta: dict[str, RuleMeta] = {m.symbol: m for m in enabled}
         self._sev: dict[str, Severity] = {m.symbol: config.severity_of(m) for m in self._meta.values()}
