@@ -18,7 +18,8 @@ from analyzer.capture.attachments import Attachment
 from analyzer.capture.writer import CaptureWriter, check_writable, metadata_for
 from analyzer.cell import demo_cell_path
 from analyzer.demo_script import HMI_SESSION, PLC_SESSION, Step
-from analyzer.protocol.spec import ApiSpec, load_spec
+from analyzer.protocol.loader import load_spec
+from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.server import Proxy
 from analyzer.replay.client import LineClient
 from analyzer.sim.server import start_sim

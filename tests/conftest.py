@@ -5,7 +5,8 @@ from typing import TYPE_CHECKING
 
 import pytest
 
-from analyzer.protocol.spec import ApiSpec, load_spec
+from analyzer.protocol.loader import load_spec
+from analyzer.protocol.spec import ApiSpec
 
 if TYPE_CHECKING:
     from analyzer.cell import Cell

@@ -14,8 +14,9 @@ from analyzer.checks import CheckConfig, Checker, FindingGroups, registry, verif
 from analyzer.checks.config import ConfigError, Thresholds, config_from_mapping
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, StepError, write_capture
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.records import Direction
-from analyzer.protocol.spec import ApiSpec, Confidence, RuleMeta, Severity, load_spec
+from analyzer.protocol.spec import ApiSpec, Confidence, RuleMeta, Severity
 from tests.harness import expect, finding, reply, run_checker, send
 
 

@@ -13,7 +13,8 @@ from analyzer.checks import CheckConfig, Checker
 from analyzer.checks.config import Thresholds
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, write_capture
-from analyzer.protocol.spec import ApiSpec, Confidence, Severity, load_spec
+from analyzer.protocol.loader import load_spec
+from analyzer.protocol.spec import ApiSpec, Confidence, Severity
 from tests.harness import run_checker
 
 _CATALOG = load_spec().catalog.rules

@@ -276,7 +276,7 @@ def test_bad_arguments_are_one_line_and_exit_2(tmp_path: Path, args: list[str], 
 def test_check_capture_spec_diff_in_the_same_pass_equals_spec_diff() -> None:
     from analyzer.checks.run import check_capture
     from analyzer.checks.specdiff import spec_diff
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     spec = load_spec()
     for name in ("accept-in-wrong-mode", "yaml-in-csv-mode", "drop-delayed"):

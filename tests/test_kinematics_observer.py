@@ -13,8 +13,8 @@ from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.cell import demo_cell_path, load_cell
 from analyzer.checks.run import check_capture
 from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
-from analyzer.protocol.spec import load_spec
 from analyzer.proxy.server import Proxy
 from analyzer.replay.client import LineClient
 from analyzer.sim.server import start_sim

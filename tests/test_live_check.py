@@ -12,8 +12,8 @@ from typing import Any
 
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig, Thresholds
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
-from analyzer.protocol.spec import load_spec
 from analyzer.proxy.server import Proxy
 from analyzer.proxy.tap import NoteLevel, Tap
 from analyzer.sim.server import start_sim

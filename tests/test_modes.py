@@ -6,6 +6,7 @@ from typing import Any
 
 import pytest
 
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import Mode, ReplyKind
 from analyzer.protocol.modes import (
     ApiState,
@@ -16,7 +17,6 @@ from analyzer.protocol.modes import (
     mode_after,
     refusal,
 )
-from analyzer.protocol.spec import load_spec
 
 SPEC = load_spec()
 

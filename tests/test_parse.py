@@ -4,9 +4,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind, Request
 from analyzer.protocol.parse import parse_reply, parse_request
-from analyzer.protocol.spec import ApiSpec, load_spec
+from analyzer.protocol.spec import ApiSpec
 
 SPEC = load_spec()
 

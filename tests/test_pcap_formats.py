@@ -193,7 +193,7 @@ def test_truncated_packets_are_counted_and_their_tails_are_gaps(tmp_path: Path) 
 
 def _check(capture: Path) -> list[str]:
     from analyzer.checks.run import check_capture
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     result = check_capture([capture], load_spec(), None, str(capture), session=False)
     return sorted(g.first.rule for g in result.groups)

@@ -55,7 +55,7 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 async def _client_session(port: int) -> None:
     from analyzer.demo_script import HMI_SESSION, PLC_SESSION
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
     from analyzer.replay.client import LineClient
 
     spec = load_spec()
@@ -279,7 +279,7 @@ def test_joining_the_session_late_at_any_packet_adds_no_finding(session: tuple[P
     """A capture started mid-connection: whatever packet it starts at, no finding beyond the whole session's
     (replies to requests sent before it, unknown seqs and reply format are not judged)."""
     from analyzer.checks.run import check_capture
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     spec = load_spec()
     side = ControllerSide(_controller_port(session[0], tmp_path))

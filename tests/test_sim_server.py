@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import Reply, ReplyFormat, ReplyKind
 from analyzer.protocol.parse import parse_reply
-from analyzer.protocol.spec import load_spec
 from analyzer.sim.faults import Fault
 from analyzer.sim.server import SimServer, start_sim
 

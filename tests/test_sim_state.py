@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import Reply, ReplyKind
 from analyzer.protocol.parse import parse_reply
-from analyzer.protocol.spec import load_spec
 from analyzer.sim.faults import Fault
 from tests.harness import SimDriver, expect, finding, reply, send
 

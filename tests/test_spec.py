@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from analyzer.protocol.loader import API_FILE, CATALOG_FILE
-from analyzer.protocol.spec import ApiSpec, Confidence, SpecError, load_spec
+from analyzer.protocol.loader import API_FILE, CATALOG_FILE, load_spec
+from analyzer.protocol.spec import ApiSpec, Confidence, SpecError
 from tests.conftest import ROOT
 
 SEED_TOPICS = [

@@ -11,8 +11,9 @@ from analyzer.checks import CheckConfig, Checker
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import Script, write_capture
 from analyzer.checks.specdiff import overlay_document, spec_diff
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.overlay import OverlayError, apply_overlay
-from analyzer.protocol.spec import ApiSpec, Confidence, Severity, SpecError, load_spec
+from analyzer.protocol.spec import ApiSpec, Confidence, Severity, SpecError
 from tests.harness import run_checker
 
 

@@ -53,8 +53,7 @@ def test_the_request_limit_comes_from_rules_not_the_framer(tmp_path) -> None:  #
     """Edit max_request_bytes in rules/ and the check follows, whatever limit recorded the capture's lines."""
     import yaml
 
-    from analyzer.protocol.loader import API_FILE, CATALOG_FILE
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import API_FILE, CATALOG_FILE, load_spec
     from tests.conftest import ROOT
 
     api = yaml.safe_load((ROOT / "rules" / API_FILE).read_text())
@@ -73,7 +72,7 @@ def test_the_request_limit_comes_from_rules_not_the_framer(tmp_path) -> None:  #
 @given(st.binary(max_size=300) | st.text(max_size=120).map(lambda t: t.encode("utf-8", "replace")))
 def test_no_client_line_raises(data: bytes) -> None:
     """Any bytes a client can send: violations or a clean request, never an exception."""
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     framer = LineFramer()
     for line in framer.feed(data.replace(b"\n", b"") + b"\r\n") + framer.close():
@@ -85,8 +84,8 @@ def test_no_client_line_raises(data: bytes) -> None:
                        st.one_of(st.text(max_size=8), st.lists(st.text(max_size=4), max_size=7)), max_size=5))
 def test_no_move_data_raises(data: dict) -> None:  # type: ignore[type-arg]
     """Arbitrary (unicode) values in Move and CombinedMove data must give violations, not exceptions."""
+    from analyzer.protocol.loader import load_spec
     from analyzer.protocol.messages import Request
-    from analyzer.protocol.spec import load_spec
     from analyzer.protocol.validate import validate_request
 
     spec = load_spec()

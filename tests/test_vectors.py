@@ -9,9 +9,9 @@ import pytest
 import yaml
 
 from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import Reply
 from analyzer.protocol.parse import parse_reply
-from analyzer.protocol.spec import load_spec
 from analyzer.protocol.validate import CheckedRequest, check_line
 from tests.conftest import SHARED_SPEC
 

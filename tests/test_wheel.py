@@ -15,7 +15,7 @@ PROBE = """
 import analyzer, sys
 from pathlib import Path
 from analyzer.protocol.loader import default_rules_dir
-from analyzer.protocol.spec import load_spec
+from analyzer.protocol.loader import load_spec
 from analyzer.cell import demo_cell_path, load_cell
 assert Path(analyzer.__file__).is_relative_to(Path(sys.argv[1])), analyzer.__file__
 spec = load_spec()

@@ -163,7 +163,7 @@ class Session:
     def load(cls, capture: str | Path | Sequence[Path], spec: ApiSpec | None = None) -> Session:
         """Read a capture (a file, a directory, a glob, or a list of files) into tables."""
         from analyzer.protocol.lifecycle import Lifecycle
-        from analyzer.protocol.spec import load_spec
+        from analyzer.protocol.loader import load_spec
 
         paths = resolve_capture_paths(str(capture)) if isinstance(capture, (str, Path)) else list(capture)
         meta = read_metadata(paths)

@@ -36,7 +36,8 @@ RULES_OVERLAY_HELP = ("a site's rules overlay (written by `spec-diff --write-ove
 
 def load_rules(overlay: Path | None = None) -> ApiSpec:
     """rules/ with a site's overlay applied; a missing or malformed file is one line and exit 2."""
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.loader import load_spec
+    from analyzer.protocol.spec import SpecError
 
     if overlay is not None and not overlay.is_file():
         fail(f"--rules-overlay {overlay}: no such file")

@@ -28,7 +28,8 @@ def demo(
     from analyzer.cell import CellError, load_cell
     from analyzer.checks.run import check_capture
     from analyzer.demo import default_capture_path, record_demo
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.loader import load_spec
+    from analyzer.protocol.spec import SpecError
     from analyzer.report import render_report
     from analyzer.report.data import cell_reference, from_session, report_findings
 

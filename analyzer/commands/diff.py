@@ -43,7 +43,8 @@ def diff(
 
     tune_gc_for_batch()
     from analyzer.capture.format import CaptureError
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.loader import load_spec
+    from analyzer.protocol.spec import SpecError
     from analyzer.replay.diff import config_from_options, diff_conversations, format_text, parse_replay_map
     from analyzer.replay.source import load_capture
 

@@ -48,7 +48,8 @@ def replay(
     Exit 0: the controller answered as in the original; 1: differences beyond tolerance; 2: nothing replayed."""
     from analyzer.capture.format import CaptureError
     from analyzer.capture.writer import CaptureWriter, check_writable, metadata_for
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.loader import load_spec
+    from analyzer.protocol.spec import SpecError
     from analyzer.proxy.console import LiveView, PlainLog
     from analyzer.proxy.server import parse_hostport
     from analyzer.replay.diff import config_from_options, diff_conversations, format_text

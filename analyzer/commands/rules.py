@@ -13,7 +13,8 @@ def rules(
     """List the rule catalog: code, symbol, severity, whether it is implemented, and its intent."""
     from analyzer.checks.config import matches
     from analyzer.checks.registry import registry
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.loader import load_spec
+    from analyzer.protocol.spec import SpecError
 
     try:
         spec = load_spec()
@@ -42,7 +43,8 @@ def _show_example(ex: Any) -> list[str]:
 def explain(code: Annotated[str, typer.Argument(help="a rule code (RP113) or symbol (invalid-boolean)")]) -> None:
     """Print one rule with its rationale and its bad and good example."""
     from analyzer.checks.registry import registry
-    from analyzer.protocol.spec import SpecError, load_spec
+    from analyzer.protocol.loader import load_spec
+    from analyzer.protocol.spec import SpecError
 
     try:
         spec = load_spec()

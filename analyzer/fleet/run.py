@@ -87,7 +87,7 @@ def run_batch(
     overlay_path: Path | None = None,
 ) -> BatchSummary:
     """Check every capture named by `args` into `out_dir`; raises FleetInputError for bad arguments."""
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     say = echo or (lambda s: print(s, file=sys.stderr, flush=True))
     started = time.perf_counter()

@@ -51,7 +51,7 @@ class Outcome:
 @functools.lru_cache(maxsize=4)
 def _spec(overlay: str | None, mtime_ns: int) -> Any:
     from analyzer.checks.registry import verify_registry
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     spec = load_spec(None, Path(overlay) if overlay is not None else None)
     verify_registry(spec)

@@ -130,7 +130,7 @@ class Rules:
         accepted is True for a code 0 Response (and a successful DelayedResponse where one was due)."""
 
     def event(self, hook: str, event: object) -> None:
-        """Every other event, by the registry's hook name (analyzer.checks.registry.HOOKS, and "setting")."""
+        """Every other event, by the registry's hook name (analyzer.checks.registry.HOOKS)."""
 
 
 class _Hole:

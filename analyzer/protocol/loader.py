@@ -1,6 +1,6 @@
 """Loading `rules/rapidplan-2.4.yaml` and `rules/catalog.yaml` into a typed, validated `ApiSpec`.
 
-How this works: `load()` (called as `analyzer.protocol.spec.load_spec`) reads both files once (cached per
+How this works: `load_spec()` reads both files once (cached per
 directory and overlay), applies a site's rules overlay to the raw tree when one is given
 (analyzer.protocol.overlay), checks every key it uses and builds the frozen dataclasses of
 analyzer.protocol.spec. A malformed file raises `SpecError` whose message is one line naming the file and the key
@@ -474,9 +474,10 @@ def build_spec(api_raw: object, catalog_raw: object, source_dir: Path, api_name:
 
 
 @functools.lru_cache(maxsize=8)
-def load(rules_dir: Path | None = None, overlay: Path | None = None) -> ApiSpec:
-    """Load and validate the API spec and rule catalog, with a site's rules overlay applied over it when given;
-    raises SpecError with a one-line message."""
+def load_spec(rules_dir: Path | None = None, overlay: Path | None = None) -> ApiSpec:
+    """The spec and rule catalog of `rules_dir` (default: the checkout's rules/, else the wheel's copy), with a
+    site's rules overlay applied when given; loaded once per directory and overlay. Raises SpecError with a
+    one-line message naming the file and the key."""
     d = rules_dir or default_rules_dir()
     api_path = d / API_FILE
     cat_path = d / CATALOG_FILE

@@ -1,8 +1,8 @@
 """The typed model of `rules/`: the API spec (`ApiSpec`: commands, arguments, replies, formation, modes, error
 codes), its rule catalog (`Catalog`: `ApiSpec.catalog`) and the confidence every fact carries.
 
-Everything here is a frozen dataclass built once by the loader (analyzer.protocol.loader, reached through
-`load_spec`) and read by everyone else; nothing here reads a file. The layout of the files is in docs/rules.md.
+Everything here is a frozen dataclass built once by the loader (`analyzer.protocol.loader.load_spec`) and read
+by everyone else; nothing here reads a file. The layout of the files is in docs/rules.md.
 """
 
 from __future__ import annotations
@@ -278,15 +278,6 @@ class ApiSpec:
 
     def convention(self, name: str) -> Fact[Any] | None:
         return self.conventions.get(name)
-
-
-def load_spec(rules_dir: Path | None = None, overlay: Path | None = None) -> ApiSpec:
-    """The spec and rule catalog of `rules_dir` (default: the checkout's rules/, else the wheel's copy), with a
-    site's rules overlay applied when given; loaded once per directory and overlay. Raises SpecError with a
-    one-line message naming the file and the key."""
-    from analyzer.protocol.loader import load  # the YAML reader and builder: only where a spec is loaded
-
-    return load(rules_dir, overlay)
 
 
 def _reduce_frozen(obj: Any) -> tuple[Any, tuple[Any, ...]]:

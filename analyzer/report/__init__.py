@@ -1,17 +1,7 @@
 """The self-contained HTML report: `build_report_data` (capture + findings -> ReportData) and `render_report`."""
 
-from analyzer.report.data import (
-    CollisionSnapshot,
-    Connection,
-    JointSeries,
-    Kinematics,
-    Lines,
-    ModeInterval,
-    Move,
-    MoveKinematics,
-    ReportData,
-    build_report_data,
-)
+from analyzer.report.data import Connection, Lines, ModeInterval, Move, ReportData, build_report_data
+from analyzer.report.motion_data import CollisionSnapshot, JointSeries, Kinematics, MoveKinematics
 from analyzer.report.render import render_report, script_json
 
 __all__ = [

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from analyzer.protocol.messages import MOVE_TOPICS
+from analyzer.report.motion_data import Kinematics
 
 if TYPE_CHECKING:
     from analyzer.capture.session import Session
@@ -97,52 +98,6 @@ class ModeInterval:
     mode: str  # CONFIG / OPERATION / FAULT / CALIBRATION / UNKNOWN
 
 
-@dataclass(frozen=True, slots=True)
-class JointSeries:
-    name: str
-    lower: float
-    upper: float
-    values: Sequence[float]  # one per MoveKinematics.times_ns entry
-    unit: str = "deg"  # deg (revolute) or mm (prismatic), as the API and cell.yaml write them
-
-
-@dataclass(frozen=True, slots=True)
-class CollisionSnapshot:
-    """The robot and what it hits at one instant, already projected to 2D (millimetres in the view plane).
-
-    `segments` are robot links (x1, y1, x2, y2); `boxes` obstacles (x, y, width, height); `contact` the point of
-    contact or closest approach, if known.
-    """
-
-    time_ns: int
-    label: str
-    segments: Sequence[tuple[float, float, float, float]]
-    boxes: Sequence[tuple[float, float, float, float]]
-    contact: tuple[float, float] | None = None
-    view: str = "XZ"  # XZ: side view (x right, z up); XY: top view (x right, y up)
-    names: Sequence[str] = ()  # the obstacle name of each box
-    obstacle: str | None = None  # the obstacle hit (one of names); None: self collision or not known
-
-
-@dataclass(frozen=True, slots=True)
-class MoveKinematics:
-    robot: str
-    seq: int | None
-    connection: int
-    times_ns: Sequence[int]
-    joints: Sequence[JointSeries]
-    clearance: Sequence[float] | None = None  # minimum distance (mm) per time
-    margin: float | None = None
-    collisions: Sequence[CollisionSnapshot] = ()
-    label: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class Kinematics:
-    cell: str
-    moves: Sequence[MoveKinematics]
-
-
 @dataclass(slots=True)
 class ReportData:
     """Everything the report shows. `findings` follow the JSON contract (plus optional `robot`)."""
@@ -173,7 +128,7 @@ class ReportData:
 
 
 def rules_table() -> dict[str, dict[str, str]]:
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     out: dict[str, dict[str, str]] = {}
     for r in load_spec().catalog.rules:
@@ -183,7 +138,7 @@ def rules_table() -> dict[str, dict[str, str]]:
 
 
 def responsibilities_table() -> dict[str, dict[str, str]]:
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     return {k: {"label": v.label, "text": v.text} for k, v in load_spec().catalog.responsibilities.items()}
 
@@ -216,7 +171,7 @@ def build_report_data(
     `cell_info`: how the cell model is named (`name`, `digest`, `attached`, `path` of the --cell file)."""
     from analyzer.capture import resolve_capture_paths
     from analyzer.checks.run import check_capture
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     paths = resolve_capture_paths(capture)
     spec = spec or load_spec()

@@ -49,7 +49,7 @@ def diff_section(result: DiffResult, old: Conversation, new: Conversation) -> di
 def compare_captures(old_arg: str, new_arg: str, config: DiffConfig | None = None) -> dict[str, Any]:
     """Diff two captures as `rapidplan-analyzer diff` does and return the section data. Raises CaptureError,
     SpecError (one line) when a capture cannot be read."""
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
     from analyzer.replay.diff import diff_conversations, parse_replay_map
     from analyzer.replay.source import load_capture
 

@@ -2,7 +2,7 @@
 snapshots.
 
     replay = replay_capture(paths, spec, cell)             # one offline pass with tracing on
-    kin = to_report(replay, cell, cell_name="cell.yaml")   # analyzer.report.data.Kinematics
+    kin = to_report(replay, cell, cell_name="cell.yaml")   # analyzer.report.motion_data.Kinematics
 
 Snapshots are the robot's joint origins (base -> ... -> TCP) and the scene boxes (named) projected to the cell's XZ
 plane (side view) and XY plane (top view), mm, with the contact point at the TCP-nearest link end and the obstacle
@@ -23,7 +23,7 @@ from analyzer.checks.config import CheckConfig
 from analyzer.checks.run import check_capture
 from analyzer.motion import KinematicReplay, MoveTrace
 from analyzer.protocol.spec import ApiSpec
-from analyzer.report.data import CollisionSnapshot, JointSeries, Kinematics, MoveKinematics
+from analyzer.report.motion_data import CollisionSnapshot, JointSeries, Kinematics, MoveKinematics
 
 MM_PER_M = 1000.0
 
@@ -62,7 +62,7 @@ def _box_2d(size: np.ndarray, pose: np.ndarray, axes: tuple[int, int]) -> tuple[
 
 
 def to_report(replay: KinematicReplay, cell: Cell, cell_name: str | None = None) -> Kinematics:
-    """`analyzer.report.data.Kinematics` for the traced moves."""
+    """`analyzer.report.motion_data.Kinematics` for the traced moves."""
     moves = []
     for tr in replay.trace or []:
         robot = cell.robot(tr.robot)

@@ -22,7 +22,8 @@ from pathlib import Path
 from typing import Any
 
 import analyzer
-from analyzer.report.data import Kinematics, Lines, ReportData
+from analyzer.report.data import Lines, ReportData
+from analyzer.report.motion_data import Kinematics
 from analyzer.report.static import TABS, commands, render_static, tabs_of
 
 MAX_PER_RULE = 100  # findings listed one by one per rule; the rest are counted (and summarised by the checker)

@@ -23,8 +23,9 @@ from analyzer.cell import demo_cell_path
 from analyzer.cell.units import Units
 from analyzer.protocol import modes
 from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import ReplyFormat, ReplyKind
-from analyzer.protocol.spec import ApiSpec, CommandSpec, load_spec
+from analyzer.protocol.spec import ApiSpec, CommandSpec
 from analyzer.sim.encode import encode_reply
 from analyzer.sim.faults import SLOW_RESPONSE_S, Fault
 from analyzer.sim.robots import SimRobot, load_robots, project_name_for

@@ -101,7 +101,7 @@ async def record_session(
     checker_tap = live_checker(console) if live_checker is not None else None
     poller = None
     if observe_hz:
-        from analyzer.protocol.spec import load_spec
+        from analyzer.protocol.loader import load_spec
         from analyzer.taps.joints import JointPoller
 
         poller = JointPoller(upstream, observe_hz, writer.submit, lambda: proxy.reserve_connection_number(),
