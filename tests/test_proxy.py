@@ -20,7 +20,8 @@ from analyzer.protocol.records import (
     Direction,
     LineRecord,
 )
-from analyzer.proxy.server import HIGH_WATER, Proxy, default_allow, loops_back, parse_allow, parse_hostport
+from analyzer.proxy.addresses import default_allow, loops_back, parse_allow, parse_hostport
+from analyzer.proxy.server import HIGH_WATER, Proxy
 from analyzer.proxy.tap import Tap
 from tests.harness import run_async
 

@@ -129,7 +129,7 @@ def test_set_ip_default_with_two_client_addresses_warns_live_naming_the_other(tm
 
 
 def test_per_client_source_is_refused_with_one_line_where_it_cannot_work(tmp_path: Path) -> None:
-    from analyzer.proxy.server import per_client_source_unavailable
+    from analyzer.proxy.addresses import per_client_source_unavailable
 
     why = per_client_source_unavailable()
     if why is None:

@@ -41,7 +41,8 @@ from orjson import dumps, loads
 
 from analyzer.capture import codec
 from analyzer.capture.format import CaptureError
-from analyzer.capture.writer import CaptureWriter, Recording, RecordQueue, WriterStats
+from analyzer.capture.queue import RecordQueue
+from analyzer.capture.writer import CaptureWriter, Recording, WriterStats
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, Record
 

@@ -47,7 +47,7 @@ def record(
 ) -> None:
     """Record: a transparent TCP proxy that logs every line of both directions to MCAP."""
     from analyzer.capture.format import CaptureError, check_label
-    from analyzer.proxy.server import (
+    from analyzer.proxy.addresses import (
         default_allow,
         loops_back,
         parse_allow,

@@ -50,8 +50,8 @@ def replay(
     from analyzer.capture.writer import CaptureWriter, check_writable, metadata_for
     from analyzer.protocol.loader import load_spec
     from analyzer.protocol.spec import SpecError
+    from analyzer.proxy.addresses import parse_hostport
     from analyzer.proxy.console import LiveView, PlainLog
-    from analyzer.proxy.server import parse_hostport
     from analyzer.replay.diff import config_from_options, diff_conversations, format_text
     from analyzer.replay.driver import connection_order, run_replay
     from analyzer.replay.plan import PlanError, Timing, WaitPolicy, check_target, describe, plan_replay

@@ -24,7 +24,7 @@ def sim(
     """Run the RapidPlan 2.4 controller simulator (see `rapidplan-analyzer docs simulator`)."""
     import logging
 
-    from analyzer.proxy.server import parse_hostport
+    from analyzer.proxy.addresses import parse_hostport
     from analyzer.sim.faults import FaultError, parse_faults
     from analyzer.sim.server import run_sim
 

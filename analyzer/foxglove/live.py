@@ -256,7 +256,7 @@ class _Both(Tap):
 
 def start_live(hostport: str) -> FoxgloveLive:
     """Serve on HOST:PORT (port 0: any free one). ValueError with one line when it cannot."""
-    from analyzer.proxy.server import parse_hostport
+    from analyzer.proxy.addresses import parse_hostport
 
     host, port = parse_hostport(hostport)
     try:

@@ -20,8 +20,9 @@ from typing import Any
 
 from analyzer.capture.writer import Recording, metadata_for
 from analyzer.protocol.records import Direction
+from analyzer.proxy.addresses import Network
 from analyzer.proxy.console import ConsoleOut, LiveView, PlainLog, Repeats
-from analyzer.proxy.server import Network, Proxy, ProxyStats
+from analyzer.proxy.server import Proxy, ProxyStats
 from analyzer.proxy.tap import Console, NoteLevel, Tap
 from analyzer.taps import build_taps
 from analyzer.taps.recorder import RecorderTap
