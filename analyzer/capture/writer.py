@@ -142,7 +142,43 @@ class Recording(Protocol):
     def close(self, timeout: float | None = None) -> None: ...
 
 
-class CaptureWriter:
+class QueueSide:
+    """What every capture writer does on the event loop's side: queue (never blocking, never raising), and say
+    the first failure once (`on_error`, else stderr). CaptureWriter writes from a thread, WriterProcess from a
+    process; both subclass this."""
+
+    _queue: RecordQueue
+    _error: str | None
+    on_error: Callable[[str], None] | None
+
+    @property
+    def error(self) -> str | None:
+        """The first write failure, if any (forwarding goes on; the capture is incomplete from then on)."""
+        return self._error
+
+    def submit(self, record: Record) -> None:
+        """Queue a record for writing. Never blocks, never raises; call from one thread only."""
+        try:
+            self._queue.submit(record)
+        except Exception as e:  # a recorder bug must never reach the forwarding path
+            self._fail(f"recorder: {e!r}")
+
+    def backlog(self) -> tuple[int, int]:
+        """(records, bytes) queued and not yet written. A producer faster than the disk (the pcap importer, not
+        the proxy) waits while it is high, so nothing it submits is dropped."""
+        return self._queue.backlog()
+
+    def _fail(self, message: str) -> None:
+        if self._error is None:
+            self._error = message
+            if self.on_error is not None:
+                with contextlib.suppress(Exception):
+                    self.on_error(message)
+            else:
+                print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
+
+
+class CaptureWriter(QueueSide):
     """Writes records to an MCAP file (or a rotated set) from a background thread; see the module docstring."""
 
     def __init__(
@@ -218,23 +254,6 @@ class CaptureWriter:
 
     # -- called from the event loop thread ---------------------------------------------------------------
 
-    @property
-    def error(self) -> str | None:
-        """The first write failure, if any (forwarding goes on; the capture is incomplete from then on)."""
-        return self._error
-
-    def submit(self, record: Record) -> None:
-        """Queue a record for writing. Never blocks, never raises; call from one thread only."""
-        try:
-            self._queue.submit(record)
-        except Exception as e:  # a recorder bug must never reach the forwarding path
-            self._fail(f"recorder: {e!r}")
-
-    def backlog(self) -> tuple[int, int]:
-        """(records, bytes) queued and not yet written. A producer faster than the disk (the pcap importer, not
-        the proxy) waits while it is high, so nothing it submits is dropped."""
-        return self._queue.backlog()
-
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
         """Store a file in the capture (an MCAP attachment), in this file and in every later rotated one.
         Called before traffic starts (record --cell); written by the writer thread like everything else."""
@@ -276,15 +295,6 @@ class CaptureWriter:
                 return
 
     # -- writer thread -----------------------------------------------------------------------------------
-
-    def _fail(self, message: str) -> None:
-        if self._error is None:
-            self._error = message
-            if self.on_error is not None:
-                with contextlib.suppress(Exception):
-                    self.on_error(message)
-            else:
-                print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
 
     def _open(self, path: Path) -> None:
         self._part += 1

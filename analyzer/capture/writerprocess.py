@@ -29,7 +29,6 @@ import multiprocessing
 import os
 import signal
 import struct
-import sys
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -42,9 +41,9 @@ from orjson import dumps, loads
 from analyzer.capture import codec
 from analyzer.capture.format import CaptureError
 from analyzer.capture.queue import RecordQueue
-from analyzer.capture.writer import CaptureWriter, Recording, WriterStats
+from analyzer.capture.writer import CaptureWriter, QueueSide, Recording, WriterStats
 from analyzer.protocol.framer import Line, Terminator
-from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, Record
+from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
@@ -147,7 +146,7 @@ def unpack(message: bytes) -> list[object]:
     return out
 
 
-class WriterProcess:
+class WriterProcess(QueueSide):
     """A CaptureWriter in a child process (see the module docstring); the same interface for the recorder tap."""
 
     def __init__(self, path: Path | str, metadata: Mapping[str, str], *, queue_size: int = 200_000,
@@ -199,20 +198,6 @@ class WriterProcess:
         raise RecorderStartError(f"the recorder process did not start (exit code {self._proc.exitcode})")
 
     # -- called from the event loop thread ---------------------------------------------------------------
-
-    @property
-    def error(self) -> str | None:
-        return self._error
-
-    def submit(self, record: Record) -> None:
-        """Queue a record for writing. Never blocks, never raises; call from one thread only."""
-        try:
-            self._queue.submit(record)
-        except Exception as e:  # a recorder bug must never reach the forwarding path
-            self._fail(f"recorder: {e!r}")
-
-    def backlog(self) -> tuple[int, int]:
-        return self._queue.backlog()
 
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
         self._queue.put(_Attachment(name, media_type, bytes(data)))
@@ -317,15 +302,6 @@ class WriterProcess:
                    f"recording from now on; {self.paths[-1] if self.paths else self.path} is readable up to its "
                    "last chunk")
         self._queue.closing = True  # from now on submit() only counts what is not recorded
-
-    def _fail(self, message: str) -> None:
-        if self._error is None:
-            self._error = message
-            if self.on_error is not None:
-                with contextlib.suppress(Exception):
-                    self.on_error(message)
-            else:
-                print(f"rapidplan-analyzer: RECORDING FAILED: {message}", file=sys.stderr, flush=True)
 
 
 def _child_main(inbox: Connection, outbox: Connection, path: str, metadata: dict[str, str],
