@@ -105,7 +105,7 @@ def measure(which: str, path: Path) -> None:
     t0 = time.perf_counter()
     if which in ("ours", "ours-text"):
         from analyzer.checks.run import check_capture, tune_gc_for_batch
-        from analyzer.protocol.spec import load_spec
+        from analyzer.protocol.loader import load_spec
 
         tune_gc_for_batch()  # as the check command runs it
 

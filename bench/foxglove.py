@@ -140,7 +140,7 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
 def measure(which: str, path: Path) -> None:
     from analyzer import native
     from analyzer.cell import load_cell
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     spec = load_spec()
     cell = load_cell() if which in ("baseline", "export") else None

@@ -17,9 +17,9 @@ import yaml
 sys.path.append(str(Path(__file__).resolve().parents[1]))  # after site-packages: an installed analyzer wins
 
 from analyzer import native
+from analyzer.protocol.loader import load_spec
 from analyzer.protocol.messages import ParseError, Reply, Request
 from analyzer.protocol.parse import _fix_colon_pairs, parse_reply, parse_request
-from analyzer.protocol.spec import load_spec
 from bench.corpus import mixed
 
 

@@ -22,7 +22,7 @@ sys.path.append(str(Path(__file__).resolve().parents[1]))  # after site-packages
 from analyzer.cell import load_cell
 from analyzer.checks.run import check_capture
 from analyzer.checks.script import Script, write_capture
-from analyzer.protocol.spec import load_spec
+from analyzer.protocol.loader import load_spec
 
 CYCLE = ("pick_approach", "pick", "pick_approach", "place_approach", "place", "place_approach", "home")
 

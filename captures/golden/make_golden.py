@@ -168,7 +168,7 @@ SCENARIOS: dict[str, Callable[[], SimDriver]] = {
 def expected_findings(path: Path) -> dict[str, object]:
     from analyzer.checks.output import to_json
     from analyzer.checks.run import check_capture
-    from analyzer.protocol.spec import load_spec
+    from analyzer.protocol.loader import load_spec
 
     out = to_json(check_capture([path], load_spec(), capture=path.name))
     out.pop("tool_version", None)
