@@ -1,8 +1,8 @@
 """Speed and memory of `import-pcap` against Wireshark's `tshark -z follow,tcp,raw` on the same pcap.
 
-One command: `.venv/bin/python bench/pcap.py [LINES]` (default 1,000,000 lines; `make native` first for the
-compiled core). It writes a synthetic Ethernet pcap the way tcpdump records a RapidPlan session: 4 connections
-with handshakes, one request or reply line per segment, a pure ACK after every other reply, FINs at the end.
+One command: `.venv/bin/python bench/pcap.py [LINES]` (default 1,000,000 lines; for the compiled core `make
+native` and `.venv-wheel/bin/python bench/pcap.py`). It writes a synthetic Ethernet pcap the way tcpdump records
+a RapidPlan session: 4 connections with handshakes, one request or reply line per segment, a pure ACK after every other reply, FINs at the end.
 Then, each in a fresh process:
 - ours: `import-pcap FILE --out X.mcap` (scan, decode, reassembly, framing, the MCAP writer): seconds, MB/s of
   pcap, lines/s, peak RSS;
@@ -16,6 +16,7 @@ The last line is one JSON object.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import random
@@ -29,7 +30,11 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+# Run with the Python of an install (`.venv-wheel/bin/python` after `make native`: the compiled core) it measures
+# that install; otherwise the checkout's modules.
+INSTALLED = importlib.util.find_spec("analyzer") is not None
+if not INSTALLED:
+    sys.path.insert(0, str(ROOT))
 
 _BUDGET_S = 480.0
 TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
@@ -117,7 +122,7 @@ def child_import(pcap: str, out: str) -> None:
 def _ours(pcap: Path, out: Path, recorder: str = "") -> dict[str, float]:
     """`recorder="thread"`: the MCAP writer on a thread of the importing process (RAPIDPLAN_RECORDER), as before
     it got a process of its own: the baseline of that change, measured in the same run."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env = dict(os.environ) if INSTALLED else {**os.environ, "PYTHONPATH": str(ROOT)}
     if recorder:
         env["RAPIDPLAN_RECORDER"] = recorder
     r = subprocess.run([sys.executable, __file__, "--child", str(pcap), str(out)], capture_output=True, text=True,
