@@ -17,7 +17,8 @@ WHEEL_RUN := build/wheel-test
 # The tests of the compiled modules, run a second time on the pure-Python modules.
 CORE_TESTS := tests/test_framer.py tests/test_inline_yaml.py tests/test_parse.py tests/test_validate.py \
 	tests/test_spec.py tests/test_vectors.py tests/test_modes.py tests/test_capture.py tests/test_damaged_captures.py \
-	tests/test_checks.py tests/test_checks_golden.py tests/test_checks_modes.py tests/test_checks_bounds.py
+	tests/test_checks.py tests/test_checks_golden.py tests/test_checks_modes.py tests/test_checks_bounds.py \
+	tests/test_checks_gaps.py
 
 .PHONY: demo test lint venv clean bench native
 
