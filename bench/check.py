@@ -25,12 +25,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.append(str(ROOT))  # after site-packages: an installed analyzer wins; else the checkout's (pure) modules
 
-TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
 
 
 def generate(path: Path, n_lines: int, seed: int = 7) -> None:
     from analyzer.protocol.framer import Line, Terminator
     from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+    from bench.corpus import exchange
     from bench.writing import PacedWriter
 
     rng = random.Random(seed)
@@ -54,47 +54,12 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
     put(csv_conn, Direction.CLIENT, "{topic: SetResponseType, data: {response_type: csv}}")
     put(csv_conn, Direction.CONTROLLER, "SetResponseType,0")
     i = 0
-    C, R = Direction.CLIENT, Direction.CONTROLLER
     while lines < n_lines:
         c = rng.randint(1, conns)
         csv = c == csv_conn
         robot = f"robot{rng.randint(1, 2)}"
         i += 1
-        r = rng.random()
-        if r < 0.30:  # a move: request, Response with seq, Feedback now and then, DelayedResponse
-            seq += 1
-            target = rng.choice(TARGETS)
-            put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: {target}, move_type: direct}}}}")
-            put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
-            if rng.random() < 0.2:
-                put(c, R, f"MoveFeedback,0,{seq}" if csv else
-                    f"{{topic: Move, type: Feedback, data: {{seq: {seq}}}}}")
-            put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
-        elif r < 0.55:
-            put(c, C, f"{{topic: GetJointConfiguration, data: {{robot_name: {robot}}}}}")
-            joints = [f"{rng.uniform(-170, 170):.2f}" for _ in range(6)]
-            put(c, R, "GetJointConfiguration,0," + ",".join(joints) if csv else
-                f"{{topic: GetJointConfiguration, type: Response, data: {{joints: [{', '.join(joints)}]}}}}")
-        elif r < 0.75:
-            put(c, C, "{topic: GetMode}")
-            put(c, R, "GetMode,0,OPERATION" if csv else "{topic: GetMode, type: Response, data: {mode: OPERATION}}")
-        elif r < 0.85:
-            pose = ", ".join(f"{rng.uniform(-900, 900):.1f}" for _ in range(6))
-            put(c, C, f"{{topic: GetTCPPose, id: {i}, data: {{robot_name: {robot}}}}}")
-            put(c, R, f"GetTCPPose,0,{pose.replace(' ', '')}" if csv else
-                f"{{topic: GetTCPPose, type: Response, id: {i}, data: {{pose: [{pose}]}}}}")
-        elif r < 0.93:
-            put(c, C, f"{{topic: SetMaxLinearSpeed, data: {{robot_name: {robot}, speed: 500}}}}")
-            put(c, R, "SetMaxLinearSpeed,0" if csv else "{topic: SetMaxLinearSpeed, type: Response}")
-        elif r < 0.97:  # the same PLC mistake every cycle: a misspelled key, LF only
-            put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: pick, sped: 0.5}}}}", Terminator.LF)
-            seq += 1
-            put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
-            put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
-        else:  # a failed request with its code
-            put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: nowhere}}}}")
-            put(c, R, "Move,3102" if csv else
-                "{topic: Move, type: Response, error: {code: 3102, msg: TARGET_NOT_FOUND}}")
+        seq = exchange(put, rng, c, csv, robot, i, seq)
     for c in range(1, conns + 1):
         t += 1000
         w.submit(ConnectionEvent(c, t, ConnectionEventKind.CLOSE, f"10.0.0.{c}:5000", "10.0.0.100:9999", None, "eof"))

@@ -3,9 +3,55 @@
 from __future__ import annotations
 
 import random
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 TARGETS = ["home", "pick_approach", "pick", "place_approach", "place", "fixture_clip"]
+CELL_TARGETS = TARGETS[:5]  # the demo cell's targets (the capture corpora of check and foxglove)
+
+
+def exchange(put: Callable[..., None], rng: random.Random, c: int, csv: bool, robot: str, i: int, seq: int) -> int:
+    """One exchange of a PLC on connection `c` (its replies in CSV when `csv`), as the check and Foxglove corpora
+    write them: `put(connection, direction, text[, terminator])`. Returns the last seq announced."""
+    from analyzer.protocol.framer import Terminator
+    from analyzer.protocol.records import Direction
+
+    C, R = Direction.CLIENT, Direction.CONTROLLER
+    r = rng.random()
+    if r < 0.30:  # a move: request, Response with seq, Feedback now and then, DelayedResponse
+        seq += 1
+        target = rng.choice(CELL_TARGETS)
+        put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: {target}, move_type: direct}}}}")
+        put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
+        if rng.random() < 0.2:
+            put(c, R, f"MoveFeedback,0,{seq}" if csv else f"{{topic: Move, type: Feedback, data: {{seq: {seq}}}}}")
+        put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
+    elif r < 0.55:
+        put(c, C, f"{{topic: GetJointConfiguration, data: {{robot_name: {robot}}}}}")
+        joints = [f"{rng.uniform(-170, 170):.2f}" for _ in range(6)]
+        put(c, R, "GetJointConfiguration,0," + ",".join(joints) if csv else
+            f"{{topic: GetJointConfiguration, type: Response, data: {{joints: [{', '.join(joints)}]}}}}")
+    elif r < 0.75:
+        put(c, C, "{topic: GetMode}")
+        put(c, R, "GetMode,0,OPERATION" if csv else "{topic: GetMode, type: Response, data: {mode: OPERATION}}")
+    elif r < 0.85:
+        pose = ", ".join(f"{rng.uniform(-900, 900):.1f}" for _ in range(6))
+        put(c, C, f"{{topic: GetTCPPose, id: {i}, data: {{robot_name: {robot}}}}}")
+        put(c, R, f"GetTCPPose,0,{pose.replace(' ', '')}" if csv else
+            f"{{topic: GetTCPPose, type: Response, id: {i}, data: {{pose: [{pose}]}}}}")
+    elif r < 0.93:
+        put(c, C, f"{{topic: SetMaxLinearSpeed, data: {{robot_name: {robot}, speed: 500}}}}")
+        put(c, R, "SetMaxLinearSpeed,0" if csv else "{topic: SetMaxLinearSpeed, type: Response}")
+    elif r < 0.97:  # the same PLC mistake every cycle: a misspelled key, LF only
+        put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: pick, sped: 0.5}}}}", Terminator.LF)
+        seq += 1
+        put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
+        put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
+    else:  # a failed request with its code
+        put(c, C, f"{{topic: Move, data: {{robot_name: {robot}, target: nowhere}}}}")
+        put(c, R, "Move,3102" if csv else "{topic: Move, type: Response, error: {code: 3102, msg: TARGET_NOT_FOUND}}")
+    return seq
+
+
 
 
 def client_lines(rng: random.Random, n: int) -> Iterator[str]:

@@ -38,7 +38,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 sys.path.insert(0, str(ROOT))
 
-TARGETS = ["home", "pick_approach", "pick", "place_approach", "place"]
 
 
 def generate(path: Path, n_lines: int, seed: int = 7) -> None:
@@ -46,6 +45,7 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
     from analyzer.cell import load_cell
     from analyzer.protocol.framer import Line, Terminator
     from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+    from bench.corpus import CELL_TARGETS, exchange
 
     targets = {k: [f"{v:.2f}" for v in q] for k, q in load_cell().robot("robot1").targets.items()}
     rng = random.Random(seed)
@@ -82,7 +82,7 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
                 put(1, C, "{topic: GetJointConfiguration, data: {robot_name: robot1}}")
                 put(1, R, "{topic: GetJointConfiguration, type: Response, data: {joints: ["
                     + ", ".join(targets[where]) + "]}}")
-            target = rng.choice([x for x in TARGETS if x != where])
+            target = rng.choice([x for x in CELL_TARGETS if x != where])
             kind = rng.choice(["direct, interp: joint", "roadmap"])
             seq += 1
             put(1, C, f"{{topic: Move, data: {{robot_name: robot1, target: {target}, move_type: {kind}}}}}")
@@ -99,38 +99,7 @@ def generate(path: Path, n_lines: int, seed: int = 7) -> None:
         c = rng.randint(2, conns)  # the rest of the cell meanwhile (robot2 is not in the demo cell)
         csv = c == csv_conn
         i += 1
-        r = rng.random()
-        if r < 0.30:
-            seq += 1
-            put(c, C, f"{{topic: Move, data: {{robot_name: robot2, target: {rng.choice(TARGETS)}, move_type: direct}}}}")
-            put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
-            if rng.random() < 0.2:
-                put(c, R, f"MoveFeedback,0,{seq}" if csv else f"{{topic: Move, type: Feedback, data: {{seq: {seq}}}}}")
-            put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
-        elif r < 0.55:
-            put(c, C, "{topic: GetJointConfiguration, data: {robot_name: robot2}}")
-            joints = [f"{rng.uniform(-170, 170):.2f}" for _ in range(6)]
-            put(c, R, "GetJointConfiguration,0," + ",".join(joints) if csv else
-                f"{{topic: GetJointConfiguration, type: Response, data: {{joints: [{', '.join(joints)}]}}}}")
-        elif r < 0.75:
-            put(c, C, "{topic: GetMode}")
-            put(c, R, "GetMode,0,OPERATION" if csv else "{topic: GetMode, type: Response, data: {mode: OPERATION}}")
-        elif r < 0.85:
-            pose = ", ".join(f"{rng.uniform(-900, 900):.1f}" for _ in range(6))
-            put(c, C, f"{{topic: GetTCPPose, id: {i}, data: {{robot_name: robot2}}}}")
-            put(c, R, f"GetTCPPose,0,{pose.replace(' ', '')}" if csv else
-                f"{{topic: GetTCPPose, type: Response, id: {i}, data: {{pose: [{pose}]}}}}")
-        elif r < 0.93:
-            put(c, C, "{topic: SetMaxLinearSpeed, data: {robot_name: robot2, speed: 500}}")
-            put(c, R, "SetMaxLinearSpeed,0" if csv else "{topic: SetMaxLinearSpeed, type: Response}")
-        elif r < 0.97:  # the same PLC mistake every cycle: a misspelled key, LF only
-            put(c, C, "{topic: Move, data: {robot_name: robot2, target: pick, sped: 0.5}}", Terminator.LF)
-            seq += 1
-            put(c, R, f"Move,0,{seq}" if csv else f"{{topic: Move, type: Response, data: {{seq: {seq}}}}}")
-            put(c, R, f"MoveResult,0,{seq}" if csv else f"{{topic: Move, type: DelayedResponse, data: {{seq: {seq}}}}}")
-        else:
-            put(c, C, "{topic: Move, data: {robot_name: robot2, target: nowhere}}")
-            put(c, R, "Move,3102" if csv else "{topic: Move, type: Response, error: {code: 3102, msg: TARGET_NOT_FOUND}}")
+        seq = exchange(put, rng, c, csv, "robot2", i, seq)
     for c in range(1, conns + 1):
         t += 1000
         w.submit(ConnectionEvent(c, t, ConnectionEventKind.CLOSE, f"10.0.0.{c}:5000", "10.0.0.100:9999", None, "eof"))
