@@ -123,20 +123,24 @@ class Checker(Rules):
     # ------------------------------------------------------------------------------------------ Rules
 
     def request(self, event: RequestEvent) -> tuple[ViolationEvent, ...]:
-        deferred: list[ViolationEvent] = []
+        deferred: tuple[ViolationEvent, ...] = ()
         checked = event.checked
         if checked.violations:
+            held: list[ViolationEvent] = []
             vio = self._violation
             for v in checked.violations:
                 fn = vio.get(v.rule)
                 if fn is not None:
                     if v.rejects and v.confidence < Confidence.DOCUMENTED and not checked.dropped:
-                        deferred.append(ViolationEvent(event, v))  # the controller's answer decides (settle)
+                        held.append(ViolationEvent(event, v))  # the controller's answer decides (settle)
                     else:
                         fn(self.ctx, ViolationEvent(event, v))
+            if held:
+                deferred = tuple(held)
         if self.requests_wanted:
-            self.event("request", event)
-        return tuple(deferred)
+            for fn in self._hooks["request"]:
+                fn(self.ctx, event)
+        return deferred
 
     def settle(self, request: PendingRequest, accepted: bool) -> None:
         """Report a request's deferred violations, now that the controller has answered (or never will):
