@@ -339,8 +339,10 @@ def _child_main(inbox: Connection, outbox: Connection, path: str, metadata: dict
                 w.add_attachment(item.name, item.media_type, item.data)
             else:
                 w.submit(item)  # type: ignore[arg-type]
-        while (w.backlog()[0] > _CHILD_BACKLOG or w.backlog()[1] > _CHILD_BACKLOG_BYTES) and w.error is None:
+        n, nbytes = w.backlog()
+        while (n > _CHILD_BACKLOG or nbytes > _CHILD_BACKLOG_BYTES) and w.error is None:
             time.sleep(0.005)  # the disk is behind: stop reading, so the pipe and then the proxy's queue fill
+            n, nbytes = w.backlog()
     w.close()
     st = w.stats
     send({"closed": {"client": st.lines[Direction.CLIENT], "controller": st.lines[Direction.CONTROLLER],
