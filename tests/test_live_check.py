@@ -15,7 +15,7 @@ from analyzer.checks.config import CheckConfig, Thresholds
 from analyzer.protocol.loader import load_spec
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.proxy.server import Proxy
-from analyzer.proxy.tap import NoteLevel, Tap
+from analyzer.proxy.tap import NoteLevel, ProxyInfo, Tap
 from analyzer.sim.server import start_sim
 from analyzer.taps import build_taps
 from analyzer.taps.livecheck import LiveChecker
@@ -135,7 +135,7 @@ def test_a_slow_checker_does_not_delay_forwarding() -> None:
 def test_overflow_is_counted_and_said_once() -> None:
     notes = Notes()
     live = LiveChecker(notes, SPEC, queue_size=3, checker_class=_SlowChecker)
-    live.running(None)  # type: ignore[arg-type]
+    live.running(ProxyInfo("test", "test"))
     from analyzer.checks.script import Script
 
     s = Script().open(1)
@@ -259,7 +259,7 @@ def test_queue_is_bounded_in_bytes_too() -> None:
     """Long lines fill the byte budget long before the record count: the proxy process stays small."""
     notes = Notes()
     live = LiveChecker(notes, SPEC, queue_size=100_000, queue_bytes=200_000, checker_class=_SlowChecker)
-    live.running(None)  # type: ignore[arg-type]
+    live.running(ProxyInfo("test", "test"))
     from analyzer.checks.script import Script
 
     s = Script().open(1)
@@ -354,7 +354,7 @@ def test_lines_skipped_just_before_a_close_are_a_gap_before_the_close() -> None:
 
     notes = Notes()
     live = LiveChecker(notes, SPEC, queue_size=3, checker_class=_SlowChecker)
-    live.running(None)  # type: ignore[arg-type]
+    live.running(ProxyInfo("test", "test"))
     s = Script().open(1)
     for i in range(20):
         s.client(1, f"{{topic: GetMode, id: {i}}}")

@@ -429,3 +429,37 @@ def test_loops_back_and_default_allow() -> None:
     nets = default_allow(("10.20.30.40", 9999))
     assert [str(n) for n in nets] == ["127.0.0.0/8", "::1/128", "10.20.30.0/24"]
     assert [str(n) for n in default_allow(("127.0.0.1", 9999))] == ["127.0.0.0/8", "::1/128"]
+
+
+def test_taps_hear_after_forwarding_in_arrival_order_with_our_own_records() -> None:
+    """The reply is forwarded before any tap hears of the request (the taps' turn comes later, off the moment of
+    forwarding); lines, the poller's own records (`observe`) and events reach the taps in arrival order, each
+    line stamped with its arrival; `settled_ns` never claims a chunk the taps have not had."""
+    from analyzer.proxy.server import OBSERVE_AFTER_S
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        t_sent = time.time_ns()
+        writer.write(b"{topic: GetMode, id: 1}\r\n")
+        assert await reader.readline() == b"{topic: GetMode, id: 1}\r\n"  # echoed through the proxy
+        if time.time_ns() - t_sent < OBSERVE_AFTER_S * 1e9 / 2:  # (a loaded machine may take longer)
+            assert tap.lines == []  # forwarded both ways, the taps not yet told
+        settled = proxy.settled_ns()  # checked below against the request's arrival, once the taps know it
+        own = proxy.reserve_connection_number()
+        proxy.observe(ConnectionEvent(own, time.time_ns(), ConnectionEventKind.OPEN, "observer:1", "c:2"))
+        await wait_for(lambda: len(tap.lines) == 2)
+        assert proxy.settled_ns() >= t_sent
+        c, d = tap.lines
+        assert (c.direction, d.direction) == (Direction.CLIENT, Direction.CONTROLLER)
+        assert t_sent <= c.time_ns <= d.time_ns < c.time_ns + int(OBSERVE_AFTER_S * 1e9)  # arrival, not our turn
+        assert settled < c.time_ns
+        assert [e.connection for e in tap.events] == [1, own]  # the open of 1, then ours, as they arrived
+        writer.write(b"{topic: GetMode, id: 2}\r\n")
+        writer.write_eof()
+        assert await reader.read() == b"{topic: GetMode, id: 2}\r\n"
+        writer.close()
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        last = [r.line.data for r in tap.lines if r.connection == 1][-2:]
+        assert last == [b"{topic: GetMode, id: 2}"] * 2  # both before the close event
+
+    run_async(with_proxy(echo, body))

@@ -5,24 +5,14 @@ one side are written to the other side's transport at once, in the `data_receive
 the socket immediately when its buffer is empty, so nothing waits for a line end), and only then framed into
 lines for the taps. Nothing is ever altered, reordered, held or dropped.
 
-Backpressure: each transport has a write-buffer high-water mark; asyncio calls `pause_writing()` on the
-destination's protocol when it is exceeded, and we pause *reading the source* until `resume_writing()`. A client
-that does not read its replies thus stops the proxy reading the controller, which fills the controller's
-socket buffers exactly as it would without the proxy. Memory per connection stays bounded by the marks.
-
-Closing is passed on as the peer would see it: EOF (FIN) on one side becomes `write_eof()` (SHUT_WR) on the
-other once its buffered bytes are out; the pair closes when both directions have ended. A reset becomes a reset
-(SO_LINGER 0 then abort). An upstream that refuses or cannot be reached makes the proxy reset the client at once
-and report `refused`; a client outside `--allow` is reset and reported `rejected`.
-
-Admission: at most `max_connections` client connections are served at once; a client beyond that is reset at
-once and counted (`rejected`, reason "connection limit"), never by evicting a connection that works. With
-`idle_timeout` a connection on which no byte moved either way for that long is closed (FIN both ways, reason
-"idle timeout"). A client whose address is one of our own upstream connections' local addresses is the proxy
-talking to itself (an `--upstream` that loops back to the listen address): it is rejected, which ends the loop
-at its first turn. `allow` (networks) limits who may connect; `default_allow` is the `record` default.
-
-Connection numbers start at 1 and count every accepted client, refused and rejected ones included.
+The taps hear of the bytes a little later, never the other way round: `data_received` forwards, stamps the
+chunk with its arrival time and queues it; the queue is framed and handed to the taps `OBSERVE_AFTER_S` after
+the first chunk in it, `OBSERVE_SLICE` chunks per turn of the loop (which polls the sockets in between). Work
+done at the moment of forwarding delays the reply that is about to come (and, on a small machine, the wake-up of
+the process we just wrote to): measured on 2 cores, taps called in `data_received` added a third to the proxy's
+median latency, taps called right after a reply as much, and taps called on a timer nothing measurable. Everything
+the taps get (lines, connection events, records of our own connections given to `observe`) goes through the one
+queue, so they see it in arrival order; `settled_ns` tells them how far that order is complete.
 """
 
 from __future__ import annotations
@@ -34,6 +24,7 @@ import socket
 import struct
 import sys
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -45,6 +36,7 @@ from analyzer.protocol.records import (
     ConnectionEventKind,
     Direction,
     LineRecord,
+    Record,
 )
 from analyzer.proxy.addresses import IP_TRANSPARENT, Network, format_address, is_local_peer
 from analyzer.proxy.tap import ProxyInfo, Tap, hooks_of
@@ -52,6 +44,9 @@ from analyzer.proxy.tap import ProxyInfo, Tap, hooks_of
 HIGH_WATER = 256 * 1024
 LOW_WATER = 64 * 1024
 CONNECT_TIMEOUT = 5.0
+OBSERVE_AFTER_S = 0.013  # the taps hear of a chunk this long after it (plus loop lag): not a multiple of the usual
+# PLC cycles (1, 2, 5, 10, 20 ms), so a cyclic client's next request does not meet the taps' turn every time
+OBSERVE_SLICE = 16  # chunks handed to the taps per turn of the loop (the loop polls the sockets in between)
 
 def _nodelay(transport: asyncio.BaseTransport) -> None:
     sock = transport.get_extra_info("socket")
@@ -123,7 +118,7 @@ class _Side(asyncio.Protocol):
             self.pair.early.append(data)
             return
         # else: the peer socket is gone; the pair is being torn down (as without a proxy, the bytes have no reader)
-        self.pair.proxy._lines(self.pair, self, data)
+        self.pair.proxy._observe_chunk(self, data)
 
     def eof_received(self) -> bool:
         self.pair.side_eof(self)
@@ -194,7 +189,7 @@ class _Pair:
             if self.early:
                 for data in self.early:
                     side.transport.write(data)
-                    self.proxy._lines(self, self.client, data)
+                    self.proxy._observe_chunk(self.client, data)
                 self.early.clear()
             assert self.client.transport is not None
             self.client.transport.resume_reading()
@@ -204,7 +199,7 @@ class _Pair:
         reason = "timeout" if isinstance(exc, TimeoutError) else (getattr(exc, "strerror", None) or repr(exc))
         self.proxy._event(self, ConnectionEventKind.REFUSED, ClosedBy.CONTROLLER, reason)
         for data in self.early:  # what the client sent before the refusal: never forwarded, still recorded
-            self.proxy._lines(self, self.client, data)
+            self.proxy._observe_chunk(self.client, data)
         self.early.clear()
         self.finished = True
         self.client.lost = True
@@ -309,6 +304,9 @@ class Proxy:
         self._own_ports: set[int] = set()  # their ports, known from before they connect
         self.per_client_source = per_client_source
         self._idle_task: asyncio.Task[None] | None = None
+        # (side or None, chunk or record, arrival time_ns), in arrival order; see the module docstring
+        self._pending: deque[tuple[_Side | None, Any, int]] = deque()
+        self._observing = False  # a slice of the queue is scheduled
 
     # -- public ---------------------------------------------------------------------------------------
 
@@ -319,7 +317,7 @@ class Proxy:
         self.bound = format_address(sockets[0].getsockname()) if sockets else format_address(self.listen)
         if self.idle_timeout:
             self._idle_task = loop.create_task(self._idle_loop())
-        info = ProxyInfo(self.bound, self.upstream_label)
+        info = ProxyInfo(self.bound, self.upstream_label, self.settled_ns)
         for tap, hook in hooks_of(self.taps, "running"):
             self._call(tap, hook, info)
         return self.bound
@@ -356,8 +354,23 @@ class Proxy:
                 if not s.lost:
                     _reset(s.transport)
         await asyncio.sleep(0)
+        self._drain()
         for tap, hook in hooks_of(self.taps, "done"):
             self._call(tap, hook)
+
+    def observe(self, record: Record) -> None:
+        """A line or connection event of a connection the proxy did not accept (the joint poller's own), for the
+        taps, in arrival order with the forwarded traffic (its `time_ns` is its arrival time)."""
+        self._queue(None, record, record.time_ns)
+
+    def settled_ns(self) -> int:
+        """Everything that arrived before this time (ns since the epoch) has been handed to the taps. Any thread
+        may ask (a tap's sender, for the horizon of its timers)."""
+        now = time.time_ns()
+        try:
+            return min(now, self._pending[0][2] - 1)
+        except IndexError:
+            return now
 
     def connections(self) -> list[_Pair]:
         return list(self._pairs.values())
@@ -464,25 +477,61 @@ class Proxy:
                         p.closed_by, p.reason = ClosedBy.PROXY, "idle timeout"
                     p.close_both()
 
-    def _lines(self, pair: _Pair, side: _Side, data: bytes) -> None:
-        pair.last_activity = time.monotonic()
-        stats = self.stats
-        if side.reads is Direction.CLIENT:
-            stats.bytes_client += len(data)
+    def _observe_chunk(self, side: _Side, data: bytes) -> None:
+        self._queue(side, data, time.time_ns())
+
+    def _queue(self, side: _Side | None, item: Any, t: int) -> None:
+        self._pending.append((side, item, t))
+        if not self._observing:
+            self._observing = True
+            asyncio.get_running_loop().call_later(OBSERVE_AFTER_S, self._drain_slice)
+
+    def _drain_slice(self) -> None:
+        """A turn's share of the queue; the rest on the next turns (after the loop has polled the sockets)."""
+        if self._drain(OBSERVE_SLICE):
+            asyncio.get_running_loop().call_soon(self._drain_slice)
         else:
-            stats.bytes_controller += len(data)
-        lines = side.framer.feed(data)
-        if lines:
-            self._dispatch(pair, side, lines)
+            self._observing = False
+
+    def _drain(self, limit: int | None = None) -> bool:
+        """Hand queued chunks to the taps (all, or `limit`); True when some are left. Each entry leaves the queue
+        only after the taps have had it (`settled_ns` reads the queue's head from other threads)."""
+        pending = self._pending
+        n = 0
+        now = time.monotonic()
+        while pending and (limit is None or n < limit):
+            side, item, t = pending[0]
+            n += 1
+            if side is None:
+                self._deliver(item)
+            else:
+                pair = side.pair
+                pair.last_activity = now
+                if side.reads is Direction.CLIENT:
+                    self.stats.bytes_client += len(item)
+                else:
+                    self.stats.bytes_controller += len(item)
+                lines = side.framer.feed(item)
+                if lines:
+                    self._dispatch(pair, side, lines, t)
+            pending.popleft()
+        return bool(pending)
+
+    def _deliver(self, record: Record) -> None:
+        if type(record) is LineRecord:
+            self._line_to_taps(record)
+        else:
+            for tap, hook in self._event_hooks:
+                self._call(tap, hook, record)
 
     def _flush_lines(self, pair: _Pair, side: _Side) -> None:
+        self._drain()
         with contextlib.suppress(ValueError):
             lines = side.framer.close()
             if lines:
-                self._dispatch(pair, side, lines)
+                self._dispatch(pair, side, lines, time.time_ns())
 
-    def _dispatch(self, pair: _Pair, side: _Side, lines: list[Any]) -> None:
-        t = time.time_ns()
+    def _dispatch(self, pair: _Pair, side: _Side, lines: list[Any], t: int) -> None:
         d = side.reads
         n = pair.number
         complete = sum(1 for line in lines if line.complete)
@@ -490,18 +539,19 @@ class Proxy:
             self.stats.lines_client += complete
         else:
             self.stats.lines_controller += complete
-        hooks = self._line_hooks
         for line in lines:
-            rec = LineRecord(n, d, t, line)
-            for tap, hook in hooks:
-                try:
-                    hook(rec)  # type: ignore[operator]
-                except Exception as e:
-                    self._tap_failed(tap, e)
-                    # Switched off from the next line on; the taps after it still get this one.
-                    hooks = self._line_hooks
+            self._line_to_taps(LineRecord(n, d, t, line))
+
+    def _line_to_taps(self, rec: LineRecord) -> None:
+        hooks = self._line_hooks
+        for tap, hook in hooks:
+            try:
+                hook(rec)  # type: ignore[operator]
+            except Exception as e:
+                self._tap_failed(tap, e)  # switched off from the next line on; the taps after it still get this one
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
+        self._drain()  # what arrived before the event reaches the taps before it
         ev = ConnectionEvent(pair.number, time.time_ns(), kind, pair.client_addr, pair.upstream_addr, closed_by, reason)
         for tap, hook in self._event_hooks:
             self._call(tap, hook, ev)

@@ -2,7 +2,8 @@
 
 A tap is a plain object whose method names are hook names (as mitmproxy addons): `running`, `connection`,
 `line`, `done`. The proxy looks the hooks up once, at start, on every tap of the list it is given, and calls them
-on the event loop thread *after* the bytes concerned have been forwarded. A tap must be quick and must not block
+on the event loop thread *after* the bytes concerned have been forwarded (a few milliseconds after: see
+analyzer/proxy/server.py), in arrival order. A tap must be quick and must not block
 (the recorder only appends to a queue). A tap that raises is switched off with a loud message; forwarding goes on.
 
 The taps themselves (recorder, joint poller, live checker) live in analyzer/taps/, whose `build_taps()` is the
@@ -12,7 +13,9 @@ view shows as findings lines and `--no-live` prints one per line.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Protocol
 
@@ -25,6 +28,9 @@ HOOKS = ("running", "connection", "line", "done")
 class ProxyInfo:
     listen: str  # "host:port" actually bound
     upstream: str
+    # Everything that arrived before this time (ns) has reached the taps (the proxy tells taps a little after
+    # forwarding): a tap's timer must not run ahead of it, or its own lag looks like the cell's silence.
+    settled_ns: Callable[[], int] = field(default=time.time_ns)
 
 
 class Tap:

@@ -8,9 +8,11 @@ checker has a GIL of its own and never shows in the forwarding tail (bench/proxy
 How this works: the proxy calls the tap's `line` / `connection` hooks on its event loop after forwarding. The
 tap only appends the record to a bounded deque (O(1), never blocks, never raises) -- exactly the capture
 records the recorder writes, which is what `Checker.feed` consumes, so the live findings are the offline ones.
-A sender thread wakes every `_SEND_SECONDS` (20 ms), encodes what is queued (livechild.py: the capture's own
-codec, framed) and writes the batch to the child with one `Connection.send_bytes` -- about one syscall per 20 ms
-whatever the line rate, encoding in slices of 64 with a GIL release between. The child (`spawn` start method: no
+A sender thread wakes every `_SEND_SECONDS` (20 ms), packs what is queued (the recorder's binary packing,
+analyzer/capture/writerprocess.py: a struct header and the line's bytes, about a microsecond; the JSON of the
+capture's codec cost four times that here, in the forwarding process) behind the horizon (livechild.py) and
+writes the batch to the child with one `Connection.send_bytes` -- about one syscall per 20 ms whatever the line
+rate. The child (`spawn` start method: no
 fork, works on Windows and macOS; started by `start()`, which the record run calls before the proxy accepts, and
 `running` as a fallback) feeds `Checker.feed`, calls `Checker.tick(now)` every `tick_s` so missing-reply rules
 fire while the wire is quiet, and groups findings into console notes; at the end marker it runs
@@ -57,18 +59,18 @@ from typing import Any
 
 from orjson import loads
 
+from analyzer.capture.writerprocess import pack
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
 from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
-from analyzer.taps.livechild import END, LEVELS, LiveRun, child_main, encode, format_finding, horizon_entry
+from analyzer.taps.livechild import END, LEVELS, LiveRun, child_main, format_finding, message
 
 _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20 ms, whatever the line rate
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
-_MAX_BATCH_BYTES = 1 << 20  # encoded bytes per pipe message
-_SLICE = 64  # records encoded between voluntary GIL releases of the sender, so the event loop is never held up
+_MAX_BATCH_BYTES = 1 << 20  # line bytes per pipe message
 _HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
 _DONE = object()  # end marker on the queue
 
@@ -112,6 +114,7 @@ class LiveChecker(Tap):
         self._outbox: Connection | None = None  # our end of the pipe from the child
         self._sender: threading.Thread | None = None
         self._reader: threading.Thread | None = None
+        self._settled: Callable[[], int] = clock  # all records before this time are queued (ProxyInfo.settled_ns)
 
     # -------------------------------------------------------------------------------------------- inline use
 
@@ -161,6 +164,8 @@ class LiveChecker(Tap):
         self._reader.start()
 
     def running(self, info: ProxyInfo) -> None:
+        settled, clock = info.settled_ns, self.clock
+        self._settled = lambda: min(clock(), settled())
         self.start()
 
     def line(self, record: LineRecord) -> None:
@@ -258,30 +263,25 @@ class LiveChecker(Tap):
             while True:
                 if len(q) < _MAX_BATCH:
                     time.sleep(_SEND_SECONDS)
-                parts: list[bytes] = []
+                batch: list[object] = []
                 end = False
-                taken = encoded = 0
-                # A batch is bounded in encoded bytes too (encoding can be 6x a binary line), and its records
-                # count as consumed only once sent: until then they still occupy the forwarding process.
-                while q and len(parts) < _MAX_BATCH and encoded < _MAX_BATCH_BYTES:
+                taken = 0
+                # A batch is bounded in bytes too, and its records count as consumed only once sent: until then
+                # they still occupy the forwarding process.
+                while q and len(batch) < _MAX_BATCH and taken < _MAX_BATCH_BYTES:
                     item = popleft()
                     if item is _DONE:
                         end = True
                         break
                     if type(item) is LineRecord:
                         taken += len(item.line.data) + 64
-                    part = encode(item)
-                    encoded += len(part)
-                    parts.append(part)
-                    if len(parts) % _SLICE == 0:
-                        time.sleep(0)  # let the event loop have the GIL
-                if not q and not end:
-                    now = self.clock()
-                    if parts or now - last_horizon >= _HORIZON_SECONDS * 1e9:
-                        parts.append(horizon_entry(now))  # all recorded up to now is in this message
-                        last_horizon = now
-                if parts:
-                    conn.send_bytes(b"\n".join(parts))
+                    batch.append(item)
+                now = self._settled()  # before looking at the queue: whatever arrived before `now` is in it
+                horizon = None
+                if not q and not end and (batch or now - last_horizon >= _HORIZON_SECONDS * 1e9):
+                    horizon = last_horizon = now  # all recorded up to now is in this message
+                if batch or horizon is not None:
+                    conn.send_bytes(message(horizon, pack(batch)))
                 self._consumed_bytes += taken
                 if end:
                     conn.send_bytes(END)

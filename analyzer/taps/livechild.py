@@ -1,9 +1,8 @@
 """The live checker's child process: encoded records in, console notes out (see livecheck.py for the proxy side).
 
-The pipe carries batches of `<tag><time_ns> <json>` entries, one per line, where the JSON is the capture's own
-encoding (analyzer.capture.codec: what the MCAP holds; the MCAP keeps the time outside the JSON), `H<time_ns>`
-("everything recorded up to then has been sent": the child's timer never runs ahead of it), and an empty message
-as the end of input. The child answers with small JSON messages: `ready`, `note` (a finding or trouble, for the
+The pipe carries messages of a horizon (8 bytes, signed: "everything recorded up to then has been sent", -1
+for none: the child's timer never runs ahead of it) and a batch of records in the recorder's binary packing
+(analyzer.capture.writerprocess.pack), and an empty message as the end of input. The child answers with small JSON messages: `ready`, `note` (a finding or trouble, for the
 console), `mode` (the mode the RP3xx rules follow, for the live view's header), `robots` (each robot's state as the
 tracker follows it, for the Foxglove view) and `end`.
 """
@@ -13,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import struct
 import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection
@@ -20,21 +20,18 @@ from typing import Any
 
 from orjson import dumps
 
-from analyzer.capture import codec
+from analyzer.capture.writerprocess import unpack
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding, FindingGroups
 from analyzer.checks.modes import current_mode, robot_rows, tracked_state
-from analyzer.protocol.records import ConnectionEvent, GapRecord, LineRecord, Record
+from analyzer.protocol.records import GapRecord, Record
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.proxy.tap import NoteLevel
 
 LEVELS = {lv.value: lv for lv in NoteLevel}
 END = b""  # end of input for the child: finish() and report
 _LEVEL = {Severity.ERROR: NoteLevel.ERROR, Severity.WARNING: NoteLevel.WARNING, Severity.INFO: NoteLevel.INFO}
-_DECODE: dict[int, Callable[[bytes, int], Record]] = {
-    ord("L"): codec.decode_line, ord("E"): codec.decode_event, ord("G"): codec.decode_gap,
-}
 
 
 def format_finding(f: Finding) -> str:
@@ -44,27 +41,17 @@ def format_finding(f: Finding) -> str:
     return f"{f.code} {f.rule} [{f.severity.label}] {where}: {f.message}"
 
 
-def encode(rec: object) -> bytes:
-    """One record as `<tag><time_ns> <the MCAP message JSON>`."""
-    t = type(rec)
-    if t is LineRecord:
-        return b"L%d %b" % (rec.time_ns, codec.encode_line(rec))  # type: ignore[attr-defined, arg-type]
-    if t is ConnectionEvent:
-        return b"E%d %b" % (rec.time_ns, codec.encode_event(rec))  # type: ignore[attr-defined, arg-type]
-    return b"G%d %b" % (rec.time_ns, codec.encode_gap(rec))  # type: ignore[attr-defined, arg-type]
+_HORIZON = struct.Struct("<q")
 
 
-def horizon_entry(time_ns: int) -> bytes:
-    return b"H%d" % time_ns
+def message(horizon_ns: int | None, packed: bytes) -> bytes:
+    """One pipe message: the horizon (None: no news of it) and the packed records."""
+    return _HORIZON.pack(-1 if horizon_ns is None else horizon_ns) + packed
 
 
-def _horizon(entry: bytes) -> int | None:
-    return int(entry[1:]) if entry[:1] == b"H" else None
-
-
-def _decode(entry: bytes) -> Record:
-    sp = entry.index(b" ", 1)
-    return _DECODE[entry[0]](entry[sp + 1:], int(entry[1:sp]))
+def read_message(msg: bytes) -> tuple[int | None, list[Record]]:
+    (h,) = _HORIZON.unpack_from(msg)
+    return (None if h < 0 else h), unpack(msg[_HORIZON.size:])  # type: ignore[return-value]
 
 
 class _Notes:
@@ -195,15 +182,15 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
             live.finish()
             outbox.send_bytes(dumps({"end": {"findings": live.grouper.findings}}))
             return
-        for entry in msg.split(b"\n"):
-            h = _horizon(entry)
-            if h is not None:
-                horizon = max(horizon, h)
-            elif not live.failed:
-                live.feed(_decode(entry))
+        h, records = read_message(msg)
+        for rec in records:
+            if not live.failed:
+                live.feed(rec)
             if monotonic() >= next_tick:  # a long batch (slow checker, backlog) must not starve the timer
                 next_tick = monotonic() + tick_s
                 live.guarded(lambda c: c.tick(now()))
+        if h is not None:  # the message's records are all in: the clock may move on to its horizon
+            horizon = max(horizon, h)
         if checker is not None and not live.failed:  # the mode the RP3xx rules follow, for the console's header
             now_mode = current_mode(checker.ctx)
             if now_mode is not None and now_mode != mode:

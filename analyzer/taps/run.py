@@ -105,7 +105,8 @@ async def record_session(
         from analyzer.protocol.loader import load_spec
         from analyzer.taps.joints import JointPoller
 
-        poller = JointPoller(upstream, observe_hz, writer.submit, lambda: proxy.reserve_connection_number(),
+        # its records go through the proxy's queue: to every tap (the live checker sees the robot move), in order
+        poller = JointPoller(upstream, observe_hz, lambda r: proxy.observe(r), lambda: proxy.reserve_connection_number(),
                              load_spec())
     taps = build_taps(RecorderTap(writer), console, checker_tap, poller)
     proxy = Proxy(listen, upstream, taps, allow=allow, max_connections=max_connections, idle_timeout=idle_timeout,
