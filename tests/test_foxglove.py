@@ -154,7 +154,11 @@ def test_demo_export_validates_and_draws_the_cell(demo_export: Path) -> None:
     assert {"box/table", "box/fixture", "box/wall"} <= boxes
     table = next(e for m in d.messages("/rapidplan/scene") for e in m.entities if e.id == "box/table")
     assert table.cubes[0].size.x == pytest.approx(0.8) and table.cubes[0].pose.position.x == pytest.approx(1.0)
-    assert len(d.messages("/rapidplan/robot1/joints")) == len(d.messages("/rapidplan/robot1/tf")) - 1
+    # the base at the start; the robot drawn from the start at the first configuration the capture reveals
+    tfs = d.messages("/rapidplan/robot1/tf")
+    assert len(d.messages("/rapidplan/robot1/joints")) == len(tfs) - 2
+    assert tfs[1].transforms[0].timestamp == tfs[0].transforms[0].timestamp
+    assert {tf.child_frame_id for tf in tfs[1].transforms} == links
     ghosts = [e for m in d.messages("/rapidplan/robot1/target") for e in m.entities]
     assert ghosts and all(e.frame_id == "cell" for e in ghosts)
 

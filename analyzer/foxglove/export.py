@@ -51,6 +51,7 @@ from analyzer.checks.run import tune_gc_for_batch
 from analyzer.foxglove import scene as sc
 from analyzer.foxglove.topics import Conversation, timestamp
 from analyzer.motion import KinematicReplay, MoveTrace
+from analyzer.motion.trace import motion_samples
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec
 
@@ -87,32 +88,6 @@ class ExportStats:
     problems: list[str] = field(default_factory=list)
 
 
-def motion_samples(tr: MoveTrace, rate_hz: float) -> list[tuple[int, np.ndarray]]:
-    """The move's configurations at `rate_hz` from its first to its last sample, plus the collision or closest
-    approach at its own time. Direct moves: interpolated between the checked path's samples; other moves: each
-    known configuration held until the next (their path between is the controller's and not known)."""
-    times = np.asarray(tr.times_ns, dtype=np.int64)
-    configs = np.asarray(tr.configs, dtype=float)
-    if len(times) == 0:
-        return []
-    t0, t1 = int(times[0]), int(times[-1])
-    step = max(1, int(1e9 / rate_hz))
-    grid = np.arange(t0, t1, step, dtype=np.int64) if t1 > t0 else np.array([t0], dtype=np.int64)
-    grid = np.append(grid, t1)
-    if tr.direct and t1 > t0:
-        cols = [np.interp(grid.astype(float), times.astype(float), configs[:, j]) for j in range(configs.shape[1])]
-        qs = np.stack(cols, axis=1)
-    else:
-        idx = np.clip(np.searchsorted(times, grid, side="right") - 1, 0, len(times) - 1)
-        qs = configs[idx]
-    out = [(int(t), q) for t, q in zip(grid, qs, strict=True)]
-    special = tr.collision if tr.collision is not None else tr.closest
-    if special is not None:
-        out.append((int(special[0]), np.asarray(special[1], dtype=float)))
-        out.sort(key=lambda s: s[0])
-    return out
-
-
 class _Robot:
     """The channels of one robot and the last time written on them."""
 
@@ -124,6 +99,7 @@ class _Robot:
         self.target = SceneUpdateChannel(f"/rapidplan/{name}/target", context=ctx)
         self.last_tf = 0
         self.last_target = 0
+        self.shown = False  # a configuration of it has been written
 
 
 class FoxgloveExport:
@@ -139,6 +115,7 @@ class FoxgloveExport:
         self.checker = Checker(spec, config, None, cell=cell)
         self.findings: list[Finding] = []
         self.last_ns = 0
+        self.first_ns = 0
         self._started = False
         self.replay: KinematicReplay | None = None
         self.robots: dict[str, _Robot] = {}
@@ -150,6 +127,7 @@ class FoxgloveExport:
             self.replay = motion_replay(self.checker.ctx)
             assert self.replay is not None
             self.replay.trace = []
+            self.replay.observations = []
             names = sc.frame_names(cell)
             for name, robot in cell.robots.items():
                 self.robots[name] = _Robot(name, sc.RobotScene(name, robot, names[name]), ctx)
@@ -167,6 +145,7 @@ class FoxgloveExport:
         t = r.time_ns
         if not self._started:
             self._started = True
+            self.first_ns = t
             self._start(t)
         if t > self.last_ns:
             self.last_ns = t
@@ -181,6 +160,8 @@ class FoxgloveExport:
         if (kind is LineRecord and r.direction is Direction.CONTROLLER) or kind is ConnectionEvent:
             self.conv.state(tracked_state(self.checker.ctx), t)
         if self.replay is not None:
+            if self.replay.observations:
+                self._observed()
             if self.replay.trace:
                 self._drain()
             if self.replay.scene is not self._scene:
@@ -265,17 +246,37 @@ class FoxgloveExport:
                 rb.last_target = t1
                 self.stats.messages += 2
             for t, q in samples:
-                if t < rb.last_tf:
-                    continue  # never back in time on a channel (a move resolved late, overlapping the next)
-                rb.last_tf = t
-                rb.tf.log(rb.scene.transforms(q, t), log_time=t)
-                rb.joints.log(rb.scene.joint_states(q, t), log_time=t)
-                self.stats.robot_samples += 1
-                self.stats.messages += 2
+                self._sample(rb, t, q)
             if tr.collision is not None:
                 self._contacts.append((tr.robot, tr.collision[0], tr, True))
             elif tr.closest is not None and tr.closest[3] < tr.margin_mm:
                 self._contacts.append((tr.robot, tr.closest[0], tr, False))
+
+    def _observed(self) -> None:
+        """Configurations the controller reported while its robot stood still (those during a move are in the
+        move's trace, which comes at its end)."""
+        assert self.replay is not None and self.replay.observations is not None
+        seen, self.replay.observations[:] = list(self.replay.observations), []
+        for robot, t, q, moving in seen:
+            rb = self.robots.get(robot)
+            if rb is not None and not moving:
+                self._sample(rb, t, q)
+
+    def _sample(self, rb: _Robot, t: int, q: np.ndarray) -> None:
+        if t < rb.last_tf:
+            return  # never back in time on a channel (a move resolved late, overlapping the next)
+        if not rb.shown:
+            # Until the capture first reveals where the robot is, it is drawn there, from the capture's start
+            # (not drawn at all, it looks like a broken export; the joint states say when it became known).
+            rb.shown = True
+            if t > self.first_ns:
+                rb.tf.log(rb.scene.transforms(q, self.first_ns), log_time=self.first_ns)
+                self.stats.messages += 1
+        rb.last_tf = t
+        rb.tf.log(rb.scene.transforms(q, t), log_time=t)
+        rb.joints.log(rb.scene.joint_states(q, t), log_time=t)
+        self.stats.robot_samples += 1
+        self.stats.messages += 2
 
     def contact_point(self, tr: MoveTrace, collision: bool) -> np.ndarray | None:
         """Where the traced move's robot touches (or comes closest to) the pair the checker named."""

@@ -94,6 +94,9 @@ class KinematicReplay:
                 if p is not None:
                     self.pose_conf = min(Confidence.ASSUMED, p.confidence)
         self._solver = GoalSolver(self._robots, self.pose_conf)
+        # Each configuration a controller reply reported: (robot, time, mm/deg in API order, during a move?).
+        # None (the default) records none; set it to [] to record them (the live Foxglove view, the export).
+        self.observations: list[tuple[str, int, np.ndarray, bool]] | None = None
         self._paths = PathChecker(cell, [o for o in cell.obstacles if o.shape is not Shape.BOX], self.findings,
                                   self.interp_default_conf, self.pose_conf)
 
@@ -358,6 +361,8 @@ class KinematicReplay:
         if vals is None or len(vals) != st.model.n_joints:
             return
         q = joints_in(st.model, vals, req.units)
+        if self.observations is not None:
+            self.observations.append((st.name, t, q, bool(st.active)))
         bad = st.model.within_limits(q, self.safety.joint_tolerance)
         if bad:
             self._emit("joint-limit-violation", f"{st.name}: reported configuration {fmt(q)} outside the joint"

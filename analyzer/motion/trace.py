@@ -52,3 +52,29 @@ def trace_move(st: RobotState, run: MoveRun, ck: CollisionChecker, pts: Sequence
     scene = tuple((n, sz, pose) for n, (sz, pose) in run.scene.items())
     return MoveTrace(st.name, run.seq, run.req.connection, times, configs, clear, margin_mm, label, coll, scene,
                      direct, closest)
+
+
+def motion_samples(tr: MoveTrace, rate_hz: float) -> list[tuple[int, np.ndarray]]:
+    """The move's configurations at `rate_hz` from its first to its last sample, plus the collision or closest
+    approach at its own time. Direct moves: interpolated between the checked path's samples; other moves: each
+    known configuration held until the next (their path between is the controller's and not known)."""
+    times = np.asarray(tr.times_ns, dtype=np.int64)
+    configs = np.asarray(tr.configs, dtype=float)
+    if len(times) == 0:
+        return []
+    t0, t1 = int(times[0]), int(times[-1])
+    step = max(1, int(1e9 / rate_hz))
+    grid = np.arange(t0, t1, step, dtype=np.int64) if t1 > t0 else np.array([t0], dtype=np.int64)
+    grid = np.append(grid, t1)
+    if tr.direct and t1 > t0:
+        cols = [np.interp(grid.astype(float), times.astype(float), configs[:, j]) for j in range(configs.shape[1])]
+        qs = np.stack(cols, axis=1)
+    else:
+        idx = np.clip(np.searchsorted(times, grid, side="right") - 1, 0, len(times) - 1)
+        qs = configs[idx]
+    out = [(int(t), q) for t, q in zip(grid, qs, strict=True)]
+    special = tr.collision if tr.collision is not None else tr.closest
+    if special is not None:
+        out.append((int(special[0]), np.asarray(special[1], dtype=float)))
+        out.sort(key=lambda s: s[0])
+    return out
