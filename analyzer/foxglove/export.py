@@ -33,10 +33,9 @@ from typing import Any
 
 import foxglove
 import numpy as np
-from foxglove.channels import FrameTransformsChannel, JointStatesChannel, SceneUpdateChannel
+from foxglove.channels import SceneUpdateChannel
 from foxglove.mcap import MCAPWriteOptions
 from foxglove.messages import SceneEntityDeletion, SceneEntityDeletionType, SceneUpdate
-from orjson import dumps
 
 from analyzer import __version__
 from analyzer.capture import CaptureError
@@ -49,25 +48,16 @@ from analyzer.checks.finding import Finding
 from analyzer.checks.modes import tracked_state
 from analyzer.checks.run import tune_gc_for_batch
 from analyzer.foxglove import scene as sc
+from analyzer.foxglove.cellview import CellView
 from analyzer.foxglove.topics import Conversation, timestamp
 from analyzer.motion import KinematicReplay, MoveTrace
 from analyzer.motion.trace import motion_samples
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 from analyzer.protocol.spec import ApiSpec
 
-TOPIC_DESCRIPTION = "/robot_description"
-TOPIC_GEOMETRY = "/rapidplan/geometry"
-TOPIC_SCENE = "/rapidplan/scene"
 TOPIC_CONTACTS = "/rapidplan/contacts"
 DEFAULT_RATE_HZ = 30.0
 MAX_FINDINGS = 200_000  # findings are written in time order at the end: held until then, bounded
-DESCRIPTION_SCHEMA: dict[str, Any] = {
-    "title": "std_msgs/String",
-    "description": "The robot's URDF text (as ROS publishes robot_description), for the 3-D panel's URDF layer.",
-    "type": "object",
-    "properties": {"data": {"type": "string"}},
-    "required": ["data"],
-}
 
 
 class ExportError(Exception):
@@ -88,20 +78,6 @@ class ExportStats:
     problems: list[str] = field(default_factory=list)
 
 
-class _Robot:
-    """The channels of one robot and the last time written on them."""
-
-    def __init__(self, name: str, scene: sc.RobotScene, ctx: foxglove.Context) -> None:
-        self.name = name
-        self.scene = scene
-        self.tf = FrameTransformsChannel(f"/rapidplan/{name}/tf", context=ctx)
-        self.joints = JointStatesChannel(f"/rapidplan/{name}/joints", context=ctx)
-        self.target = SceneUpdateChannel(f"/rapidplan/{name}/target", context=ctx)
-        self.last_tf = 0
-        self.last_target = 0
-        self.shown = False  # a configuration of it has been written
-
-
 class FoxgloveExport:
     """Feed records in capture order (`feed`), then `finish()`; everything goes to `writer`'s context."""
 
@@ -118,26 +94,16 @@ class FoxgloveExport:
         self.first_ns = 0
         self._started = False
         self.replay: KinematicReplay | None = None
-        self.robots: dict[str, _Robot] = {}
+        self.view: CellView | None = None
         self._contacts: list[tuple[str, int, MoveTrace, bool]] = []  # robot, time, trace, collision?
         self._checkers: dict[str, CollisionChecker] = {}
-        self._scene: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        self._cell_boxes = {o.name: o for o in cell.obstacles if o.shape is Shape.BOX} if cell is not None else {}
         if cell is not None:
             self.replay = motion_replay(self.checker.ctx)
             assert self.replay is not None
             self.replay.trace = []
             self.replay.observations = []
-            names = sc.frame_names(cell)
-            for name, robot in cell.robots.items():
-                self.robots[name] = _Robot(name, sc.RobotScene(name, robot, names[name]), ctx)
-            self.geometry = SceneUpdateChannel(TOPIC_GEOMETRY, context=ctx)
-            self.scene_ch = SceneUpdateChannel(TOPIC_SCENE, context=ctx)
+            self.view = CellView(cell, ctx)
             self.contacts = SceneUpdateChannel(TOPIC_CONTACTS, context=ctx)
-            self.descriptions = {
-                name: foxglove.Channel(TOPIC_DESCRIPTION if len(cell.robots) == 1 else f"{TOPIC_DESCRIPTION}/{name}",
-                                       schema=DESCRIPTION_SCHEMA, message_encoding="json", context=ctx)
-                for name in cell.robots}
 
     # ------------------------------------------------------------------------------------------ input
 
@@ -164,8 +130,9 @@ class FoxgloveExport:
                 self._observed()
             if self.replay.trace:
                 self._drain()
-            if self.replay.scene is not self._scene:
-                self._scene_update(self.replay.scene, t)
+            assert self.view is not None
+            if self.replay.scene is not self.view.boxes:
+                self.view.update_boxes(self.replay.scene, t)
 
     def finish(self, report: ReadReport | None = None) -> ExportStats:
         found = self.checker.finish(report)
@@ -181,6 +148,9 @@ class FoxgloveExport:
         if self.replay is not None:
             self._write_contacts()
         self.stats.messages += self.conv.messages
+        if self.view is not None:
+            self.stats.messages += self.view.messages
+            self.stats.robot_samples = self.view.samples
         return self.stats
 
     # ------------------------------------------------------------------------------------------ helpers
@@ -193,44 +163,17 @@ class FoxgloveExport:
         self.findings.extend(found)
 
     def _start(self, t: int) -> None:
-        """What a cell gives before the first record: URDF, link geometry, obstacles, robot bases."""
-        if self.cell is None:
-            return
-        for name, rb in self.robots.items():
-            self.descriptions[name].log(dumps({"data": rb.scene.urdf_text}), log_time=t)
-            rb.tf.log(rb.scene.transforms(None, t), log_time=t)
-        self.geometry.log(SceneUpdate(entities=[e for rb in self.robots.values() for e in rb.scene.link_entities(t)]),
-                          log_time=t)
-        static = [sc.obstacle_prims(o).entity(sc.CELL_FRAME, f"obstacle/{o.name}", t)
-                  for o in self.cell.obstacles if o.shape is not Shape.BOX]
-        self.scene_ch.log(SceneUpdate(entities=static), log_time=t)
-        self.stats.messages += 3 + 2 * len(self.robots)
-        if self.replay is not None:
-            self._scene_update(self.replay.scene, t)
-
-    def _scene_update(self, scene: dict[str, tuple[np.ndarray, np.ndarray]], t: int) -> None:
-        """The boxes as the replay knows them now: deletions for the removed, entities for the new or changed."""
-        old = self._scene
-        deletions = [SceneEntityDeletion(timestamp=timestamp(t), type=SceneEntityDeletionType.MatchingId,
-                                         id=f"box/{n}") for n in old if n not in scene]
-        entities = [sc.box_entity(n, size, pose, t, session=self._is_session_box(n, size, pose))
-                    for n, (size, pose) in scene.items()
-                    if n not in old or old[n][0] is not size or old[n][1] is not pose]
-        self._scene = scene
-        if deletions or entities:
-            self.scene_ch.log(SceneUpdate(deletions=deletions, entities=entities), log_time=t)
-            self.stats.messages += 1
-
-    def _is_session_box(self, name: str, size: np.ndarray, pose: np.ndarray) -> bool:
-        """Added by the session (AddBox), or a cell box the session replaced."""
-        o = self._cell_boxes.get(name)
-        return o is None or not (np.allclose(o.size_mm, size) and np.allclose(o.pose, pose))
+        if self.view is not None:
+            self.view.start(t)
+            assert self.replay is not None
+            self.view.update_boxes(self.replay.scene, t)
 
     def _drain(self) -> None:
         assert self.replay is not None and self.replay.trace is not None
         traces, self.replay.trace[:] = list(self.replay.trace), []
+        assert self.view is not None
         for tr in traces:
-            rb = self.robots.get(tr.robot)
+            rb = self.view.robots.get(tr.robot)
             if rb is None:
                 continue
             self.stats.moves += 1
@@ -246,7 +189,7 @@ class FoxgloveExport:
                 rb.last_target = t1
                 self.stats.messages += 2
             for t, q in samples:
-                self._sample(rb, t, q)
+                self.view.sample(tr.robot, t, q)
             if tr.collision is not None:
                 self._contacts.append((tr.robot, tr.collision[0], tr, True))
             elif tr.closest is not None and tr.closest[3] < tr.margin_mm:
@@ -255,28 +198,11 @@ class FoxgloveExport:
     def _observed(self) -> None:
         """Configurations the controller reported while its robot stood still (those during a move are in the
         move's trace, which comes at its end)."""
-        assert self.replay is not None and self.replay.observations is not None
+        assert self.replay is not None and self.replay.observations is not None and self.view is not None
         seen, self.replay.observations[:] = list(self.replay.observations), []
         for robot, t, q, moving in seen:
-            rb = self.robots.get(robot)
-            if rb is not None and not moving:
-                self._sample(rb, t, q)
-
-    def _sample(self, rb: _Robot, t: int, q: np.ndarray) -> None:
-        if t < rb.last_tf:
-            return  # never back in time on a channel (a move resolved late, overlapping the next)
-        if not rb.shown:
-            # Until the capture first reveals where the robot is, it is drawn there, from the capture's start
-            # (not drawn at all, it looks like a broken export; the joint states say when it became known).
-            rb.shown = True
-            if t > self.first_ns:
-                rb.tf.log(rb.scene.transforms(q, self.first_ns), log_time=self.first_ns)
-                self.stats.messages += 1
-        rb.last_tf = t
-        rb.tf.log(rb.scene.transforms(q, t), log_time=t)
-        rb.joints.log(rb.scene.joint_states(q, t), log_time=t)
-        self.stats.robot_samples += 1
-        self.stats.messages += 2
+            if not moving:
+                self.view.sample(robot, t, q)
 
     def contact_point(self, tr: MoveTrace, collision: bool) -> np.ndarray | None:
         """Where the traced move's robot touches (or comes closest to) the pair the checker named."""
