@@ -15,6 +15,7 @@ from __future__ import annotations
 import asyncio
 import base64
 import json
+import math
 import signal
 import socket
 import struct
@@ -25,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
 from analyzer.capture import Direction, LineRecord, read_records
@@ -198,3 +200,96 @@ def test_a_late_foxglove_client_sees_each_robots_state_as_the_live_checker_follo
     assert len(rows) >= 2, rows
     assert rows[-1]["robot"] == "robot1" and rows[-1]["known"] is True, rows
     assert set(rows[-1]) == {"robot", "active", "connected", "control", "preset", "known"}
+
+
+MOTION_SCRIPT = [
+    (b"{topic: LoadProject, id: 1, data: {project_name: demo}}\r\n", True),
+    (b"{topic: EnterOperationMode, id: 2}\r\n", False),
+    (b"{topic: AcquireControl, id: 3, data: {robot_name: robot1}}\r\n", False),
+    (b"{topic: GetJointConfiguration, id: 4, data: {robot_name: robot1}}\r\n", False),
+    (b"{topic: Move, id: 5, data: {robot_name: robot1, target: pick_approach, move_type: direct}}\r\n", True),
+    (b"{topic: GetJointConfiguration, id: 6, data: {robot_name: robot1}}\r\n", False),
+]
+
+
+async def _watch_motion(ws_port: int, proxy_port: int) -> tuple[dict[str, list[Any]], list[bytes]]:
+    """Subscribe to the cell's channels, run MOTION_SCRIPT through the proxy, collect what arrives."""
+    offered = [Subprotocol("foxglove.websocket.v1"), Subprotocol("foxglove.sdk.v1")]
+    want = {"/rapidplan/robot1/tf", "/rapidplan/robot1/joints", "/rapidplan/geometry", "/robot_description"}
+    async with connect(f"ws://127.0.0.1:{ws_port}", subprotocols=offered, max_size=None) as ws:
+        channels: dict[str, dict[str, Any]] = {}
+        deadline = time.monotonic() + 20
+        while not want <= set(channels) and time.monotonic() < deadline:
+            msg = json.loads(await asyncio.wait_for(ws.recv(), 10))
+            if msg["op"] == "advertise":
+                channels.update({c["topic"]: c for c in msg["channels"]})
+        assert want <= set(channels), sorted(channels)
+        subs = dict(enumerate(sorted(want), start=1))
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": i, "channelId": channels[t]["id"]} for i, t in subs.items()]}))
+        got: dict[str, list[Any]] = {t: [] for t in want}
+        decoders = {t: _decoder(channels[t]) for t in want if channels[t]["encoding"] == "protobuf"}
+
+        async def collect(seconds: float) -> None:
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                try:
+                    data = await asyncio.wait_for(ws.recv(), 0.5)
+                except TimeoutError:
+                    continue
+                if isinstance(data, bytes) and data[0] == 1:
+                    sub = struct.unpack_from("<I", data, 1)[0]
+                    topic = subs[sub]
+                    body = data[13:]
+                    got[topic].append(decoders[topic].FromString(body) if topic in decoders else json.loads(body))
+
+        await collect(1.0)  # the cell's geometry and the robot's base, at the subscription
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy_port)
+        replies: list[bytes] = []
+        for line, delayed in MOTION_SCRIPT:
+            writer.write(line)
+            await writer.drain()
+            reply = await asyncio.wait_for(reader.readline(), 10)
+            replies.append(reply)
+            while delayed and b"DelayedResponse" not in reply:
+                reply = await asyncio.wait_for(reader.readline(), 30)
+                replies.append(reply)
+        await collect(3.0)
+        writer.close()
+        return got, replies
+
+
+def test_with_a_cell_the_foxglove_client_sees_the_robot_move_as_the_replies_reveal_it(tmp_path: Path) -> None:
+    from analyzer.cell.cell import demo_cell_path
+
+    sim_port, proxy_port, ws_port = free_port(), free_port(), free_port()
+    sim = spawn("sim", "--listen", f"127.0.0.1:{sim_port}", "--speedup", "20", "--quiet", cwd=tmp_path, text=True)
+    rec = None
+    try:
+        wait_listening(sim_port, sim)
+        rec = spawn("record", "--listen", f"127.0.0.1:{proxy_port}", "--upstream", f"127.0.0.1:{sim_port}",
+                    "--out", "live.mcap", "--no-live", "--cell", str(demo_cell_path()),
+                    "--foxglove-ws", f"127.0.0.1:{ws_port}", cwd=tmp_path, text=True)
+        wait_listening(proxy_port, rec)
+        got, replies = asyncio.run(_watch_motion(ws_port, proxy_port))
+        rec.send_signal(signal.SIGINT)
+        _out, err = rec.communicate(timeout=30)
+        assert rec.returncode == 0, err
+    finally:
+        stop_all(rec, sim)
+    assert "<robot" in got["/robot_description"][0]["data"]
+    assert got["/rapidplan/geometry"] and all(e.frame_locked for e in got["/rapidplan/geometry"][0].entities)
+    # the joints the controller reported, as the viewer got them (degrees on the wire, radians in Foxglove)
+    reported = [yaml.safe_load(r)["data"]["joints"] for r in replies if b"GetJointConfiguration" in r]
+    assert len(reported) == 2
+    seen = [[round(math.degrees(j.position), 3) for j in m.joints] for m in got["/rapidplan/robot1/joints"]]
+    for joints in reported:
+        assert [round(float(v), 3) for v in joints] in seen, (joints, seen)
+    assert len(seen) > 2  # and the move's samples between them, at its DelayedResponse
+    links = {tf.child_frame_id for m in got["/rapidplan/robot1/tf"] for tf in m.transforms}
+    assert len(links) > 3  # every link's frame, not only the base
+    times = [m.timestamp.seconds * 10**9 + m.timestamp.nanos for m in got["/rapidplan/robot1/joints"]]
+    assert times == sorted(times)
+    # the bytes went through unchanged
+    records = [r for r in read_records([tmp_path / "live.mcap"]) if isinstance(r, LineRecord)]
+    assert b"".join(r.line.wire for r in records if r.direction is Direction.CONTROLLER) == b"".join(replies)

@@ -41,7 +41,8 @@ def record(
     site: Annotated[str | None, typer.Option(help="site name, stored in the capture's metadata (fleet batch)")] = None,
     cell_id: Annotated[str | None, typer.Option(help="cell id, stored in the capture's metadata (fleet batch)")] = None,
     cell: Annotated[Path | None, typer.Option("--cell", help="store this cell model (cell.yaml, its URDF and"
-                                              " meshes) in the capture; check and report then use it")] = None,
+                                              " meshes) in the capture; check and report then use it, and so do the live"
+                                              " check (RP4xx) and --foxglove-ws (the robots moving)")] = None,
     foxglove_ws: Annotated[str | None, typer.Option("--foxglove-ws", metavar="HOST:PORT", help="serve the"
                                                     " traffic live to Foxglove (WebSocket; binds only there)")] = None,
 ) -> None:
@@ -79,7 +80,7 @@ def record(
         fail("--rotate-size and --rotate-time must be positive")
     if observe_joints is not None and not 0 < observe_joints <= 100:
         fail("--observe-joints: HZ must be in (0, 100]")
-    live_checker = _live_checker(check, rules_overlay, per_client_source)  # a bad overlay fails first
+    live_checker = _live_checker(check, rules_overlay, per_client_source, cell)  # a bad overlay fails first
     try:  # who recorded what: the fleet's `batch` groups by these
         labels = {k: check_label(v, f"--{k.replace('_', '-')}") for k, v in (("site", site), ("cell_id", cell_id))
                   if v is not None}
@@ -93,7 +94,7 @@ def record(
     unique = out is None
     if out is None:  # microseconds, and a -N suffix if taken (O_EXCL): two runs never share a file
         out = Path("captures") / (datetime.now(UTC).strftime("%Y%m%dT%H%M%S.%fZ") + ".mcap")
-    fox = _foxglove_live(foxglove_ws) if foxglove_ws is not None else None
+    fox = _foxglove_live(foxglove_ws, cell) if foxglove_ws is not None else None
     try:
         writer = open_writer(
             out, listen, upstream,
@@ -161,23 +162,31 @@ def _exit_quietly(*outs: object) -> None:
                 os.dup2(devnull, fd)
 
 
-def _live_checker(enabled: bool, overlay: Path | None = None, per_client_source: bool = False):  # type: ignore[no-untyped-def]
-    """The live checking tap factory for the proxy run (the proxy itself knows no rule)."""
+def _live_checker(enabled: bool, overlay: Path | None = None, per_client_source: bool = False,  # type: ignore[no-untyped-def]
+                  cell: Path | None = None):
+    """The live checking tap factory for the proxy run (the proxy itself knows no rule). With a cell model the
+    child checks RP4xx live too, and its kinematic replay moves the robots in the Foxglove view."""
     if not enabled:
         return None
     from analyzer.taps.livecheck import LiveChecker
 
     spec = load_rules(overlay)
     meta = {"listen": "", "client_source": "per-client" if per_client_source else "shared"}
-    return lambda console: LiveChecker(console, spec, metadata=meta)
+    cell_path = str(cell.resolve()) if cell is not None else None
+    return lambda console: LiveChecker(console, spec, metadata=meta, cell_path=cell_path)
 
 
-def _foxglove_live(hostport: str):  # type: ignore[no-untyped-def]
+def _foxglove_live(hostport: str, cell: Path | None = None):  # type: ignore[no-untyped-def]
     """The Foxglove WebSocket tap (analyzer/foxglove/live.py): binds now, before anything listens for the cell."""
     from analyzer.foxglove.live import start_live
 
+    model = None
+    if cell is not None:  # validated already (read_bundle)
+        from analyzer.cell import load_cell
+
+        model = load_cell(cell)
     try:
-        fox = start_live(hostport)
+        fox = start_live(hostport, model)
     except ValueError as e:
         fail(str(e))
         raise

@@ -11,8 +11,16 @@ Findings, mode and robot state come from the live checker: `wrap_checker` hands 
 is also this tap's (`_TeeConsole`), so every note it prints (a finding's first occurrence in full, then the
 counts at 10, 100, ...) is also a foxglove.Log on `/rapidplan/findings`, every mode it reports is a
 `/rapidplan/mode` value, and each robot's state words (connected, control, preset) as its tracker follows them
-are values on the robot's own topic, as in the export. The robot's motion needs the kinematic replay with a
-cell model, which the live checker does not run: it is in the export (`export --foxglove --cell`), not live.
+are values on the robot's own topic, as in the export.
+
+With a cell model (`record --cell`) the view also serves the cell's channels (analyzer/foxglove/cellview.py, as
+the export writes them: URDF, link geometry, obstacles and boxes, each robot's frames and joint states), and the
+robots move as the live checker's kinematic replay (in its child process, with the same cell) learns where they
+are: at once for each configuration a reply reports (the client's own GetJointConfiguration, or the
+`--observe-joints` poller's while a move runs), and for each finished move its samples along the path the RP4xx
+rules checked, at its DelayedResponse (a move's path is known only then; nothing is drawn ahead of the
+evidence). The forward kinematics run here, on the sender thread. A viewer that subscribes late gets the cell's
+geometry, the boxes and each robot's last configuration again at its subscription.
 
 Bounds: the deque holds at most `queue_size` records; beyond that lines are skipped and counted (said once in
 the console, and the total at stop); each client's backlog is the SDK's (`message_backlog_size`, oldest dropped).
@@ -30,6 +38,8 @@ from collections.abc import Callable
 from typing import Any
 
 import foxglove
+import numpy as np
+from foxglove.websocket import ServerListener
 
 from analyzer.foxglove.topics import Conversation, mode_message, timestamp
 from analyzer.protocol.records import ConnectionEvent, LineRecord
@@ -44,17 +54,27 @@ _LEVELS = {NoteLevel.INFO: foxglove.messages.LogLevel.Info, NoteLevel.WARNING: f
 _NOTE = object()  # queue tag: (tag, text, level, time)
 _MODE = object()
 _ROBOTS = object()
+_MOTION = object()
+_BOXES = object()
+_AGAIN = object()
 
 
 class FoxgloveLive(Tap):
     """Serves lines (and, through `wrap_checker`, findings and mode) to Foxglove clients."""
 
-    def __init__(self, host: str, port: int, queue_size: int = 100_000, message_backlog: int = 4096) -> None:
+    def __init__(self, host: str, port: int, queue_size: int = 100_000, message_backlog: int = 4096,
+                 cell: Any = None) -> None:
         self.context = foxglove.Context()
         self.conv = Conversation(self.context)
+        self.view: Any = None  # analyzer.foxglove.cellview.CellView with a cell model
+        if cell is not None:
+            from analyzer.foxglove.cellview import CellView
+
+            self.view = CellView(cell, self.context)
         # Binds now (raises OSError-like errors the command reports): only where told, before the proxy listens.
         self.server = foxglove.start_server(name="rapidplan-analyzer", host=host, port=port, context=self.context,
-                                            message_backlog_size=message_backlog)
+                                            message_backlog_size=message_backlog,
+                                            server_listener=_Subscriptions(self) if cell is not None else None)
         self.port = self.server.port
         self.host = host
         self.queue_size = queue_size
@@ -67,6 +87,7 @@ class FoxgloveLive(Tap):
         self._mode: str | None = None  # the last mode and robot rows, sent again every _AGAIN_SECONDS
         self._rows: dict[str, Any] = {}
         self._again_at = 0.0
+        self._robot_q: dict[str, np.ndarray] = {}  # each robot's last configuration shown
         self._thread = threading.Thread(target=self._send_loop, name="foxglove-live", daemon=True)
         self._thread.start()
 
@@ -118,11 +139,28 @@ class FoxgloveLive(Tap):
         if not self._off:
             self._q.append((_ROBOTS, rows, None, time.time_ns()))
 
+    def set_motion(self, rows: list[list[Any]]) -> None:
+        """Configurations as the live checker's replay learned them: [robot, time_ns, joints mm/deg]."""
+        if not self._off and self.view is not None:
+            self._q.append((_MOTION, rows, None, time.time_ns()))
+
+    def set_boxes(self, boxes: dict[str, list[Any]]) -> None:
+        """The cell's boxes as the session changed them: name -> [size mm, pose 4x4 mm]."""
+        if not self._off and self.view is not None:
+            self._q.append((_BOXES, boxes, None, time.time_ns()))
+
+    def subscribed(self) -> None:
+        """A viewer subscribed to a channel (the server's thread): the cell's state again, once."""
+        if not self._off and self.view is not None:
+            self._q.append((_AGAIN, None, None, time.time_ns()))
+
     # ------------------------------------------------------------------------------------------ sender thread
 
     def _send_loop(self) -> None:
         q = self._q
         try:
+            if self.view is not None:
+                self.view.start(time.time_ns())
             while True:
                 stopping = self._stop.is_set()
                 if not q:
@@ -159,6 +197,19 @@ class FoxgloveLive(Tap):
                 self._rows = text
                 self.conv.robot_rows(text, t)
                 return
+            if tag is _MOTION:
+                for robot, at, joints in text:
+                    q = np.asarray(joints, dtype=float)
+                    if self.view.sample(robot, int(at), q):
+                        self._robot_q[robot] = q
+                return
+            if tag is _BOXES:
+                self.view.update_boxes({n: (np.asarray(size, dtype=float), np.asarray(pose, dtype=float))
+                                        for n, (size, pose) in text.items()}, t)
+                return
+            if tag is _AGAIN:
+                self._cell_again(t)
+                return
             m = _FINDING.match(text)
             if m is None:  # a note about the checker itself: in the conversation, where it happened
                 self.conv.log.log(foxglove.messages.Log(timestamp=timestamp(t), level=_LEVELS[level], message=text,
@@ -185,10 +236,28 @@ class FoxgloveLive(Tap):
         if self._rows:
             self.conv.robot_rows(self._rows, t, again=True)
 
+    def _cell_again(self, t: int) -> None:
+        """Geometry, boxes and each robot where it was last shown, for a viewer that just subscribed."""
+        view = self.view
+        view.statics(t)
+        view.update_boxes(view.boxes, t, again=True)
+        for robot, q in self._robot_q.items():
+            view.sample(robot, max(t, view.robots[robot].last_tf), q)
+
     def _note(self, text: str, level: NoteLevel) -> None:
         if self.console is not None:
             with contextlib.suppress(Exception):
                 self.console.note(text, level)
+
+
+class _Subscriptions(ServerListener):
+    """The SDK server's listener (called on its own thread): a subscription asks for the cell's state again."""
+
+    def __init__(self, live: FoxgloveLive) -> None:
+        self.live = live
+
+    def on_subscribe(self, client: Any, channel: Any) -> None:
+        self.live.subscribed()
 
 
 def _json(value: dict[str, Any]) -> bytes:
@@ -216,6 +285,12 @@ class _TeeConsole:
 
     def set_robots(self, rows: dict[str, Any]) -> None:
         self.live.set_robots(rows)
+
+    def set_motion(self, rows: list[list[Any]]) -> None:
+        self.live.set_motion(rows)
+
+    def set_boxes(self, boxes: dict[str, list[Any]]) -> None:
+        self.live.set_boxes(boxes)
 
 
 class _Both(Tap):
@@ -254,13 +329,14 @@ class _Both(Tap):
             self.live.done()
 
 
-def start_live(hostport: str) -> FoxgloveLive:
-    """Serve on HOST:PORT (port 0: any free one). ValueError with one line when it cannot."""
+def start_live(hostport: str, cell: Any = None) -> FoxgloveLive:
+    """Serve on HOST:PORT (port 0: any free one), with the cell model's channels when given. ValueError with one
+    line when it cannot."""
     from analyzer.proxy.addresses import parse_hostport
 
     host, port = parse_hostport(hostport)
     try:
-        return FoxgloveLive(host, port)
+        return FoxgloveLive(host, port, cell=cell)
     except Exception as e:  # the SDK's own error type, with the OS reason
         raise ValueError(f"--foxglove-ws: cannot serve on {hostport}: {e}") from None
 

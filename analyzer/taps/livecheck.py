@@ -81,7 +81,8 @@ class LiveChecker(Tap):
     def __init__(self, console: Console, spec: ApiSpec, config: CheckConfig | None = None, tick_s: float = 1.0,
                  clock: Callable[[], int] = time.time_ns, queue_size: int = 100_000,
                  queue_bytes: int = 32 * 1024 * 1024,
-                 checker_class: type[Checker] = Checker, metadata: dict[str, str] | None = None) -> None:
+                 checker_class: type[Checker] = Checker, metadata: dict[str, str] | None = None,
+                 cell_path: str | None = None, motion_hz: float = 30.0) -> None:
         self.console = console
         self.metadata = metadata  # what the capture's metadata will say (e.g. client_source, for RP218)
         self.spec = spec
@@ -95,6 +96,8 @@ class LiveChecker(Tap):
         self._submitted_bytes = 0
         self._consumed_bytes = 0
         self.checker_class = checker_class
+        self.cell_path = cell_path  # the cell model the child checks with (RP4xx live; the robots' motion)
+        self.motion_hz = motion_hz
         self.findings = 0  # findings the checker reported (known at `done`)
         self.skipped = 0  # lines not checked because the child was behind (loop thread writes)
         self._lost: dict[tuple[int, Direction], list[int]] = {}  # (conn, dir) -> [lines, bytes, first time]
@@ -149,7 +152,7 @@ class LiveChecker(Tap):
             self._proc = ctx.Process(
                 target=child_main, name="rapidplan-live-check", daemon=True,
                 args=(child_in, child_out, self.spec, self.config, self.tick_s, self.clock, self.checker_class,
-                      self.metadata),
+                      self.metadata, self.cell_path, self.motion_hz),
             )
             self._proc.start()
             child_in.close()  # the child holds its own copies; ours would hide its death from us
@@ -306,10 +309,12 @@ class LiveChecker(Tap):
                     set_mode = getattr(self.console, "set_mode", None)
                     if set_mode is not None:
                         set_mode(str(msg["mode"]))
-                elif "robots" in msg:  # a console that shows robots (the Foxglove view) says so with set_robots
-                    set_robots = getattr(self.console, "set_robots", None)
-                    if set_robots is not None:
-                        set_robots(msg["robots"])
+                elif "robots" in msg or "motion" in msg or "boxes" in msg:
+                    # a console that shows robots (the Foxglove view) says so with set_robots/set_motion/set_boxes
+                    key = next(k for k in ("robots", "motion", "boxes") if k in msg)
+                    show = getattr(self.console, f"set_{key}", None)
+                    if show is not None:
+                        show(msg[key])
                 elif "end" in msg:
                     self.findings = int(msg["end"].get("findings", 0))
                     self._ended.set()

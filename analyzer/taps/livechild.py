@@ -4,7 +4,10 @@ The pipe carries messages of a horizon (8 bytes, signed: "everything recorded up
 for none: the child's timer never runs ahead of it) and a batch of records in the recorder's binary packing
 (analyzer.capture.writerprocess.pack), and an empty message as the end of input. The child answers with small JSON messages: `ready`, `note` (a finding or trouble, for the
 console), `mode` (the mode the RP3xx rules follow, for the live view's header), `robots` (each robot's state as the
-tracker follows it, for the Foxglove view) and `end`.
+tracker follows it, for the Foxglove view), with a cell model `motion` (configurations as the kinematic replay
+learns them: each one a reply reported, at once, and each finished move's samples at `motion_hz`, at its
+DelayedResponse; rows of robot, time, joints in mm/deg) and `boxes` (the cell's boxes as the session changed them),
+and `end`.
 """
 
 from __future__ import annotations
@@ -121,6 +124,40 @@ class LiveRun:
         self.grouper.summary()
 
 
+class _Motion:
+    """What the kinematic replay of a checker with a cell learns of the robots' motion, as the child's messages."""
+
+    def __init__(self, checker: Checker, rate_hz: float) -> None:
+        from analyzer.checks.cellmodel import motion_replay
+
+        self.rate_hz = rate_hz
+        self.replay = motion_replay(checker.ctx)
+        self.boxes: object = None
+        if self.replay is not None:
+            self.replay.trace = []
+            self.replay.observations = []
+
+    def news(self) -> list[bytes]:
+        r = self.replay
+        if r is None or r.trace is None or r.observations is None:
+            return []
+        from analyzer.motion.trace import motion_samples
+
+        rows = [[robot, t, q.tolist()] for robot, t, q, _moving in r.observations]
+        for tr in r.trace:
+            rows.extend([tr.robot, t, q.tolist()] for t, q in motion_samples(tr, self.rate_hz))
+        r.observations.clear()
+        r.trace.clear()
+        out = []
+        if rows:
+            rows.sort(key=lambda row: row[1])
+            out.append(dumps({"motion": rows}))
+        if r.scene is not self.boxes:
+            self.boxes = r.scene
+            out.append(dumps({"boxes": {n: [size.tolist(), pose.tolist()] for n, (size, pose) in r.scene.items()}}))
+        return out
+
+
 def _lowest_priority() -> None:
     """The checker is advisory: let the proxy (and the OS's other work) preempt it at once. On a busy machine a
     child at normal priority competes for the cores at the OS level much as a thread competes for the GIL."""
@@ -135,7 +172,8 @@ def _lowest_priority() -> None:
 
 def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
                 clock: Callable[[], int], checker_class: type[Checker],
-                metadata: dict[str, str] | None = None) -> None:
+                metadata: dict[str, str] | None = None, cell_path: str | None = None,
+                motion_hz: float = 30.0) -> None:
     """The checker process: batches of encoded records in, console notes (small JSON) out. Ends at the end
     marker (after finish) or when the proxy process is gone (its end of the pipe closes)."""
     for n in ("SIGINT", "SIGTERM", "SIGHUP"):  # Ctrl-C (a closed terminal) reaches the whole group: the proxy stops us
@@ -148,11 +186,23 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
     def note(text: str, level: NoteLevel) -> None:
         outbox.send_bytes(dumps({"note": text, "level": level.value}))
 
+    cell = None
+    if cell_path is not None:
+        try:
+            from analyzer.cell import load_cell
+
+            cell = load_cell(cell_path)
+        except Exception as e:  # checked by `record` before it started; a file changed since is said, not fatal
+            note(f"live check: the cell model cannot be loaded ({e}); checking without it (no RP4xx live, no "
+                 "robot motion)", NoteLevel.WARNING)
     checker: Checker | None = None
+    motion: _Motion | None = None
     try:
-        checker = checker_class(spec, config)
+        checker = checker_class(spec, config, cell=cell)
         if metadata:
             checker.describe_capture(metadata)
+        if cell is not None:
+            motion = _Motion(checker, motion_hz)
     except Exception as e:
         note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
     live = LiveRun(checker, note)
@@ -201,6 +251,9 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
             if rows and rows != robots:
                 robots = rows
                 outbox.send_bytes(dumps({"robots": rows}))
+            if motion is not None:
+                for news in motion.news():
+                    outbox.send_bytes(news)
 
 
 def _is_power_of_ten(n: int) -> bool:
