@@ -3,7 +3,8 @@
     .venv/bin/python bench/proxy.py [--quick]
 
 Everything runs in separate processes as in a cell: an echo peer (asyncio Protocol), `socat` as the reference
-forwarder, and the real `rapidplan-analyzer record --no-live` (recording on). The client is this process.
+forwarder, and the real `rapidplan-analyzer record --no-live` (recording and the live check on; once more with
+the Foxglove view). The client is this process.
 
 Latency: requests of ~60 bytes, paced at 1,000/s, one at a time (send, wait for the echo). Per round we take p50
 and p99 of the round trip for direct, socat and proxy; "added" = via - direct for the same percentile. Rounds
@@ -18,7 +19,8 @@ slow machine reports its real figure instead of 0; the highest sustained rate is
 
 The last line is JSON: p50/p99 added (proxy and socat), `socat_ratio` (p50 added / socat's), `p99_socat_ratio`
 (p99 added / socat's p99 added), the same for the thread recorder (`thread_recorder_*`: the capture
-written from a thread of the proxy's process, the baseline), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
+written from a thread of the proxy's process, the baseline), `foxglove_*` (record with `--foxglove-ws` and the
+demo cell: the live view serving the cell and the robots' motion), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
 `loop` (uvloop or asyncio, as `record` ran).
 """
 
@@ -62,12 +64,12 @@ def start_echo() -> tuple[subprocess.Popen[bytes], int]:
     return proc, int(proc.stdout.readline())
 
 
-def start_record(up: int, out: Path, recorder: str = "") -> tuple[subprocess.Popen[bytes], int]:
+def start_record(up: int, out: Path, recorder: str = "", extra: tuple[str, ...] = ()) -> tuple[subprocess.Popen[bytes], int]:
     """`recorder`: "thread" writes the capture from a thread of the proxy's process (RAPIDPLAN_RECORDER), the
     way record did before the writer got a process of its own: the baseline the issue's change is measured by."""
     port = free_port()
     proc = spawn("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", "--out",
-                 str(out), stdout=subprocess.DEVNULL, env={"RAPIDPLAN_RECORDER": recorder} if recorder else None)
+                 str(out), *extra, stdout=subprocess.DEVNULL, env={"RAPIDPLAN_RECORDER": recorder} if recorder else None)
     wait_listening(port, proc)
     return proc, port
 
@@ -185,25 +187,29 @@ def main() -> None:
     echo, echo_port = start_echo()
     rec, rec_port = start_record(echo_port, tmp / "lat.mcap")
     rec_thread, rec_thread_port = start_record(echo_port, tmp / "lat-thread.mcap", "thread")
+    from analyzer.cell.cell import demo_cell_path
+
+    rec_fox, rec_fox_port = start_record(echo_port, tmp / "lat-fox.mcap", extra=(
+        "--foxglove-ws", f"127.0.0.1:{free_port()}", "--cell", str(demo_cell_path())))
     socat, socat_port = start_socat(echo_port)
     rounds = 3 if quick else 5
     n = 1000 if quick else 2000
-    res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": [], "thread": []}
+    res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": [], "thread": [], "foxglove": []}
     try:
         for _ in range(rounds):
             for name, port in (("direct", echo_port), ("socat", socat_port), ("proxy", rec_port),
-                               ("thread", rec_thread_port)):
+                               ("thread", rec_thread_port), ("foxglove", rec_fox_port)):
                 xs = rtts(port, n, 1000.0)
                 res[name].append((pct(xs, 0.5), pct(xs, 0.99)))
     finally:
-        for r in (rec, rec_thread):
+        for r in (rec, rec_thread, rec_fox):
             r.send_signal(signal.SIGTERM)
             r.wait(30)
         socat.terminate()
     added: dict[str, tuple[float, float]] = {}
     print(f"latency at 1,000 req/s, {rounds} rounds x {n} requests, medians over rounds (ms)")
     print(f"{'path':8} {'p50 rtt':>9} {'p99 rtt':>9} {'p50 added':>10} {'p99 added':>10}")
-    for name in ("direct", "socat", "proxy", "thread"):
+    for name in ("direct", "socat", "proxy", "thread", "foxglove"):
         p50s = [r[0] for r in res[name]]
         p99s = [r[1] for r in res[name]]
         a50 = statistics.median(r[0] - d[0] for r, d in zip(res[name], res["direct"], strict=True))
@@ -243,6 +249,7 @@ def main() -> None:
     p50, p99 = added["proxy"]
     s50, s99 = added["socat"]
     t50, t99 = added["thread"]
+    f50, f99 = added["foxglove"]
     print(json.dumps({
         "bench": "proxy",
         "p50_added_ms": round(p50, 4),
@@ -254,6 +261,9 @@ def main() -> None:
         "thread_recorder_p50_added_ms": round(t50, 4),
         "thread_recorder_p99_added_ms": round(t99, 4),
         "thread_recorder_p99_socat_ratio": round(t99 / s99, 3) if s99 > 0 else None,
+        "foxglove_p50_added_ms": round(f50, 4),
+        "foxglove_p99_added_ms": round(f99, 4),
+        "foxglove_socat_ratio": round(f50 / s50, 3) if s50 > 0 else None,
         "lines_per_s": round(best),
         "lost": lost_at_best if best else (lost_first or 0),
         "loop": "asyncio" if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or not _has_uvloop() else "uvloop",
