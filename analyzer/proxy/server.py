@@ -10,9 +10,30 @@ chunk with its arrival time and queues it; the queue is framed and handed to the
 the first chunk in it, `OBSERVE_SLICE` chunks per turn of the loop (which polls the sockets in between). Work
 done at the moment of forwarding delays the reply that is about to come (and, on a small machine, the wake-up of
 the process we just wrote to): measured on 2 cores, taps called in `data_received` added a third to the proxy's
-median latency, taps called right after a reply as much, and taps called on a timer nothing measurable. Everything
+median latency, taps called right after a reply as much, and taps called on a timer no more than this machine's
+noise around a bare forwarder's. When more than `OBSERVE_BACKLOG` chunks wait, a turn hands them all over (the
+taps must not fall behind the wire without bound; memory stays bounded by what arrives in one turn). Everything
 the taps get (lines, connection events, records of our own connections given to `observe`) goes through the one
 queue, so they see it in arrival order; `settled_ns` tells them how far that order is complete.
+
+Backpressure: each transport has a write-buffer high-water mark; asyncio calls `pause_writing()` on the
+destination's protocol when it is exceeded, and we pause *reading the source* until `resume_writing()`. A client
+that does not read its replies thus stops the proxy reading the controller, which fills the controller's
+socket buffers exactly as it would without the proxy. Memory per connection stays bounded by the marks.
+
+Closing is passed on as the peer would see it: EOF (FIN) on one side becomes `write_eof()` (SHUT_WR) on the
+other once its buffered bytes are out; the pair closes when both directions have ended. A reset becomes a reset
+(SO_LINGER 0 then abort). An upstream that refuses or cannot be reached makes the proxy reset the client at once
+and report `refused`; a client outside `--allow` is reset and reported `rejected`.
+
+Admission: at most `max_connections` client connections are served at once; a client beyond that is reset at
+once and counted (`rejected`, reason "connection limit"), never by evicting a connection that works. With
+`idle_timeout` a connection on which no byte moved either way for that long is closed (FIN both ways, reason
+"idle timeout"). A client whose address is one of our own upstream connections' local addresses is the proxy
+talking to itself (an `--upstream` that loops back to the listen address): it is rejected, which ends the loop
+at its first turn. `allow` (networks) limits who may connect; `default_allow` is the `record` default.
+
+Connection numbers start at 1 and count every accepted client, refused and rejected ones included.
 """
 
 from __future__ import annotations
@@ -47,6 +68,7 @@ CONNECT_TIMEOUT = 5.0
 OBSERVE_AFTER_S = 0.013  # the taps hear of a chunk this long after it (plus loop lag): not a multiple of the usual
 # PLC cycles (1, 2, 5, 10, 20 ms), so a cyclic client's next request does not meet the taps' turn every time
 OBSERVE_SLICE = 16  # chunks handed to the taps per turn of the loop (the loop polls the sockets in between)
+OBSERVE_BACKLOG = 1024  # beyond this many queued chunks a turn hands over all of them
 
 def _nodelay(transport: asyncio.BaseTransport) -> None:
     sock = transport.get_extra_info("socket")
@@ -488,7 +510,7 @@ class Proxy:
 
     def _drain_slice(self) -> None:
         """A turn's share of the queue; the rest on the next turns (after the loop has polled the sockets)."""
-        if self._drain(OBSERVE_SLICE):
+        if self._drain(None if len(self._pending) > OBSERVE_BACKLOG else OBSERVE_SLICE):
             asyncio.get_running_loop().call_soon(self._drain_slice)
         else:
             self._observing = False
@@ -502,19 +524,24 @@ class Proxy:
         while pending and (limit is None or n < limit):
             side, item, t = pending[0]
             n += 1
-            if side is None:
-                self._deliver(item)
-            else:
-                pair = side.pair
-                pair.last_activity = now
-                if side.reads is Direction.CLIENT:
-                    self.stats.bytes_client += len(item)
+            try:
+                if side is None:
+                    self._deliver(item)
                 else:
-                    self.stats.bytes_controller += len(item)
-                lines = side.framer.feed(item)
-                if lines:
-                    self._dispatch(pair, side, lines, t)
-            pending.popleft()
+                    pair = side.pair
+                    pair.last_activity = now
+                    if side.reads is Direction.CLIENT:
+                        self.stats.bytes_client += len(item)
+                    else:
+                        self.stats.bytes_controller += len(item)
+                    lines = side.framer.feed(item)
+                    if lines:
+                        self._dispatch(pair, side, lines, t)
+            except Exception as e:  # a bug of ours: said, and the queue goes on (the bytes were forwarded)
+                self.stats.tap_errors += 1
+                self._on_tap_error(f"LINES NOT GIVEN TO THE TAPS ({e!r}); still forwarding")
+            finally:
+                pending.popleft()
         return bool(pending)
 
     def _deliver(self, record: Record) -> None:
