@@ -1,6 +1,7 @@
 """End-to-end speed of `check`: capture paths -> findings, against a naive mcap + yaml.CBaseLoader baseline.
 
-One command: `python bench/check.py [LINES]` (default 1,000,000) with the Python of an install of the package:
+One command: `python bench/check.py [LINES] [--rounds R]` (default 1,000,000 lines, 3 rounds) with the Python of
+an install of the package:
 `pip install .` (or `make native`, then `.venv-wheel/bin/python`) has the compiled core where a C compiler is
 present, and `RAPIDPLAN_PURE=1` times its pure-Python modules; the JSON's `core` says which ran. It writes a
 synthetic capture with the real CaptureWriter (a realistic mix on 4 connections: moves with seq, Feedback and
@@ -9,7 +10,9 @@ then times, each in a fresh process so peak memory is its own:
 - ours: `check_capture` as `check --format json` runs it (reader, check_line / parse_reply, reply lifecycle,
   every rule); and again with the Session tables that `--format text` and the report add
 - baseline: `mcap.reader` over every message + `json.loads` + `yaml.load(text, CBaseLoader)`, nothing else.
-The last line is one JSON object.
+Ours and the baseline run alternately, R times each: this machine's speed drifts by tens of percent within a
+minute, so the ratio is the median of each round's ratio (a round: ours, then the baseline, back to back), and
+the lines/s are medians too. The last line is one JSON object.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from __future__ import annotations
 import json
 import random
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -111,18 +115,27 @@ def main() -> None:
     if len(sys.argv) > 1 and sys.argv[1] == "--measure":
         measure(sys.argv[2], Path(sys.argv[3]))
         return
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
+    args = sys.argv[1:]
+    rounds = 3
+    if "--rounds" in args:
+        i = args.index("--rounds")
+        rounds = max(1, int(args[i + 1]))
+        del args[i:i + 2]
+    n = int(args[0]) if args else 1_000_000
     path = Path("/tmp") / f"rapidplan-bench-check-{n}.mcap"
     if not path.exists():
         t0 = time.perf_counter()
         generate(path, n)
         print(f"generated {path} ({path.stat().st_size / 1e6:.1f} MB) in {time.perf_counter() - t0:.1f} s")
-    ours = _child("ours", path)
-    base = _child("baseline", path)
+    pairs = [(_child("ours", path), _child("baseline", path)) for _ in range(rounds)]
+    ratios = sorted((b["seconds"] / o["seconds"]) for o, b in pairs)
+    ours = sorted((o for o, _ in pairs), key=lambda r: r["seconds"])[rounds // 2]  # the median run
+    base = sorted((b for _, b in pairs), key=lambda r: r["seconds"])[rounds // 2]
     text = _child("ours-text", path)
     lps = ours["lines"] / ours["seconds"]
     blps = base["lines"] / base["seconds"]
     tlps = text["lines"] / text["seconds"]
+    ratio = statistics.median(ratios)
     print(f"core: {ours['core']} from {ours['analyzer']} (RAPIDPLAN_PURE=1 times the pure-Python modules)")
     print(f"ours:     {ours['lines']:>9,} lines in {ours['seconds']:.2f} s = {lps:>9,.0f} lines/s, "
           f"peak {ours['rss_mb']:.0f} MB; {ours['findings']} findings in {ours['groups']} groups {ours['counts']}")
@@ -130,8 +143,9 @@ def main() -> None:
           f"peak {text['rss_mb']:.0f} MB (check --format text, report)")
     print(f"baseline: {base['lines']:>9,} lines in {base['seconds']:.2f} s = {blps:>9,.0f} lines/s, "
           f"peak {base['rss_mb']:.0f} MB")
+    print(f"ratio per round (ours / baseline, run back to back): {', '.join(f'{r:.2f}' for r in ratios)}")
     print(json.dumps({"bench": "check", "lines": ours["lines"], "lines_per_s": round(lps),
-                      "baseline_lines_per_s": round(blps), "ratio": round(lps / blps, 2),
+                      "baseline_lines_per_s": round(blps), "ratio": round(ratio, 2), "rounds": rounds,
                       "peak_rss_mb": round(ours["rss_mb"]), "with_tables_lines_per_s": round(tlps),
                       "with_tables_peak_rss_mb": round(text["rss_mb"]), "core": ours["core"]}))
 
