@@ -4,7 +4,8 @@
 
 Everything runs in separate processes as in a cell: an echo peer (asyncio Protocol), `socat` as the reference
 forwarder, and the real `rapidplan-analyzer record --no-live` (recording and the live check on; once more with
-the Foxglove view). The client is this process.
+the Foxglove view): the install's `record` when this runs with an installed package's Python (the JSON's `core`
+says which core it had), else the checkout's. The client is this process.
 
 Latency: requests of ~60 bytes, paced at 1,000/s, one at a time (send, wait for the echo). Per round we take p50
 and p99 of the round trip for direct, socat and proxy; "added" = via - direct for the same percentile. Rounds
@@ -26,6 +27,7 @@ demo cell: the live view serving the cell and the robots' motion), `lines_per_s`
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import shutil
@@ -40,9 +42,15 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+# Run with the Python of an install (`pip install .`, or `.venv-wheel/bin/python` after `make native`: the
+# compiled core) it measures that install's `record`; otherwise the checkout's modules.
+INSTALLED = importlib.util.find_spec("analyzer") is not None
 sys.path.insert(0, str(ROOT))
 
 from tests.processes import free_port, spawn, wait_listening  # noqa: E402
+
+if INSTALLED:
+    sys.path.remove(str(ROOT))  # `analyzer` (read back, and `record`'s core) from the install
 
 ECHO = r"""
 import asyncio, sys
@@ -68,8 +76,14 @@ def start_record(up: int, out: Path, recorder: str = "", extra: tuple[str, ...] 
     """`recorder`: "thread" writes the capture from a thread of the proxy's process (RAPIDPLAN_RECORDER), the
     way record did before the writer got a process of its own: the baseline the issue's change is measured by."""
     port = free_port()
-    proc = spawn("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", "--out",
-                 str(out), *extra, stdout=subprocess.DEVNULL, env={"RAPIDPLAN_RECORDER": recorder} if recorder else None)
+    args = ("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", "--out",
+            str(out), *extra)
+    env = {"RAPIDPLAN_RECORDER": recorder} if recorder else {}
+    if INSTALLED:  # the install's own modules (spawn would put the checkout first)
+        proc = subprocess.Popen([sys.executable, "-m", "analyzer", *args], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, env={**os.environ, **env})
+    else:
+        proc = spawn(*args, stdout=subprocess.DEVNULL, env=env or None)
     wait_listening(port, proc)
     return proc, port
 
@@ -267,7 +281,16 @@ def main() -> None:
         "lines_per_s": round(best),
         "lost": lost_at_best if best else (lost_first or 0),
         "loop": "asyncio" if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or not _has_uvloop() else "uvloop",
+        "core": _core(),
     }))
+
+
+def _core() -> str:
+    """The core `record` ran with: this Python's analyzer, as the record processes import it."""
+    from analyzer import native
+    from analyzer.protocol import framer
+
+    return "compiled" if native.is_compiled(framer) else "pure"
 
 
 def _has_uvloop() -> bool:
