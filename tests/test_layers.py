@@ -26,7 +26,7 @@ ALLOWED: dict[str, set[str]] = {
     "motion": {"protocol", "capture", "cell"},
     "checks": {"protocol", "capture", "cell", "motion"},
     "proxy": {"protocol", "capture"},
-    "taps": {"protocol", "capture", "proxy", "checks"},
+    "taps": {"protocol", "capture", "cell", "motion", "proxy", "checks"},
     "replay": {"protocol", "capture", "proxy", "taps", "sim"},
     "report": {"protocol", "capture", "cell", "checks", "motion", "replay"},
     "foxglove": {"protocol", "capture", "cell", "checks", "motion", "proxy"},
