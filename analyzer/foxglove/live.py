@@ -56,7 +56,6 @@ _MODE = object()
 _ROBOTS = object()
 _MOTION = object()
 _BOXES = object()
-_AGAIN = object()
 
 
 class FoxgloveLive(Tap):
@@ -88,6 +87,7 @@ class FoxgloveLive(Tap):
         self._rows: dict[str, Any] = {}
         self._again_at = 0.0
         self._robot_q: dict[str, np.ndarray] = {}  # each robot's last configuration shown
+        self._cell_again_at: float | None = None  # when to send the cell's state again (a viewer subscribed)
         self._thread = threading.Thread(target=self._send_loop, name="foxglove-live", daemon=True)
         self._thread.start()
 
@@ -150,9 +150,10 @@ class FoxgloveLive(Tap):
             self._q.append((_BOXES, boxes, None, time.time_ns()))
 
     def subscribed(self) -> None:
-        """A viewer subscribed to a channel (the server's thread): the cell's state again, once."""
-        if not self._off and self.view is not None:
-            self._q.append((_AGAIN, None, None, time.time_ns()))
+        """A viewer subscribed to a channel (the server's thread): the cell's state again, once for the burst of
+        subscriptions a viewer makes when it connects."""
+        if not self._off and self.view is not None and self._cell_again_at is None:
+            self._cell_again_at = time.monotonic() + 0.1  # after the rest of the burst's subscriptions
 
     # ------------------------------------------------------------------------------------------ sender thread
 
@@ -175,6 +176,7 @@ class FoxgloveLive(Tap):
                     n += 1
                     if n % _SLICE == 0:
                         time.sleep(0)  # let the event loop have the GIL
+                self._again()  # also under steady traffic, when the queue is never found empty
                 if self.skipped and not self._said_behind:
                     self._said_behind = True
                     self._note("foxglove: the live view is behind the traffic; some lines were not sent (the "
@@ -207,9 +209,6 @@ class FoxgloveLive(Tap):
                 self.view.update_boxes({n: (np.asarray(size, dtype=float), np.asarray(pose, dtype=float))
                                         for n, (size, pose) in text.items()}, t)
                 return
-            if tag is _AGAIN:
-                self._cell_again(t)
-                return
             m = _FINDING.match(text)
             if m is None:  # a note about the checker itself: in the conversation, where it happened
                 self.conv.log.log(foxglove.messages.Log(timestamp=timestamp(t), level=_LEVELS[level], message=text,
@@ -227,6 +226,9 @@ class FoxgloveLive(Tap):
         """State panels show the last value they received: a viewer that subscribed after a change still gets it
         within a second."""
         now = time.monotonic()
+        if self._cell_again_at is not None and now >= self._cell_again_at:
+            self._cell_again_at = None
+            self._cell_again(time.time_ns())
         if now < self._again_at:
             return
         self._again_at = now + _AGAIN_SECONDS
