@@ -245,4 +245,6 @@ def test_export_findings_follow_the_check_configuration(demo_capture: Path, tmp_
     assert proc.returncode == 0, proc.stderr
     codes = {m.name.split()[0] for m in Decoded(out).messages("/rapidplan/findings")}
     assert "RP115" in codes and "RP113" not in codes
-    assert not any(c.startswith("RP4") for c in codes)  # no cell: no kinematic rules
+    # no --cell: the cell model the capture carries (record --cell), as check and report choose it
+    assert "using the cell model stored in the capture" in proc.stderr
+    assert "RP402" in codes and "/rapidplan/robot1/tf" in Decoded(out).by_topic

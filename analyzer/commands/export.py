@@ -23,7 +23,8 @@ def export(
     foxglove: Annotated[Path | None, typer.Option("--foxglove", metavar="OUT.mcap", help="write a Foxglove MCAP"
                                                   " (lines, findings, mode, robot state; see docs/foxglove.md)")] = None,
     cell: Annotated[Path | None, typer.Option(help="cell.yaml (with --foxglove): the robots' motion, geometry,"
-                                              " obstacles and contacts in 3-D")] = None,
+                                              " obstacles and contacts in 3-D (default: the cell model the"
+                                              " capture carries, if any)")] = None,
     foxglove_rate: Annotated[float, typer.Option(metavar="HZ", help="robot samples per second along each move"
                                                  " (with --foxglove --cell)")] = 30.0,
     config: Annotated[Path | None, typer.Option("--config", help="with --foxglove: the check configuration (YAML:"
@@ -170,9 +171,9 @@ def _foxglove(capture: list[str], paths: list[Path], out: Path | None, cell_path
         return
     if raw:
         fail("--raw and --foxglove are separate exports: choose one")
-    from analyzer.cell import CellError, load_cell
     from analyzer.checks.config import ConfigError, load_config
     from analyzer.commands import load_rules
+    from analyzer.commands.cellarg import choose_cell
     from analyzer.foxglove.export import ExportError, export_capture
 
     spec = load_rules(overlay)
@@ -182,14 +183,12 @@ def _foxglove(capture: list[str], paths: list[Path], out: Path | None, cell_path
     except ConfigError as e:
         fail(str(e))
         return
-    try:
-        cell = load_cell(cell_path) if cell_path is not None else None
-    except CellError as e:
-        fail(str(e))
-    try:
-        stats = export_capture(paths, out, spec, cell, cfg, rate_hz=rate)
-    except ExportError as e:
-        fail(str(e))
+    # --cell, else the one the capture carries (record --cell), as check and report choose it
+    with choose_cell(cell_path, paths) as chosen:
+        try:
+            stats = export_capture(paths, out, spec, chosen.cell, cfg, rate_hz=rate)
+        except ExportError as e:
+            fail(str(e))
     typer.echo(f"foxglove: {stats.lines} lines, {stats.findings} findings, {stats.moves} moves "
                f"({stats.robot_samples} robot samples), {stats.contacts} contacts -> {out}")
     if stats.findings_dropped:
