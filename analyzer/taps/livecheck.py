@@ -97,7 +97,8 @@ class LiveChecker(Tap):
         self._consumed_bytes = 0
         self.checker_class = checker_class
         self.cell_path = cell_path  # the cell model the child checks with (RP4xx live; the robots' motion)
-        self.motion_hz = motion_hz
+        # the robots' motion only for a console that shows it (the Foxglove view's): tracing costs the child work
+        self.motion_hz = motion_hz if callable(getattr(console, "set_motion", None)) else 0.0
         self.findings = 0  # findings the checker reported (known at `done`)
         self.skipped = 0  # lines not checked because the child was behind (loop thread writes)
         self._lost: dict[tuple[int, Direction], list[int]] = {}  # (conn, dir) -> [lines, bytes, first time]

@@ -2,12 +2,12 @@
 
 The pipe carries messages of a horizon (8 bytes, signed: "everything recorded up to then has been sent", -1
 for none: the child's timer never runs ahead of it) and a batch of records in the recorder's binary packing
-(analyzer.capture.writerprocess.pack), and an empty message as the end of input. The child answers with small JSON messages: `ready`, `note` (a finding or trouble, for the
-console), `mode` (the mode the RP3xx rules follow, for the live view's header), `robots` (each robot's state as the
-tracker follows it, for the Foxglove view), with a cell model `motion` (configurations as the kinematic replay
-learns them: each one a reply reported, at once, and each finished move's samples at `motion_hz`, at its
-DelayedResponse; rows of robot, time, joints in mm/deg) and `boxes` (the cell's boxes as the session changed them),
-and `end`.
+(analyzer.capture.writerprocess.pack), and an empty message as the end of input. The child answers with small
+JSON messages: `ready`, `note` (a finding or trouble, for the console), `mode` (the mode the RP3xx rules follow,
+for the live view's header), `robots` (each robot's state as the tracker follows it, for the Foxglove view), with
+a cell model and a viewer `motion` (configurations as the kinematic replay learns them: each one a reply
+reported, at once, and each finished move's samples at `motion_hz`, at its DelayedResponse; rows of robot, time,
+joints in mm/deg) and `boxes` (the cell's boxes as the session changed them), and `end`.
 """
 
 from __future__ import annotations
@@ -201,7 +201,7 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
         checker = checker_class(spec, config, cell=cell)
         if metadata:
             checker.describe_capture(metadata)
-        if cell is not None:
+        if cell is not None and motion_hz > 0:  # a viewer wants it (tracing costs collision queries)
             motion = _Motion(checker, motion_hz)
     except Exception as e:
         note(f"LIVE CHECK FAILED to start ({e!r}); still forwarding and recording", NoteLevel.ERROR)
