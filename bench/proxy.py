@@ -79,9 +79,9 @@ def start_record(up: int, out: Path, recorder: str = "", extra: tuple[str, ...] 
     args = ("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", "--out",
             str(out), *extra)
     env = {"RAPIDPLAN_RECORDER": recorder} if recorder else {}
-    if INSTALLED:  # the install's own modules (spawn would put the checkout first)
+    if INSTALLED:  # the install's own modules (spawn would put the checkout first; so would a checkout as cwd)
         proc = subprocess.Popen([sys.executable, "-m", "analyzer", *args], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, env={**os.environ, **env})
+                                stderr=subprocess.PIPE, env={**os.environ, **env}, cwd=out.parent)
     else:
         proc = spawn(*args, stdout=subprocess.DEVNULL, env=env or None)
     wait_listening(port, proc)
