@@ -64,6 +64,7 @@ class JointPoller(Tap):
         self._task: asyncio.Task[None] | None = None
         self._wake = asyncio.Event()
         self._conn: int | None = None
+        self._own: set[int] = set()  # the numbers of our connections (one per reconnect)
         self._writer: asyncio.StreamWriter | None = None
         self._peer = ""
         self._framers = {Direction.CLIENT: LineFramer(), Direction.CONTROLLER: LineFramer()}
@@ -75,10 +76,12 @@ class JointPoller(Tap):
         self._task = asyncio.get_running_loop().create_task(self._run())
 
     def line(self, record: LineRecord) -> None:
-        self._lifecycle.feed(record)
+        if record.connection not in self._own:  # our own polls come back through the proxy's queue: not moves
+            self._lifecycle.feed(record)
 
     def connection(self, event: ConnectionEvent) -> None:
-        self._lifecycle.feed(event)
+        if event.connection not in self._own:
+            self._lifecycle.feed(event)
 
     def move_started(self, seq: int, robot: str) -> None:
         self._active[seq] = robot
@@ -138,6 +141,7 @@ class JointPoller(Tap):
         local = writer.get_extra_info("sockname")
         self._peer = f"{local[0]}:{local[1]}" if local else "observer:0"
         self._conn = self.number()
+        self._own.add(self._conn)
         self._framers = {Direction.CLIENT: LineFramer(), Direction.CONTROLLER: LineFramer()}
         self.submit(ConnectionEvent(self._conn, time.time_ns(), ConnectionEventKind.OPEN, self._peer,
                                     f"{self.upstream[0]}:{self.upstream[1]}"))
