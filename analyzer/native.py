@@ -36,7 +36,7 @@ MODULES: tuple[str, ...] = (
     "analyzer.capture.codec", "analyzer.capture.reader",
     "analyzer.checks.checker", "analyzer.checks.context", "analyzer.checks.finding", "analyzer.checks.pairing",
     "analyzer.checks.formation", "analyzer.checks.transport", "analyzer.checks.modes", "analyzer.checks.registry",
-    "analyzer.protocol.loader", "analyzer.checks.robots",
+    "analyzer.protocol.loader", "analyzer.checks.robots", "analyzer.checks.identity",
 )
 GROUP = "analyzer._native"  # the shared library's module name: inside the package, found wherever it is
 PURE_ENV = "RAPIDPLAN_PURE"  # run time: "1" loads the pure modules even where compiled ones are installed

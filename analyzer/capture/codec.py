@@ -9,7 +9,7 @@ from json.encoder import encode_basestring_ascii as _quote  # the C function whe
 from typing import Any
 
 from analyzer.capture.format import LOG_ERROR, LOG_INFO, LOG_WARNING
-from analyzer.protocol.framer import Line, Terminator
+from analyzer.protocol.framer import Terminator, new_line
 from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
@@ -17,6 +17,7 @@ from analyzer.protocol.records import (
     Direction,
     GapRecord,
     LineRecord,
+    new_line_record,
 )
 
 _loads: Callable[[bytes], Any]
@@ -124,11 +125,11 @@ def decode_line(data: bytes, time_ns: int) -> LineRecord:
     if not (_in_range(conn, _CONN_MAX) and _in_range(index, _COUNT_MAX) and type(text) is str
             and _in_range(offset, _COUNT_MAX)):
         raise ValueError("line message with fields of the wrong type or out of range")
-    return LineRecord(
+    return new_line_record(
         conn,
         _DIRECTIONS[d["direction"]],
         time_ns,
-        Line(
+        new_line(
             index,
             text.encode("latin-1"),
             _TERMINATORS[d["terminator"]],

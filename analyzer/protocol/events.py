@@ -126,6 +126,20 @@ class ReplyEvent(NamedTuple):
     after_oversize: PendingRequest | None = None  # an oversize request earlier on this still-open connection
 
 
+def new_request_event(connection: int, line: Line, time_ns: int, text: str, checked: CheckedRequest,
+                      topic: str | None, id: str | None) -> RequestEvent:
+    """`RequestEvent(...)` in one C call (see `framer.new_line`)."""
+    return tuple.__new__(RequestEvent, (connection, line, time_ns, text, checked, topic, id))
+
+
+def new_reply_event(connection: int, line: int, time_ns: int, text: str, reply: Reply, request: PendingRequest | None,
+                    seq_state: SeqState | None, seq_status: SeqStatus, expected_format: ReplyFormat | None,
+                    format_confidence: Confidence, after_oversize: PendingRequest | None) -> ReplyEvent:
+    """`ReplyEvent(...)` in one C call (see `framer.new_line`)."""
+    return tuple.__new__(ReplyEvent, (connection, line, time_ns, text, reply, request, seq_state, seq_status,
+                                      expected_format, format_confidence, after_oversize))
+
+
 @dataclass(frozen=True, slots=True)
 class MalformedEvent:
     connection: int

@@ -52,6 +52,13 @@ class Line(NamedTuple):
         return self.data + self.terminator.value
 
 
+# The hot paths build their NamedTuples through these: compiled, `Line(...)` calls the class's generated
+# `__new__`, a Python function (an interpreted frame per line); `tuple.__new__` is one C call. Every field, in
+# order: no defaults here.
+def new_line(index: int, data: bytes, terminator: Terminator, oversize: bool, complete: bool, offset: int) -> Line:
+    return tuple.__new__(Line, (index, data, terminator, oversize, complete, offset))
+
+
 class LineFramer:
     """Frames one byte stream into lines; see the module docstring."""
 
@@ -135,7 +142,7 @@ class LineFramer:
         data = bytes(self._buf)
         total = self._line_len + len(data)
         out.append(
-            Line(self._index, data, terminator, total >= self.max_request_bytes, True, self._line_len)
+            new_line(self._index, data, terminator, total >= self.max_request_bytes, True, self._line_len)
         )
         self._buf.clear()
         self._line_len = 0
@@ -147,5 +154,5 @@ class LineFramer:
         while len(buf) > limit:
             piece = bytes(buf[:limit])
             del buf[:limit]
-            out.append(Line(self._index, piece, Terminator.NONE, True, False, self._line_len))
+            out.append(new_line(self._index, piece, Terminator.NONE, True, False, self._line_len))
             self._line_len += len(piece)

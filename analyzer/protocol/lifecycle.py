@@ -44,7 +44,6 @@ from analyzer.protocol.events import (
     ConnectionSeen,
     MalformedEvent,
     PendingRequest,
-    ReplyEvent,
     RequestEvent,
     SeqState,
     SeqStatus,
@@ -52,6 +51,8 @@ from analyzer.protocol.events import (
     UnansweredEvent,
     UndelayedEvent,
     ViolationEvent,
+    new_reply_event,
+    new_request_event,
 )
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind
@@ -327,7 +328,7 @@ class Lifecycle:
                                   None, rid, None)
         deferred: tuple[ViolationEvent, ...] = ()
         if checked.violations or self._rules.requests_wanted:
-            deferred = self._rules.request(RequestEvent(rec.connection, line, rec.time_ns, text, checked, topic, rid))
+            deferred = self._rules.request(new_request_event(rec.connection, line, rec.time_ns, text, checked, topic, rid))
         if checked.dropped:
             conn.oversize = PendingRequest(rec.connection, line.index, rec.time_ns, topic, rid, text, cmd, ())
             return  # dropped by the controller, which closes the connection
@@ -574,7 +575,7 @@ class Lifecycle:
         expected: ReplyFormat | None = None if conn.fragment & 8 else conn.fmt
         if p is not None and p.command is not None and p.command.name == "SetResponseType":
             expected = None  # the switch's own reply may come in either format
-        self._rules.event("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r, p, state, status,
+        self._rules.event("reply", new_reply_event(rec.connection, rec.line.index, rec.time_ns, text, r, p, state, status,
                                            expected, conn.fmt_conf, conn.oversize))
         conn.oversize = None
         if p is None:
@@ -634,7 +635,7 @@ class Lifecycle:
                 status = SeqStatus.ORPHAN
         if status is SeqStatus.ORPHAN and (conn.gapped or conn.fragment & 4):
             return  # its Response may have been in a gap, or announced before a passive capture began
-        self._rules.event("reply", ReplyEvent(rec.connection, rec.line.index, rec.time_ns, text, r,
+        self._rules.event("reply", new_reply_event(rec.connection, rec.line.index, rec.time_ns, text, r,
                                            state.request if state is not None else None, state, status,
                                            None if conn.fragment & 8 else conn.fmt,
                                            conn.fmt_conf, None))

@@ -80,6 +80,18 @@ class Reply(NamedTuple):
     wire_topic: str = ""  # the topic exactly as written (CSV: with its Feedback/Result suffix)
 
 
+def new_request(topic: Value | None, type: Value | None, id: Value | None, data: Value | None,
+                extra_keys: tuple[str, ...]) -> Request:
+    """`Request(...)` in one C call (see `framer.new_line`)."""
+    return tuple.__new__(Request, (topic, type, id, data, extra_keys))
+
+
+def new_reply(topic: str, kind: ReplyKind, format: ReplyFormat, code: int, error_msg: str | None, id: Value | None,
+              seq: int | None, data: dict[str, Value], fields: tuple[str, ...], wire_topic: str) -> Reply:
+    """`Reply(...)` in one C call (see `framer.new_line`)."""
+    return tuple.__new__(Reply, (topic, kind, format, code, error_msg, id, seq, data, fields, wire_topic))
+
+
 @dataclass(frozen=True, slots=True)
 class ParseError:
     """A line that is not a request (rule `not-inline-yaml`) or not a reply (`malformed-response`)."""

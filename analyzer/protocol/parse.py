@@ -12,7 +12,15 @@ import re
 from typing import TYPE_CHECKING
 
 from analyzer.protocol.inline_yaml import Value, YamlFailure, load_flow, load_flow_fast
-from analyzer.protocol.messages import ParseError, Reply, ReplyFormat, ReplyKind, Request
+from analyzer.protocol.messages import (
+    ParseError,
+    Reply,
+    ReplyFormat,
+    ReplyKind,
+    Request,
+    new_reply,
+    new_request,
+)
 
 if TYPE_CHECKING:
     from analyzer.protocol.spec import ApiSpec
@@ -40,7 +48,7 @@ def parse_request(text: str) -> Request | ParseError:
         return ParseError("not-inline-yaml", "not a mapping")
     get = value.get
     extra = () if value.keys() <= _REQUEST_KEY_SET else tuple(k for k in value if k not in _REQUEST_KEY_SET)
-    return Request(get("topic"), get("type"), get("id"), get("data"), extra)
+    return new_request(get("topic"), get("type"), get("id"), get("data"), extra)
 
 
 def _fix_colon_pairs(mapping: dict[str, Value]) -> dict[str, Value]:
@@ -136,7 +144,7 @@ def _parse_yaml_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
         cmd = spec.command(topic)
         if cmd is not None:
             name = cmd.name
-    return Reply(name, kind, ReplyFormat.YAML, code, msg, value.get("id"), seq, data, (), topic)
+    return new_reply(name, kind, ReplyFormat.YAML, code, msg, value.get("id"), seq, data, (), topic)
 
 
 def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
@@ -154,7 +162,7 @@ def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
     resolved = spec.csv_topic(wire_topic) if spec is not None else None
     if resolved is None:
         topic, kind = _resolve_csv_topic(wire_topic)
-        return Reply(topic, kind, ReplyFormat.CSV, code, None, None, None, {}, fields, wire_topic)
+        return new_reply(topic, kind, ReplyFormat.CSV, code, None, None, None, {}, fields, wire_topic)
     cmd, kind = resolved
     reply_spec = cmd.replies.get(kind)
     names = reply_spec.csv_fields if reply_spec is not None else ()
@@ -163,7 +171,7 @@ def _parse_csv_reply(text: str, spec: ApiSpec | None) -> Reply | ParseError:
     data = _name_fields(names, fields) if fields else {}
     raw_seq = data.get("seq")
     seq = _int(raw_seq) if isinstance(raw_seq, str) else None
-    return Reply(cmd.name, kind, ReplyFormat.CSV, code, None, None, seq, data, fields, wire_topic)
+    return new_reply(cmd.name, kind, ReplyFormat.CSV, code, None, None, seq, data, fields, wire_topic)
 
 
 def _resolve_csv_topic(wire_topic: str) -> tuple[str, ReplyKind]:

@@ -49,6 +49,11 @@ class LineRecord(NamedTuple):
     line: Line
 
 
+def new_line_record(connection: int, direction: Direction, time_ns: int, line: Line) -> LineRecord:
+    """`LineRecord(...)` in one C call (see `framer.new_line`)."""
+    return tuple.__new__(LineRecord, (connection, direction, time_ns, line))
+
+
 @dataclass(frozen=True, slots=True)
 class ConnectionEvent:
     connection: int
