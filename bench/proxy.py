@@ -21,7 +21,8 @@ slow machine reports its real figure instead of 0; the highest sustained rate is
 The last line is JSON: p50/p99 added (proxy and socat), `socat_ratio` (p50 added / socat's), `p99_socat_ratio`
 (p99 added / socat's p99 added), the same for the thread recorder (`thread_recorder_*`: the capture
 written from a thread of the proxy's process, the baseline), `foxglove_*` (record with `--foxglove-ws` and the
-demo cell: the live view serving the cell and the robots' motion), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
+demo cell: the live view serving the cell and the robots' motion), `normal_priority_*` (record's child processes
+left at normal priority, RAPIDPLAN_CHILD_PRIORITY=normal: what their SCHED_IDLE buys), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
 `loop` (uvloop or asyncio, as `record` ran).
 """
 
@@ -72,13 +73,14 @@ def start_echo() -> tuple[subprocess.Popen[bytes], int]:
     return proc, int(proc.stdout.readline())
 
 
-def start_record(up: int, out: Path, recorder: str = "", extra: tuple[str, ...] = ()) -> tuple[subprocess.Popen[bytes], int]:
+def start_record(up: int, out: Path, recorder: str = "", extra: tuple[str, ...] = (),
+                 env: dict[str, str] | None = None) -> tuple[subprocess.Popen[bytes], int]:
     """`recorder`: "thread" writes the capture from a thread of the proxy's process (RAPIDPLAN_RECORDER), the
     way record did before the writer got a process of its own: the baseline the issue's change is measured by."""
     port = free_port()
     args = ("record", "--listen", f"127.0.0.1:{port}", "--upstream", f"127.0.0.1:{up}", "--no-live", "--out",
             str(out), *extra)
-    env = {"RAPIDPLAN_RECORDER": recorder} if recorder else {}
+    env = {**(env or {}), **({"RAPIDPLAN_RECORDER": recorder} if recorder else {})}
     if INSTALLED:  # the install's own modules (spawn would put the checkout first; so would a checkout as cwd)
         proc = subprocess.Popen([sys.executable, "-m", "analyzer", *args], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, env={**os.environ, **env}, cwd=out.parent)
@@ -205,25 +207,29 @@ def main() -> None:
 
     rec_fox, rec_fox_port = start_record(echo_port, tmp / "lat-fox.mcap", extra=(
         "--foxglove-ws", f"127.0.0.1:{free_port()}", "--cell", str(demo_cell_path())))
+    rec_normal, rec_normal_port = start_record(echo_port, tmp / "lat-normal.mcap",
+                                               env={"RAPIDPLAN_CHILD_PRIORITY": "normal"})
     socat, socat_port = start_socat(echo_port)
     rounds = 3 if quick else 5
     n = 1000 if quick else 2000
-    res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": [], "thread": [], "foxglove": []}
+    res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": [], "thread": [], "foxglove": [],
+                                              "normal": []}
     try:
         for _ in range(rounds):
             for name, port in (("direct", echo_port), ("socat", socat_port), ("proxy", rec_port),
-                               ("thread", rec_thread_port), ("foxglove", rec_fox_port)):
+                               ("thread", rec_thread_port), ("foxglove", rec_fox_port),
+                               ("normal", rec_normal_port)):
                 xs = rtts(port, n, 1000.0)
                 res[name].append((pct(xs, 0.5), pct(xs, 0.99)))
     finally:
-        for r in (rec, rec_thread, rec_fox):
+        for r in (rec, rec_thread, rec_fox, rec_normal):
             r.send_signal(signal.SIGTERM)
             r.wait(30)
         socat.terminate()
     added: dict[str, tuple[float, float]] = {}
     print(f"latency at 1,000 req/s, {rounds} rounds x {n} requests, medians over rounds (ms)")
     print(f"{'path':8} {'p50 rtt':>9} {'p99 rtt':>9} {'p50 added':>10} {'p99 added':>10}")
-    for name in ("direct", "socat", "proxy", "thread", "foxglove"):
+    for name in ("direct", "socat", "proxy", "thread", "foxglove", "normal"):
         p50s = [r[0] for r in res[name]]
         p99s = [r[1] for r in res[name]]
         a50 = statistics.median(r[0] - d[0] for r, d in zip(res[name], res["direct"], strict=True))
@@ -264,6 +270,7 @@ def main() -> None:
     s50, s99 = added["socat"]
     t50, t99 = added["thread"]
     f50, f99 = added["foxglove"]
+    n50, n99 = added["normal"]
     print(json.dumps({
         "bench": "proxy",
         "p50_added_ms": round(p50, 4),
@@ -278,6 +285,8 @@ def main() -> None:
         "foxglove_p50_added_ms": round(f50, 4),
         "foxglove_p99_added_ms": round(f99, 4),
         "foxglove_socat_ratio": round(f50 / s50, 3) if s50 > 0 else None,
+        "normal_priority_p50_added_ms": round(n50, 4),
+        "normal_priority_p99_added_ms": round(n99, 4),
         "lines_per_s": round(best),
         "lost": lost_at_best if best else (lost_first or 0),
         "loop": "asyncio" if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or not _has_uvloop() else "uvloop",

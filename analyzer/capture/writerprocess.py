@@ -45,6 +45,7 @@ from analyzer.capture.writer import CaptureWriter, QueueSide, Recording, WriterS
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
 
+PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep normal priority (below_forwarding)
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
 _MAX_BATCH = 4096  # records per pipe message at most
@@ -304,6 +305,27 @@ class WriterProcess(QueueSide):
         self._queue.closing = True  # from now on submit() only counts what is not recorded
 
 
+def below_forwarding() -> None:
+    """Called first in each child of `record` (the recorder, the live checker), so its threads inherit it: on
+    Linux SCHED_IDLE, whose task any normal one that wakes (the proxy with a reply to forward) preempts at once.
+    At normal priority, or at nice 10 or 19, a child that is writing or checking keeps its core for the rest of
+    its slice: on 2 cores that was most of the proxy's p99 over a bare forwarder (p99 added, bench/proxy.py's
+    rtts, 7 rounds: recorder child at normal priority +0.65 ms, SCHED_IDLE +0.40, bare forwarder +0.27; nice
+    10 or 19 no better than normal). It still gets every idle cycle, so it keeps up unless both cores are
+    saturated by other work; then forwarding wins, the recorder's queue holds minutes of traffic and its gap
+    records say what did not fit. Irreversible for an unprivileged process (hence only in children).
+    `RAPIDPLAN_CHILD_PRIORITY=normal` leaves the priority alone; macOS gets nice 19, Windows normal priority."""
+    if os.environ.get(PRIORITY_ENV) == "normal":
+        return
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # type: ignore[attr-defined]
+        return
+    except (AttributeError, OSError):  # not Linux
+        pass
+    with contextlib.suppress(AttributeError, OSError):
+        os.nice(19)
+
+
 def _child_main(inbox: Connection, outbox: Connection, path: str, metadata: dict[str, str],
                 options: dict[str, Any]) -> None:
     """The recorder process: packed records in, one CaptureWriter, errors and the final statistics out."""
@@ -312,6 +334,7 @@ def _child_main(inbox: Connection, outbox: Connection, path: str, metadata: dict
         if sig is not None:
             with contextlib.suppress(ValueError, OSError):
                 signal.signal(sig, signal.SIG_IGN)
+    below_forwarding()  # before CaptureWriter starts its thread, which inherits it
     lock = threading.Lock()  # the writer thread reports errors while this thread may send
 
     def send(msg: dict[str, Any]) -> None:

@@ -13,7 +13,6 @@ joints in mm/deg) and `boxes` (the cell's boxes as the session changed them), an
 from __future__ import annotations
 
 import contextlib
-import os
 import signal
 import struct
 import time
@@ -23,7 +22,7 @@ from typing import Any
 
 from orjson import dumps
 
-from analyzer.capture.writerprocess import unpack
+from analyzer.capture.writerprocess import below_forwarding, unpack
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding, FindingGroups
@@ -158,18 +157,6 @@ class _Motion:
         return out
 
 
-def _lowest_priority() -> None:
-    """The checker is advisory: let the proxy (and the OS's other work) preempt it at once. On a busy machine a
-    child at normal priority competes for the cores at the OS level much as a thread competes for the GIL."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # type: ignore[attr-defined]
-        return
-    except (AttributeError, OSError):  # not Linux
-        pass
-    with contextlib.suppress(AttributeError, OSError):
-        os.nice(19)  # macOS; Windows has neither (the child runs at normal priority there)
-
-
 def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: CheckConfig | None, tick_s: float,
                 clock: Callable[[], int], checker_class: type[Checker],
                 metadata: dict[str, str] | None = None, cell_path: str | None = None,
@@ -182,7 +169,7 @@ def child_main(inbox: Connection, outbox: Connection, spec: ApiSpec, config: Che
             continue
         with contextlib.suppress(ValueError, OSError, AttributeError):
             signal.signal(sig, signal.SIG_IGN)
-    _lowest_priority()
+    below_forwarding()  # advisory: the proxy (and the machine's other work) preempts it at once
     def note(text: str, level: NoteLevel) -> None:
         outbox.send_bytes(dumps({"note": text, "level": level.value}))
 
