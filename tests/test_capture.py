@@ -198,3 +198,22 @@ def test_extract_cell_stays_inside_its_directory(tmp_path: Path) -> None:
     assert extract_cell([tmp_path / "a.mcap"], dest) == dest.resolve() / "cell.yaml"
     assert (dest / "meshes" / "part.stl").read_bytes() == b"solid"
     assert not (tmp_path / "evil.txt").exists() and not (tmp_path / "out" / "evil.txt").exists()
+
+
+def test_a_full_queue_is_said_once_when_it_starts_dropping_and_once_when_it_caught_up(tmp_path: Path) -> None:
+    recs = [r for r in _records(n_chunks=400) if isinstance(r, LineRecord)]
+    said: list[tuple[str, bool]] = []
+    w = CaptureWriter(tmp_path / "b.mcap", {}, queue_size=20)
+    w.on_behind = lambda message, dropping: said.append((message, dropping))
+    for r in recs[:-1]:  # faster than the thread drains: it drops, and says so once
+        w.submit(r)
+    deadline = time.monotonic() + 30
+    while w.backlog()[0] and time.monotonic() < deadline:
+        time.sleep(0.01)
+    w.submit(recs[-1])  # room again: the gap record goes in, and the recorder has caught up
+    w.close()
+    assert [d for _, d in said] == [True, False]
+    assert "RECORDER BEHIND" in said[0][0] and "NOT recorded" in said[0][0] and "still forwarding" in said[0][0]
+    assert "caught up" in said[1][0]
+    gaps = [r for r in read_records([tmp_path / "b.mcap"]) if isinstance(r, GapRecord)]
+    assert sum(g.lines_lost for g in gaps) == w.stats.lines_lost > 0

@@ -43,6 +43,15 @@ class RecordQueue:
     def consumed(self, record: object) -> None:
         self._consumed_bytes += len(record.line.data) + 64 if type(record) is LineRecord else 128  # type: ignore[attr-defined]
 
+    @property
+    def losing(self) -> bool:
+        """Records were dropped and the gap record that counts them is not queued yet."""
+        return bool(self._lost)
+
+    @property
+    def below_half(self) -> bool:
+        return len(self.items) < self._size // 2 and (self._submitted_bytes - self._consumed_bytes) < self.nbytes // 2
+
     def backlog(self) -> tuple[int, int]:
         return len(self.items), self._submitted_bytes - self._consumed_bytes
 

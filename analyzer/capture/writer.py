@@ -127,6 +127,7 @@ class Recording(Protocol):
     paths: list[Path]
     stats: WriterStats
     on_error: Callable[[str], None] | None
+    on_behind: Callable[[str, bool], None] | None  # (message, dropping): the queue started or stopped dropping
 
     @property
     def error(self) -> str | None: ...
@@ -150,6 +151,10 @@ class QueueSide:
     _queue: RecordQueue
     _error: str | None
     on_error: Callable[[str], None] | None
+    # Told when the queue starts dropping (the writer is behind) and when it has caught up again (below half):
+    # once per episode. `record` shows both; unset, they go to stderr.
+    on_behind: Callable[[str, bool], None] | None = None
+    _behind = False
 
     @property
     def error(self) -> str | None:
@@ -159,9 +164,23 @@ class QueueSide:
     def submit(self, record: Record) -> None:
         """Queue a record for writing. Never blocks, never raises; call from one thread only."""
         try:
-            self._queue.submit(record)
+            q = self._queue
+            q.submit(record)
+            if q.losing is not self._behind and (not self._behind or q.below_half):
+                self._say_behind(not self._behind)
         except Exception as e:  # a recorder bug must never reach the forwarding path
             self._fail(f"recorder: {e!r}")
+
+    def _say_behind(self, behind: bool) -> None:
+        self._behind = behind
+        message = ("RECORDER BEHIND: its queue is full; lines are NOT recorded until it catches up (a gap record in "
+                   "the capture counts them); still forwarding" if behind else
+                   "recorder caught up: recording every line again (the capture's gap records count what it lacks)")
+        if self.on_behind is None:
+            print(f"rapidplan-analyzer: {message}", file=sys.stderr, flush=True)
+            return
+        with contextlib.suppress(Exception):
+            self.on_behind(message, behind)
 
     def backlog(self) -> tuple[int, int]:
         """(records, bytes) queued and not yet written. A producer faster than the disk (the pcap importer, not

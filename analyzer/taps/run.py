@@ -99,6 +99,12 @@ async def record_session(
         console.note(f"RECORDING FAILED: {message}", NoteLevel.ERROR)
 
     writer.on_error = loud  # the writer reports from its own thread; both sinks accept that
+
+    def behind(message: str, dropping: bool) -> None:
+        err.write(f"rapidplan-analyzer: {message}")
+        console.note(message, NoteLevel.ERROR if dropping else NoteLevel.WARNING)
+
+    writer.on_behind = behind
     checker_tap = live_checker(console) if live_checker is not None else None
     poller = None
     if observe_hz:
