@@ -54,6 +54,19 @@ def new_line_record(connection: int, direction: Direction, time_ns: int, line: L
     return tuple.__new__(LineRecord, (connection, direction, time_ns, line))
 
 
+def stamp_lines(connection: int, direction: Direction, time_ns: int, lines: list[Line]) -> tuple[list[LineRecord], int]:
+    """The lines a chunk completed, as records stamped with its arrival time, and how many of them are whole lines
+    (not pieces): the proxy's per-chunk work, here to be compiled. Every microsecond of CPU the forwarding process
+    spends shows in its p99 on a small machine (bench/proxy.py), not only the work done while a reply waits."""
+    out: list[LineRecord] = []
+    whole = 0
+    for line in lines:
+        if line.complete:
+            whole += 1
+        out.append(tuple.__new__(LineRecord, (connection, direction, time_ns, line)))
+    return out, whole
+
+
 @dataclass(frozen=True, slots=True)
 class ConnectionEvent:
     connection: int

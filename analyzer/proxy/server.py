@@ -50,7 +50,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.framer import Line, LineFramer
 from analyzer.protocol.records import (
     ClosedBy,
     ConnectionEvent,
@@ -58,6 +58,7 @@ from analyzer.protocol.records import (
     Direction,
     LineRecord,
     Record,
+    stamp_lines,
 )
 from analyzer.proxy.addresses import IP_TRANSPARENT, Network, format_address, is_local_peer
 from analyzer.proxy.tap import ProxyInfo, Tap, hooks_of
@@ -558,16 +559,15 @@ class Proxy:
             if lines:
                 self._dispatch(pair, side, lines, time.time_ns())
 
-    def _dispatch(self, pair: _Pair, side: _Side, lines: list[Any], t: int) -> None:
-        d = side.reads
-        n = pair.number
-        complete = sum(1 for line in lines if line.complete)
-        if d is Direction.CLIENT:
-            self.stats.lines_client += complete
+    def _dispatch(self, pair: _Pair, side: _Side, lines: list[Line], t: int) -> None:
+        records, whole = stamp_lines(pair.number, side.reads, t, lines)
+        if side.reads is Direction.CLIENT:
+            self.stats.lines_client += whole
         else:
-            self.stats.lines_controller += complete
-        for line in lines:
-            self._line_to_taps(LineRecord(n, d, t, line))
+            self.stats.lines_controller += whole
+        to_taps = self._line_to_taps
+        for rec in records:
+            to_taps(rec)
 
     def _line_to_taps(self, rec: LineRecord) -> None:
         hooks = self._line_hooks
