@@ -309,9 +309,9 @@ def below_forwarding() -> None:
     """Called first in each child of `record` (the recorder, the live checker), so its threads inherit it: on
     Linux SCHED_IDLE, whose task any normal one that wakes (the proxy with a reply to forward) preempts at once.
     At normal priority, or at nice 10 or 19, a child that is writing or checking keeps its core for the rest of
-    its slice: on 2 cores that was most of the proxy's p99 over a bare forwarder (p99 added, bench/proxy.py's
-    rtts, 7 rounds: recorder child at normal priority +0.65 ms, SCHED_IDLE +0.40, bare forwarder +0.27; nice
-    10 or 19 no better than normal). It still gets every idle cycle, so it keeps up unless both cores are
+    its slice: on 2 cores that was most of the recorder's share of the proxy's p99 (p99 added, bench/proxy.py's
+    rtts, 7 rounds: recorder child at normal priority +0.65 ms, SCHED_IDLE +0.40, the proxy with no tap +0.27;
+    nice 10 or 19 no better than normal). It still gets every idle cycle, so it keeps up unless both cores are
     saturated by other work; then forwarding wins, the recorder's queue holds minutes of traffic and its gap
     records say what did not fit. Irreversible for an unprivileged process (hence only in children).
     `RAPIDPLAN_CHILD_PRIORITY=normal` leaves the priority alone; macOS gets nice 19, Windows normal priority."""
