@@ -50,6 +50,7 @@ class RecordQueue:
 
     @property
     def below_half(self) -> bool:
+        """Under half of both bounds: a writer that was behind has caught up."""
         return len(self.items) < self._size // 2 and (self._submitted_bytes - self._consumed_bytes) < self.nbytes // 2
 
     def backlog(self) -> tuple[int, int]:

@@ -166,8 +166,11 @@ class QueueSide:
         try:
             q = self._queue
             q.submit(record)
-            if q.losing is not self._behind and (not self._behind or q.below_half):
-                self._say_behind(not self._behind)
+            if self._behind:
+                if not q.losing and q.below_half:
+                    self._say_behind(False)
+            elif q.losing:
+                self._say_behind(True)
         except Exception as e:  # a recorder bug must never reach the forwarding path
             self._fail(f"recorder: {e!r}")
 

@@ -42,8 +42,8 @@ from analyzer.capture import codec
 from analyzer.capture.format import CaptureError
 from analyzer.capture.queue import RecordQueue
 from analyzer.capture.writer import CaptureWriter, QueueSide, Recording, WriterStats
-from analyzer.protocol.framer import Line, Terminator
-from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
+from analyzer.protocol.framer import Terminator, new_line
+from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, new_line_record
 
 PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep normal priority (below_forwarding)
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
@@ -141,9 +141,10 @@ def unpack(message: bytes) -> list[object]:
             continue
         _, conn, t, index, offset, flags, n = _LINE.unpack_from(message, pos)
         pos += line_size
-        line = Line(index, message[pos:pos + n], _TERMINATORS[flags & 15], bool(flags & 16), bool(flags & 32), offset)
+        line = new_line(index, message[pos:pos + n], _TERMINATORS[flags & 15], bool(flags & 16), bool(flags & 32),
+                        offset)
         pos += n
-        out.append(LineRecord(conn, Direction.CLIENT if tag == 1 else Direction.CONTROLLER, t, line))
+        out.append(new_line_record(conn, Direction.CLIENT if tag == 1 else Direction.CONTROLLER, t, line))
     return out
 
 

@@ -63,7 +63,7 @@ def stamp_lines(connection: int, direction: Direction, time_ns: int, lines: list
     for line in lines:
         if line.complete:
             whole += 1
-        out.append(tuple.__new__(LineRecord, (connection, direction, time_ns, line)))
+        out.append(new_line_record(connection, direction, time_ns, line))
     return out, whole
 
 
