@@ -35,6 +35,7 @@ from analyzer.checks.finding import Finding
 from analyzer.checks.script import END_WAIT_S, T0, UPSTREAM, Script
 from analyzer.protocol.framer import LineFramer
 from analyzer.protocol.records import (
+    ChunkRecord,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -48,10 +49,21 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from analyzer.protocol.records import Record
+    from analyzer.proxy.tap import Tap
     from analyzer.replay.client import LineClient
     from analyzer.sim.state import Close, Outgoing
 
 # --------------------------------------------------------------------------------------------------- checker
+
+
+def feed_tap(tap: Tap, records: Iterable[Record]) -> None:
+    """A conversation as the proxy hands it to a tap: each line as the chunk that carried it, events as they are
+    (the tap's `ChunkFramer` ends a connection's lines at its close)."""
+    for rec in records:
+        if type(rec) is LineRecord:
+            tap.chunk(ChunkRecord(rec.connection, rec.direction, rec.time_ns, rec.line.wire))
+        else:
+            tap.connection(rec)  # type: ignore[arg-type]
 
 
 def run_checker(spec: ApiSpec, conversation: Script | Iterable[Record], config: CheckConfig | None = None

@@ -1,11 +1,23 @@
 from __future__ import annotations
 
+import itertools
 import random
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from analyzer.capture.queue import RecordQueue
 from analyzer.protocol.framer import Line, LineFramer, Terminator
+from analyzer.protocol.records import (
+    ChunkFramer,
+    ChunkRecord,
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    GapRecord,
+    LineRecord,
+)
 
 
 def frame(stream: bytes, cuts: list[int], **kw: int) -> list[Line]:
@@ -73,3 +85,79 @@ def test_random_garbage_round_trips() -> None:
     stream = bytes(rng.choice(b"ab\r\n\x00\xff{}") for _ in range(100_000))
     cuts = [rng.randrange(len(stream)) for _ in range(500)]
     assert b"".join(x.wire for x in frame(stream, cuts)) == stream
+
+
+# ------------------------------------------------------------------------------------- chunks (the proxy's taps)
+
+def _chunks(stream: bytes, rng: random.Random, largest: int = 60) -> list[bytes]:
+    out, pos = [], 0
+    while pos < len(stream):
+        n = rng.randint(1, largest)
+        out.append(stream[pos:pos + n])
+        pos += n
+    return out
+
+
+def test_chunk_framer_frames_as_the_proxy_did_each_line_at_the_time_of_the_chunk_that_ended_it() -> None:
+    rng = random.Random(3)
+    streams = {d: b"".join(b"{topic: GetMode, id: %d}%s" % (i, rng.choice([b"\r\n", b"\n", b"\r"]))
+                           for i in range(200)) + b"tail" for d in Direction}
+    framer, out = ChunkFramer(), []
+    t = 0
+    pieces = {d: _chunks(s, rng) for d, s in streams.items()}
+    while any(pieces.values()):
+        d = rng.choice([d for d in Direction if pieces[d]])
+        t += 1
+        out += framer.feed(ChunkRecord(1, d, t, pieces[d].pop(0)))
+    for d in Direction:
+        out += framer.feed(ChunkRecord(1, d, t + 1, b""))  # each direction's end: its tail is a last line
+    for d, s in streams.items():
+        lines = [r for r in out if isinstance(r, LineRecord) and r.direction is d]
+        assert [r.line for r in lines] == frame(s, [])
+        assert [r.line.index for r in lines] == list(range(1, len(lines) + 1))
+        assert all(a.time_ns <= b.time_ns for a, b in itertools.pairwise(lines))
+    ev = ConnectionEvent(1, t + 2, ConnectionEventKind.CLOSE, "c", "u", ClosedBy.CLIENT, "eof")
+    assert framer.feed(ev) == [ev]
+
+
+def test_a_close_ends_the_lines_of_its_connection_whose_end_was_not_seen() -> None:
+    framer = ChunkFramer()
+    assert framer.feed(ChunkRecord(2, Direction.CLIENT, 5, b"{topic: GetMode")) == []
+    ev = ConnectionEvent(2, 9, ConnectionEventKind.CLOSE, "c", "u", ClosedBy.CLIENT, "reset")
+    last, close = framer.feed(ev)
+    assert isinstance(last, LineRecord) and last.line.data == b"{topic: GetMode" and last.time_ns == 9
+    assert close is ev
+
+
+def _consume(q: RecordQueue, framer: ChunkFramer, out: list[object]) -> None:
+    while q.items:
+        item = q.items.popleft()
+        q.consumed(item)
+        out.extend(framer.feed(item))
+
+
+def test_a_full_queue_cuts_at_line_ends_so_every_framed_line_was_sent_with_its_wire_index() -> None:
+    """The consumer falls behind at random: what it frames of the queue holds only whole lines that were sent,
+    each with its index on the wire, and the gap records count every other line and byte."""
+    for seed in range(40):
+        rng = random.Random(seed)
+        sent = [b"{topic: GetMode, id: %d, data: {pad: %s}}" % (i, b"x" * rng.randint(0, 80)) for i in range(400)]
+        wire = b"".join(s + b"\r\n" for s in sent)
+        q = RecordQueue(rng.randint(2, 8), 10**9)
+        framer, out = ChunkFramer(), []
+        for i, data in enumerate(_chunks(wire, rng, 70)):
+            q.submit(ChunkRecord(1, Direction.CLIENT, i, data))
+            if rng.random() < 0.1:
+                _consume(q, framer, out)
+        q.submit(ChunkRecord(1, Direction.CLIENT, 10**6, b""))
+        q.flush_lost(bounded=False, final=True)
+        _consume(q, framer, out)
+        lines = [r for r in out if isinstance(r, LineRecord)]
+        gaps = [r for r in out if isinstance(r, GapRecord)]
+        assert gaps, seed  # the queue did overflow
+        for r in lines:
+            assert r.line.data == sent[r.line.index - 1] and r.line.terminator is Terminator.CRLF, (seed, r)
+        assert len({r.line.index for r in lines}) == len(lines)
+        assert len(lines) + sum(g.lines_lost for g in gaps) == len(sent), seed
+        assert sum(len(r.line.wire) for r in lines) + sum(g.bytes_lost for g in gaps) == len(wire), seed
+        assert q.lines_lost == sum(g.lines_lost for g in gaps)

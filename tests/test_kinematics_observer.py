@@ -12,9 +12,15 @@ from analyzer.capture.reader import ReadReport, read_records
 from analyzer.capture.writer import CaptureWriter, metadata_for
 from analyzer.cell import demo_cell_path, load_cell
 from analyzer.checks.run import check_capture
-from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.loader import load_spec
-from analyzer.protocol.records import ClosedBy, ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.protocol.records import (
+    ChunkRecord,
+    ClosedBy,
+    ConnectionEvent,
+    ConnectionEventKind,
+    Direction,
+    LineRecord,
+)
 from analyzer.proxy.server import Proxy
 from analyzer.replay.client import LineClient
 from analyzer.sim.server import start_sim
@@ -83,23 +89,24 @@ def test_record_has_the_observe_joints_option():
     assert "--observe-joints" in p.stdout
 
 
-def _rec(conn: int, d: Direction, index: int, text: str, t: int = 0) -> LineRecord:
-    return LineRecord(conn, d, t, Line(index, text.encode(), Terminator.CRLF))
+def _rec(conn: int, d: Direction, text: str, t: int = 0) -> ChunkRecord:
+    """A line as the proxy hands it to its taps: the chunk that carried it."""
+    return ChunkRecord(conn, d, t, text.encode() + b"\r\n")
 
 
 def test_observer_sees_a_move_whatever_the_topic_case_and_pairs_it_like_the_checker():
     spec = load_spec()
     obs = JointPoller(("127.0.0.1", 9), 10.0, lambda r: None, lambda: 99, spec)
     obs.connection(ConnectionEvent(1, 0, ConnectionEventKind.OPEN, "127.0.0.1:5000", "u"))
-    obs.line(_rec(1, Direction.CLIENT, 1, "{topic: GetMode, id: 1}"))
-    obs.line(_rec(1, Direction.CLIENT, 2, "{topic: move, id: 2, data: {robot_name: robot1, target: home}}"))
+    obs.chunk(_rec(1, Direction.CLIENT, "{topic: GetMode, id: 1}"))
+    obs.chunk(_rec(1, Direction.CLIENT, "{topic: move, id: 2, data: {robot_name: robot1, target: home}}"))
     # GetMode went unanswered: the Move's Response is still the Move's (the checker resynchronises by topic)
-    obs.line(_rec(1, Direction.CONTROLLER, 1, "{topic: Move, type: Response, id: 2, data: {seq: 7}}"))
+    obs.chunk(_rec(1, Direction.CONTROLLER, "{topic: Move, type: Response, id: 2, data: {seq: 7}}"))
     assert obs._robots() == ["robot1"]
-    obs.line(_rec(1, Direction.CONTROLLER, 2, "{topic: Move, type: DelayedResponse, id: 2, data: {seq: 7}}"))
+    obs.chunk(_rec(1, Direction.CONTROLLER, "{topic: Move, type: DelayedResponse, id: 2, data: {seq: 7}}"))
     assert obs._robots() == []
-    obs.line(_rec(1, Direction.CLIENT, 3, "{topic: COMBINEDMOVE, id: 3, data: {robot_name: robot2, target: x}}"))
-    obs.line(_rec(1, Direction.CONTROLLER, 3, "{topic: CombinedMove, type: Response, id: 3, data: {seq: 8}}"))
+    obs.chunk(_rec(1, Direction.CLIENT, "{topic: COMBINEDMOVE, id: 3, data: {robot_name: robot2, target: x}}"))
+    obs.chunk(_rec(1, Direction.CONTROLLER, "{topic: CombinedMove, type: Response, id: 3, data: {seq: 8}}"))
     assert obs._robots() == ["robot2"]
     obs.connection(ConnectionEvent(1, 1, ConnectionEventKind.CLOSE, "127.0.0.1:5000", "u", ClosedBy.CLIENT, "eof"))
     assert obs._robots() == []  # the close settles the seq: no poll for a move nobody will finish

@@ -13,12 +13,13 @@ from typing import Any
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig, Thresholds
 from analyzer.protocol.loader import load_spec
-from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord
+from analyzer.protocol.records import ChunkFramer, ChunkRecord, ConnectionEvent, Direction, LineRecord
 from analyzer.proxy.server import Proxy
 from analyzer.proxy.tap import NoteLevel, ProxyInfo, Tap
 from analyzer.sim.server import start_sim
 from analyzer.taps import build_taps
 from analyzer.taps.livecheck import LiveChecker
+from tests.harness import feed_tap
 
 SPEC = load_spec()
 
@@ -32,14 +33,17 @@ class Notes:
 
 
 class Wire(Tap):
+    """The lines of what the taps get, framed as the recorder frames them."""
+
     def __init__(self) -> None:
         self.lines: list[LineRecord] = []
+        self.framer = ChunkFramer()
 
-    def line(self, record: LineRecord) -> None:
-        self.lines.append(record)
+    def chunk(self, record: ChunkRecord) -> None:
+        self.lines.extend(r for r in self.framer.chunk(record) if type(r) is LineRecord)
 
     def connection(self, event: ConnectionEvent) -> None:
-        pass
+        self.lines.extend(r for r in self.framer.feed(event) if type(r) is LineRecord)
 
     def bytes(self, direction: Direction) -> bytes:
         return b"".join(r.line.wire for r in self.lines if r.direction is direction)
@@ -84,11 +88,7 @@ def test_timer_reports_a_missing_response_while_the_wire_is_quiet() -> None:
     from analyzer.checks.script import Script
 
     s = Script().open(1).client(1, "{topic: GetMode, id: 1}")
-    for rec in s.records:
-        if isinstance(rec, LineRecord):
-            live.line(rec)
-        else:
-            live.connection(rec)  # type: ignore[arg-type]
+    feed_tap(live, s.records)
     live.clock = lambda: s.t + 1_000_000_000
     live._report(live.checker.tick(live.clock()))
     notes = [t for t, _ in live.console.notes]  # type: ignore[attr-defined]
@@ -143,8 +143,7 @@ def test_overflow_is_counted_and_said_once() -> None:
         s.client(1, f"{{topic: GetMode, id: {i}}}")
         s.controller(1, f"{{topic: GetMode, type: Response, id: {i}, data: {{mode: CONFIG}}}}")
     s.close(1)
-    for rec in s.records:
-        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    feed_tap(live, s.records)
     live.done()
     texts = [t for t, _ in notes.notes]
     assert live.skipped > 0
@@ -222,8 +221,7 @@ def test_a_checker_that_cannot_start_is_said_once_and_the_run_goes_on() -> None:
     from analyzer.checks.script import Script
 
     s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1)
-    for rec in s.records:
-        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    feed_tap(live, s.records)
     live.done(timeout=10)
     texts = [t for t, _ in notes.notes]
     assert sum("LIVE CHECK FAILED to start" in t for t in texts) == 1, texts
@@ -243,8 +241,7 @@ def test_a_stuck_checker_process_is_killed_at_stop() -> None:
     from analyzer.checks.script import Script
 
     s = Script().open(1).client(1, "{topic: GetMode, id: 1}").close(1)
-    for rec in s.records:
-        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    feed_tap(live, s.records)
     time.sleep(0.5)
     t0 = time.monotonic()
     live.done(timeout=2.0)
@@ -266,9 +263,8 @@ def test_queue_is_bounded_in_bytes_too() -> None:
     for i in range(40):
         s.client(1, "{topic: UserLog, data: {message: " + "x" * 60_000 + f"}}}} # {i}")
     s.close(1)
-    for rec in s.records:
-        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
-    assert live._submitted_bytes - live._consumed_bytes <= 200_000
+    feed_tap(live, s.records)
+    assert live._records.backlog()[1] <= 200_000
     assert live.skipped > 0
     live.done()
 
@@ -323,7 +319,8 @@ def test_lag_with_lines_skipped_both_ways_is_never_an_error() -> None:
     async def run() -> list[tuple[str, NoteLevel]]:
         sim = await start_sim(speedup=50.0)
         notes = Notes()
-        live = LiveChecker(notes, SPEC, queue_size=300, checker_class=_LaggingChecker)
+        # the proxy hands over chunks (up to 64 KiB of lines each): the byte budget is what overflows
+        live = LiveChecker(notes, SPEC, queue_size=300, queue_bytes=100_000, checker_class=_LaggingChecker)
         proxy = Proxy(("127.0.0.1", 0), (sim.host, sim.port), build_taps(None, notes, live))  # type: ignore[arg-type]
         await proxy.start()
         r, w = await asyncio.open_connection("127.0.0.1", proxy.port)
@@ -361,8 +358,7 @@ def test_lines_skipped_just_before_a_close_are_a_gap_before_the_close() -> None:
     for i in range(20):
         s.controller(1, f"{{topic: GetMode, type: Response, id: {i}, data: {{mode: CONFIG}}}}")
     s.close(1, after=5.0)  # requests older than the slow-response grace when the client closes
-    for rec in s.records:
-        (live.line if isinstance(rec, LineRecord) else live.connection)(rec)  # type: ignore[operator]
+    feed_tap(live, s.records)
     live.done(timeout=20)
     texts = [t for t, _ in notes.notes]
     assert live.skipped > 0

@@ -14,6 +14,8 @@ from typing import Any
 import pytest
 
 from analyzer.protocol.records import (
+    ChunkFramer,
+    ChunkRecord,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
@@ -29,16 +31,22 @@ Handler = Callable[[asyncio.StreamReader, asyncio.StreamWriter], Awaitable[None]
 
 
 class ListTap(Tap):
+    """What the taps get, and the lines the recorder frames of it (the same `ChunkFramer`)."""
+
     def __init__(self) -> None:
+        self.chunks: list[ChunkRecord] = []
         self.lines: list[LineRecord] = []
         self.events: list[ConnectionEvent] = []
         self.finished = False
+        self.framer = ChunkFramer()
 
-    def line(self, record: LineRecord) -> None:
-        self.lines.append(record)
+    def chunk(self, record: ChunkRecord) -> None:
+        self.chunks.append(record)
+        self.lines.extend(r for r in self.framer.chunk(record) if type(r) is LineRecord)
 
     def connection(self, event: ConnectionEvent) -> None:
         self.events.append(event)
+        self.lines.extend(r for r in self.framer.feed(event) if type(r) is LineRecord)
 
     def done(self) -> None:
         self.finished = True
@@ -306,7 +314,8 @@ def test_hundred_concurrent_connections() -> None:
 
         await asyncio.gather(*(client(i) for i in range(100)))
         await wait_for(lambda: sum(e.kind is ConnectionEventKind.CLOSE for e in tap.events) == 100)
-        assert proxy.stats.lines_client == 2000 and proxy.stats.lines_controller == 2000
+        assert sum(r.direction is Direction.CLIENT for r in tap.lines) == 2000
+        assert sum(r.direction is Direction.CONTROLLER for r in tap.lines) == 2000
         assert len({e.connection for e in tap.events}) == 100
 
     run_async(with_proxy(echo, body, max_connections=100), timeout=20)

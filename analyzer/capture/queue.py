@@ -1,34 +1,76 @@
-"""The recorder's queue between the event loop and whatever writes the capture (a thread or a process)."""
+"""The bounded queue between the proxy's event loop and a consumer on another thread (the recorder's writer or
+sender, the live checker's sender), and what it does when the consumer falls behind.
+
+Why it cuts at line ends: the proxy queues the bytes it read (`ChunkRecord`s), and the consumer frames them into
+lines. A chunk that does not fit is dropped, and the bytes after it would join the half line before it into a
+line nobody sent, which the checker would call malformed. So a direction whose dropped bytes end inside a line
+also drops what follows up to that line's end, and the gap record (after which the consumer's `ChunkFramer` drops
+the line in progress and numbers the next line after the lost ones) counts the line ends lost: every line the
+consumer frames is a line that was sent, with its index on the wire.
+"""
 
 from __future__ import annotations
 
 from collections import deque
 from typing import Any
 
-from analyzer.protocol.records import Direction, GapRecord, LineRecord, Record
+from analyzer.protocol.records import (
+    ChunkRecord,
+    Direction,
+    GapRecord,
+    LineRecord,
+    TapRecord,
+    new_chunk,
+)
+
+_Key = tuple[int, Direction | None]
+
+
+def _size(record: object) -> int:
+    """What a record counts against the byte budget: its bytes and about what Python holds around them."""
+    if type(record) is ChunkRecord:
+        return len(record.data) + 64  # type: ignore[attr-defined]
+    if type(record) is LineRecord:
+        return len(record.line.data) + 64  # type: ignore[attr-defined]
+    return 128
 
 
 class RecordQueue:
-    """The recorder's queue between the event loop and whatever writes: a deque bounded by a record count and a
-    byte budget. `submit` (one producer thread) never blocks: a record that does not fit is counted per
-    (connection, direction), and the next `submit` that finds room first enqueues a `GapRecord` with the totals,
-    so a capture never silently lacks data. The consumer pops `items` and calls `consumed` for each record."""
+    """A deque bounded by a record count and a byte budget. `submit` (one producer thread) never blocks: a record
+    that does not fit is counted per (connection, direction), and the next `submit` that finds room first
+    enqueues a `GapRecord` with the totals (`reason`), so what is consumed never silently lacks data (see the
+    module docstring for chunks cut inside a line). A direction's end (an empty chunk) is always queued, after its
+    gap. The consumer pops `items` and calls `consumed` for each record."""
 
-    __slots__ = ("_consumed_bytes", "_lost", "_size", "_submitted_bytes", "closing", "items", "nbytes")
+    __slots__ = ("_consumed_bytes", "_cut", "_lost", "_size", "_submitted_bytes", "closing", "items", "lines_lost",
+                 "nbytes", "reason")
 
-    def __init__(self, size: int, nbytes: int) -> None:
+    def __init__(self, size: int, nbytes: int, reason: str = "recorder queue full") -> None:
         self.items: deque[Any] = deque()
         self._size = size
         self.nbytes = nbytes
+        self.reason = reason
         self._submitted_bytes = 0  # written only by the producer
         self._consumed_bytes = 0  # written only by the consumer
-        self._lost: dict[tuple[int, Direction | None], list[int]] = {}  # key -> [lines, bytes, first time, events]
+        self._lost: dict[_Key, list[int]] = {}  # key -> [line ends, bytes, first time, events]
+        self._cut: set[_Key] = set()  # directions whose dropped bytes end inside a line
+        self.lines_lost = 0  # in the gap records queued so far
         self.closing = False
 
-    def submit(self, record: Record) -> None:
+    def submit(self, record: TapRecord) -> None:
+        if type(record) is ChunkRecord and not record.data:
+            self._end(record)
+            return
         if self._lost and not self.closing:
+            if self._cut and type(record) is ChunkRecord:
+                key: _Key = (record.connection, record.direction)
+                if key in self._cut:
+                    rest = self._resync(key, record)
+                    if rest is None:
+                        return
+                    record = rest
             self.flush_lost()
-        size = len(record.line.data) + 64 if type(record) is LineRecord else 128
+        size = _size(record)
         if len(self.items) >= self._size or self._submitted_bytes - self._consumed_bytes + size > self.nbytes \
                 or self.closing:
             self._count_lost(record)
@@ -36,12 +78,18 @@ class RecordQueue:
         self._submitted_bytes += size
         self.items.append(record)
 
+    def keep(self, record: TapRecord) -> None:
+        """Enqueue a record outside the bounds (rare ones whose loss would mislead the consumer more than their
+        size costs), counted in the byte budget like any other."""
+        self._submitted_bytes += _size(record)
+        self.items.append(record)
+
     def put(self, item: object) -> None:
-        """Enqueue a marker outside the bounds (an attachment, the end)."""
+        """Enqueue a marker outside the bounds and the budget (an attachment, the end)."""
         self.items.append(item)
 
     def consumed(self, record: object) -> None:
-        self._consumed_bytes += len(record.line.data) + 64 if type(record) is LineRecord else 128  # type: ignore[attr-defined]
+        self._consumed_bytes += _size(record)
 
     @property
     def losing(self) -> bool:
@@ -50,7 +98,7 @@ class RecordQueue:
 
     @property
     def below_half(self) -> bool:
-        """Under half of both bounds: a writer that was behind has caught up."""
+        """Under half of both bounds: a consumer that was behind has caught up."""
         return len(self.items) < self._size // 2 and (self._submitted_bytes - self._consumed_bytes) < self.nbytes // 2
 
     def backlog(self) -> tuple[int, int]:
@@ -60,34 +108,78 @@ class RecordQueue:
     def progress(self) -> int:
         return self._consumed_bytes
 
-    def _count_lost(self, record: Record) -> None:
-        if isinstance(record, LineRecord):
-            key: tuple[int, Direction | None] = (record.connection, record.direction)
+    def _end(self, end: ChunkRecord) -> None:
+        if self.closing:
+            return
+        key: _Key = (end.connection, end.direction)
+        if key in self._lost:
+            if key in self._cut:  # the cut line never ended
+                self._cut.discard(key)
+                self._lost[key][0] += 1
+            self._queue_gap(key)
+        self.keep(end)
+
+    def _resync(self, key: _Key, chunk: ChunkRecord) -> ChunkRecord | None:
+        """The bytes after a drop that ended inside a line: that line's rest is lost too, up to its end."""
+        entry = self._lost[key]
+        data = chunk.data
+        end = data.find(b"\n")
+        if end < 0:
+            entry[1] += len(data)
+            return None
+        self._cut.discard(key)
+        entry[0] += 1
+        entry[1] += end + 1
+        rest = data[end + 1:]
+        return new_chunk(chunk.connection, chunk.direction, chunk.time_ns, rest) if rest else None
+
+    def _count_lost(self, record: TapRecord) -> None:
+        events = 0
+        if type(record) is ChunkRecord:
+            key: _Key = (record.connection, record.direction)
+            data = record.data
+            lines, nbytes = data.count(b"\n"), len(data)
+            if data.endswith(b"\n"):
+                self._cut.discard(key)
+            else:
+                self._cut.add(key)
+        elif type(record) is LineRecord:
+            key = (record.connection, record.direction)
             lines, nbytes = 1, len(record.line.data) + len(record.line.terminator.value)
-        elif isinstance(record, GapRecord):
+        elif type(record) is GapRecord:
             key = (record.connection, record.direction)
             lines, nbytes = record.lines_lost, record.bytes_lost
         else:
             key = (record.connection, None)
-            lines, nbytes = 0, 0
+            lines, nbytes, events = 0, 0, 1
         entry = self._lost.get(key)
         if entry is None:
-            self._lost[key] = [lines, nbytes, record.time_ns, 0 if lines or nbytes else 1]
+            self._lost[key] = [lines, nbytes, record.time_ns, events]
         else:
             entry[0] += lines
             entry[1] += nbytes
-            if not (lines or nbytes):
-                entry[3] += 1
+            entry[3] += events
 
-    def flush_lost(self, force: bool = False) -> None:
+    def flush_lost(self, bounded: bool = True, final: bool = False) -> None:
+        """Queue the gap records of what was dropped: while there is room (`bounded`), and not yet for a direction
+        cut inside a line, whose gap follows the rest of that line, unless `final` (the end: the line is lost)."""
         for key in list(self._lost):
-            if not force and (
+            if key in self._cut:
+                if not final:
+                    continue
+                self._cut.discard(key)
+                self._lost[key][0] += 1
+            if bounded and (
                 len(self.items) >= self._size or self._submitted_bytes - self._consumed_bytes + 128 > self.nbytes
             ):
                 return
-            lines, nbytes, first, events = self._lost.pop(key)
-            reason = "recorder queue full"
-            if events:
-                reason += f"; {events} connection events lost"
-            self._submitted_bytes += 128
-            self.items.append(GapRecord(key[0], key[1], first, lines, nbytes, reason))
+            self._queue_gap(key)
+
+    def _queue_gap(self, key: _Key) -> None:
+        lines, nbytes, first, events = self._lost.pop(key)
+        reason = self.reason
+        if events:
+            reason += f"; {events} connection events lost"
+        self.lines_lost += lines
+        self._submitted_bytes += 128
+        self.items.append(GapRecord(key[0], key[1], first, lines, nbytes, reason))

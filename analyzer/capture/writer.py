@@ -60,7 +60,15 @@ from analyzer.capture.format import (
     schema_bytes,
 )
 from analyzer.capture.queue import RecordQueue
-from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord, Record
+from analyzer.protocol.records import (
+    ChunkFramer,
+    ConnectionEvent,
+    Direction,
+    GapRecord,
+    LineRecord,
+    Record,
+    TapRecord,
+)
 
 MIN_FREE_BYTES = 16 * 1024 * 1024
 RESERVE_BYTES = 64 * 1024 * 1024  # record's --disk-reserve default
@@ -132,7 +140,7 @@ class Recording(Protocol):
     @property
     def error(self) -> str | None: ...
 
-    def submit(self, record: Record) -> None: ...
+    def submit(self, record: TapRecord) -> None: ...
 
     def backlog(self) -> tuple[int, int]: ...
 
@@ -161,8 +169,9 @@ class QueueSide:
         """The first write failure, if any (forwarding goes on; the capture is incomplete from then on)."""
         return self._error
 
-    def submit(self, record: Record) -> None:
-        """Queue a record for writing. Never blocks, never raises; call from one thread only."""
+    def submit(self, record: TapRecord) -> None:
+        """Queue a record for writing (the proxy's chunks are framed into lines by the writer). Never blocks, never
+        raises; call from one thread only."""
         try:
             q = self._queue
             q.submit(record)
@@ -245,6 +254,7 @@ class CaptureWriter(QueueSide):
 
         self._queue = RecordQueue(queue_size, queue_bytes)
         self._q = self._queue.items
+        self._framer = ChunkFramer()  # the writer thread's: the proxy queues chunks, the capture holds lines
         self._error: str | None = None
         self.stats = WriterStats()
         self.paths: list[Path] = []
@@ -292,7 +302,7 @@ class CaptureWriter(QueueSide):
         in all (None: no limit), or at `abandon()`."""
         if self._queue.closing:
             return
-        self._queue.flush_lost(force=True)
+        self._queue.flush_lost(bounded=False, final=True)
         self._queue.closing = True
         self._queue.put(None)
         start = last_change = time.monotonic()
@@ -438,7 +448,7 @@ class CaptureWriter(QueueSide):
                 self._file.close()
             self._file = None
 
-    def _write(self, record: Record | _AttachmentMark) -> None:
+    def _write(self, record: TapRecord | _AttachmentMark) -> None:
         if type(record) is _AttachmentMark:  # not counted in the queue's byte budget: submit() never saw it
             if self._mcap is not None:
                 try:
@@ -446,8 +456,15 @@ class CaptureWriter(QueueSide):
                 except Exception as e:
                     self._write_failed(e)
             return
-        stats = self.stats
         self._queue.consumed(record)
+        if type(record) is LineRecord:  # already framed (the pcap importer's, a test's): the common case there
+            self._write_one(record)
+            return
+        for framed in self._framer.feed(record):  # type: ignore[arg-type]
+            self._write_one(framed)
+
+    def _write_one(self, record: Record) -> None:
+        stats = self.stats
         w = self._mcap
         if w is None:  # after a write failure: count what is not recorded
             if type(record) is LineRecord:

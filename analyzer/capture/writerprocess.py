@@ -3,13 +3,14 @@
 Why: in the proxy's process the writer thread spends tens of microseconds of CPU per line holding the GIL
 (JSON for the line and its foxglove.Log twin, mcap's message records, chunk building), and a reply that arrives
 while it holds the GIL waits for the switch interval before the event loop can forward it: the proxy's latency
-tail. Here the proxy's process only packs each record into a few bytes (about a microsecond) and hands batches
-to a child process, which runs the one `CaptureWriter` (analyzer/capture/writer.py) with everything it does:
-MCAP, compression, rotation, the disk reserve, fsync at close.
+tail. Here the proxy's process only packs each chunk it read into a few bytes (about a microsecond) and hands
+batches to a child process, which runs the one `CaptureWriter` (analyzer/capture/writer.py) with everything it
+does: framing the chunks into lines, MCAP, compression, rotation, the disk reserve, fsync at close.
 
 How this works: `submit` (event loop) appends to the same bounded `RecordQueue` the in-process writer uses, so
 overflow becomes the same gap records. A sender thread wakes every `_SEND_SECONDS`, packs what is queued
-(lines as a struct header plus their bytes; the rare connection events, gaps and attachments pickled) and writes
+(chunks and lines as a struct header plus their bytes; the rare connection events and gaps as the capture's JSON)
+and writes
 it to the child with one `send_bytes`, which releases the GIL while it writes. The child submits to its
 `CaptureWriter` and stops reading while that writer's backlog is high, so a slow disk fills the pipe, then our
 queue, and the drop happens here, counted, once. A reader thread receives the child's messages: write errors
@@ -43,7 +44,14 @@ from analyzer.capture.format import CaptureError
 from analyzer.capture.queue import RecordQueue
 from analyzer.capture.writer import CaptureWriter, QueueSide, Recording, WriterStats
 from analyzer.protocol.framer import Terminator, new_line
-from analyzer.protocol.records import ConnectionEvent, Direction, LineRecord, new_line_record
+from analyzer.protocol.records import (
+    ChunkRecord,
+    ConnectionEvent,
+    Direction,
+    LineRecord,
+    new_chunk,
+    new_line_record,
+)
 
 PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep normal priority (below_forwarding)
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
@@ -57,7 +65,9 @@ _CHILD_BACKLOG_BYTES = 16 * 1024 * 1024
 # A line: tag 1 (client) or 2 (controller), connection, time_ns, index, offset, flags (terminator | oversize<<4 |
 # complete<<5), length; then the bytes. A connection event (tag 3) or gap (tag 4): time_ns, length, then the
 # capture's own JSON of it (codec). An attachment (tag 5): the lengths of name, media type and data, then them.
+# A chunk (what the proxy sends): tag 6 (client) or 7 (controller), connection, time_ns, length, then the bytes.
 _LINE = struct.Struct("<BIqQQBI")
+_CHUNK = struct.Struct("<BIqI")
 _OTHER = struct.Struct("<BqI")
 _ATTACHMENT = struct.Struct("<BIII")
 _TERMINATORS = list(Terminator)
@@ -94,14 +104,19 @@ class _Attachment:
 
 
 def pack(items: list[object]) -> bytes:
-    """Records (and attachments) as one message for the child."""
+    """Records, chunks (and attachments) as one message for the child."""
     out: list[bytes] = []
     append = out.append
     line_pack = _LINE.pack
     client = Direction.CLIENT
     terms = _TERMINATORS
+    chunk_pack = _CHUNK.pack
     for r in items:
-        if type(r) is LineRecord:
+        if type(r) is ChunkRecord:
+            data = r.data  # type: ignore[attr-defined]
+            append(chunk_pack(6 if r.direction is client else 7, r.connection, r.time_ns, len(data)))  # type: ignore[attr-defined]
+            append(data)
+        elif type(r) is LineRecord:
             ln = r.line  # type: ignore[attr-defined]
             data = ln.data
             append(line_pack(1 if r.direction is client else 2, r.connection, r.time_ns,  # type: ignore[attr-defined]
@@ -123,8 +138,16 @@ def unpack(message: bytes) -> list[object]:
     out: list[object] = []
     pos, end = 0, len(message)
     line_size = _LINE.size
+    chunk_size = _CHUNK.size
     while pos < end:
         tag = message[pos]
+        if tag == 6 or tag == 7:
+            _, conn, t, n = _CHUNK.unpack_from(message, pos)
+            pos += chunk_size
+            out.append(new_chunk(conn, Direction.CLIENT if tag == 6 else Direction.CONTROLLER, t,
+                                 message[pos:pos + n]))
+            pos += n
+            continue
         if tag == 3 or tag == 4:
             _, t, n = _OTHER.unpack_from(message, pos)
             pos += _OTHER.size
@@ -214,7 +237,7 @@ class WriterProcess(QueueSide):
         q = self._queue
         if q.closing:
             return
-        q.flush_lost(force=True)
+        q.flush_lost(bounded=False, final=True)
         q.closing = True
         q.put(None)
         start = last = time.monotonic()

@@ -22,8 +22,10 @@ rules checked, at its DelayedResponse (a move's path is known only then; nothing
 evidence). The forward kinematics run here, on the sender thread. A viewer that subscribes late gets the cell's
 geometry, the boxes and each robot's last configuration again at its subscription.
 
-Bounds: the deque holds at most `queue_size` records; beyond that lines are skipped and counted (said once in
-the console, and the total at stop); each client's backlog is the SDK's (`message_backlog_size`, oldest dropped).
+The proxy hands its taps chunks as read; the sender thread frames them into lines (`ChunkFramer`), so the
+forwarding process does not. Bounds: the queue (analyzer.capture.queue, the recorder's) holds at most
+`queue_size` records; beyond that chunks are skipped, cut at line ends, and the lines counted (said once in the
+console, a gap in the view, and the total at stop); each client's backlog is the SDK's (`message_backlog_size`, oldest dropped).
 Forwarding and recording never wait for any of this; a failure in the sender is said once and the tap goes quiet.
 """
 
@@ -41,8 +43,9 @@ import foxglove
 import numpy as np
 from foxglove.websocket import ServerListener
 
+from analyzer.capture.queue import RecordQueue
 from analyzer.foxglove.topics import Conversation, mode_message, timestamp
-from analyzer.protocol.records import ConnectionEvent, LineRecord
+from analyzer.protocol.records import ChunkFramer, ChunkRecord, ConnectionEvent
 from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 
 _SEND_SECONDS = 0.02
@@ -77,9 +80,10 @@ class FoxgloveLive(Tap):
         self.port = self.server.port
         self.host = host
         self.queue_size = queue_size
-        self.skipped = 0
         self.console: Console | None = None
-        self._q: deque[Any] = deque()
+        self._records = RecordQueue(queue_size, 64 * 1024 * 1024, "the Foxglove view was behind")
+        self._q: deque[Any] = self._records.items
+        self._framer = ChunkFramer()  # the sender thread's
         self._stop = threading.Event()
         self._off = False
         self._said_behind = False
@@ -97,17 +101,19 @@ class FoxgloveLive(Tap):
 
     # ------------------------------------------------------------------------------------------ hooks (loop)
 
-    def line(self, record: LineRecord) -> None:
-        if self._off:
-            return
-        if len(self._q) >= self.queue_size:
-            self.skipped += 1
-            return
-        self._q.append(record)
+    @property
+    def skipped(self) -> int:
+        """Lines not sent live (in the gap records queued so far)."""
+        return self._records.lines_lost
+
+    def chunk(self, record: ChunkRecord) -> None:
+        if not self._off:
+            self._records.submit(record)
 
     def connection(self, event: ConnectionEvent) -> None:
         if not self._off:
-            self._q.append(event)  # rare; kept so a viewer sees every connection open and close
+            self._records.flush_lost(bounded=False)  # the gaps before the event
+            self._records.keep(event)  # rare; kept so a viewer sees every connection open and close
 
     def running(self, info: ProxyInfo) -> None:
         self._note(f"foxglove: serving {self.url} (Foxglove: Open connection -> Foxglove WebSocket)",
@@ -115,6 +121,7 @@ class FoxgloveLive(Tap):
 
     def done(self) -> None:
         """The proxy stopped: deliver what is queued (briefly), then stop the server."""
+        self._records.flush_lost(bounded=False, final=True)
         self._stop.set()
         self._thread.join(2.0)
         with contextlib.suppress(Exception):
@@ -177,7 +184,7 @@ class FoxgloveLive(Tap):
                     if n % _SLICE == 0:
                         time.sleep(0)  # let the event loop have the GIL
                 self._again()  # also under steady traffic, when the queue is never found empty
-                if self.skipped and not self._said_behind:
+                if (self.skipped or self._records.losing) and not self._said_behind:
                     self._said_behind = True
                     self._note("foxglove: the live view is behind the traffic; some lines were not sent (the "
                                "capture holds them all)", NoteLevel.WARNING)
@@ -220,7 +227,9 @@ class FoxgloveLive(Tap):
                 timestamp=timestamp(t), level=_LEVELS[level], message=text, name=f"{code} {rule}", file=where,
                 line=int(line) if line else 0), log_time=t)
             return
-        self.conv.record(item)
+        self._records.consumed(item)
+        for framed in self._framer.feed(item):
+            self.conv.record(framed)  # type: ignore[arg-type]  # lines, events, gaps
 
     def _again(self) -> None:
         """State panels show the last value they received: a viewer that subscribed after a change still gets it
@@ -313,10 +322,10 @@ class _Both(Tap):
             self.checker.running(info)
         self.live.running(info)
 
-    def line(self, record: LineRecord) -> None:
+    def chunk(self, record: ChunkRecord) -> None:
         if self.checker is not None:
-            self.checker.line(record)
-        self.live.line(record)
+            self.checker.chunk(record)
+        self.live.chunk(record)
 
     def connection(self, event: ConnectionEvent) -> None:
         if self.checker is not None:

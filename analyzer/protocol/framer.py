@@ -138,6 +138,17 @@ class LineFramer:
             self._emit(out, Terminator.NONE)
         return out
 
+    def skip(self, lines: int) -> int:
+        """`lines` line ends were lost from the stream here (a queue dropped bytes and cut at the next line end:
+        analyzer.capture.queue), so the line in progress lost its end: drop what is held of it and number the next
+        line as the one after them. Returns the bytes dropped."""
+        dropped = len(self._buf) + self._pending_cr
+        self._index += lines
+        self._buf.clear()
+        self._line_len = 0
+        self._pending_cr = False
+        return dropped
+
     def _emit(self, out: list[Line], terminator: Terminator) -> None:
         data = bytes(self._buf)
         total = self._line_len + len(data)

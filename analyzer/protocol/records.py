@@ -1,7 +1,12 @@
 """What a capture holds: lines and connection events of a proxied session, independent of MCAP.
 
-These are the values the proxy hands to its taps and the reader gives back; `analyzer.capture.format` maps them
-to MCAP channels. `time_ns` is wall-clock nanoseconds (`time.time_ns()`) stamped when the bytes were read.
+These are the values the reader gives back and the recorder writes; `analyzer.capture.format` maps them to MCAP
+channels. `time_ns` is wall-clock nanoseconds (`time.time_ns()`) stamped when the bytes were read.
+
+The proxy hands its taps the bytes as it read them (`ChunkRecord`), not lines: framing costs the forwarding
+process CPU, and on a small machine every microsecond of it shows in the forwarding tail (bench/proxy.py), so the
+recorder's and the live checker's processes frame them there, with `ChunkFramer`, into exactly the lines the
+proxy would have framed.
 """
 
 from __future__ import annotations
@@ -10,7 +15,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import NamedTuple
 
-from analyzer.protocol.framer import Line
+from analyzer.protocol.framer import Line, LineFramer
 
 
 class Direction(Enum):
@@ -54,19 +59,6 @@ def new_line_record(connection: int, direction: Direction, time_ns: int, line: L
     return tuple.__new__(LineRecord, (connection, direction, time_ns, line))
 
 
-def stamp_lines(connection: int, direction: Direction, time_ns: int, lines: list[Line]) -> tuple[list[LineRecord], int]:
-    """The lines a chunk completed, as records stamped with its arrival time, and how many of them are whole lines
-    (not pieces): the proxy's per-chunk work, here to be compiled. Every microsecond of CPU the forwarding process
-    spends shows in its p99 on a small machine (bench/proxy.py), not only the work done while a reply waits."""
-    out: list[LineRecord] = []
-    whole = 0
-    for line in lines:
-        if line.complete:
-            whole += 1
-        out.append(new_line_record(connection, direction, time_ns, line))
-    return out, whole
-
-
 @dataclass(frozen=True, slots=True)
 class ConnectionEvent:
     connection: int
@@ -91,3 +83,79 @@ class GapRecord:
 
 
 Record = LineRecord | ConnectionEvent | GapRecord
+
+
+class ChunkRecord(NamedTuple):
+    """The bytes of one read of one socket, as the proxy forwarded them, stamped with their arrival time. Empty
+    `data` ends the direction (EOF, reset or close): its unterminated rest becomes a last line. Never in a
+    capture: `ChunkFramer` turns chunks into its `LineRecord`s."""
+
+    connection: int
+    direction: Direction
+    time_ns: int
+    data: bytes
+
+
+def new_chunk(connection: int, direction: Direction, time_ns: int, data: bytes) -> ChunkRecord:
+    """`ChunkRecord(...)` in one C call (see `framer.new_line`)."""
+    return tuple.__new__(ChunkRecord, (connection, direction, time_ns, data))
+
+
+# What the proxy's taps receive, in arrival order: its chunks, connection events, and the queues' own gap records.
+TapRecord = ChunkRecord | LineRecord | ConnectionEvent | GapRecord
+
+
+class ChunkFramer:
+    """Chunks in, capture records out: one `LineFramer` per connection and direction, each line stamped with the
+    arrival time of the chunk that completed it (what the proxy did when it framed on its own loop). Every other
+    record passes through. A `GapRecord` of one direction (a queue dropped chunks: see analyzer.capture.queue,
+    which cuts at line ends) drops the line in progress, whose rest was lost, and adds its bytes to the gap's; the
+    framer's line numbers skip the lost lines, so every line keeps its index on the wire. A connection's
+    close (or refusal) ends what is still open of it, in case its end chunks were not seen."""
+
+    __slots__ = ("_framers",)
+
+    def __init__(self) -> None:
+        self._framers: dict[tuple[int, Direction], LineFramer] = {}
+
+    def feed(self, record: TapRecord) -> list[Record]:
+        if type(record) is ChunkRecord:
+            return self.chunk(record)
+        if type(record) is GapRecord:
+            return [self._gap(record)]
+        if type(record) is ConnectionEvent and record.kind is not ConnectionEventKind.OPEN \
+                and record.kind is not ConnectionEventKind.ERROR:
+            out: list[Record] = []
+            for key in [k for k in self._framers if k[0] == record.connection]:
+                out.extend(self._lines(key, self._framers.pop(key).close(), record.time_ns))
+            out.append(record)
+            return out
+        return [record]  # type: ignore[list-item]  # a LineRecord or an event
+
+    def chunk(self, chunk: ChunkRecord) -> list[Record]:
+        key = (chunk.connection, chunk.direction)
+        if not chunk.data:
+            framer = self._framers.pop(key, None)
+            return self._lines(key, framer.close(), chunk.time_ns) if framer is not None else []
+        framer = self._framers.get(key)
+        if framer is None:
+            framer = self._framers[key] = LineFramer()
+        lines = framer.feed(chunk.data)
+        return self._lines(key, lines, chunk.time_ns) if lines else []
+
+    def _lines(self, key: tuple[int, Direction], lines: list[Line], time_ns: int) -> list[Record]:
+        connection, direction = key
+        return [new_line_record(connection, direction, time_ns, line) for line in lines]
+
+    def _gap(self, gap: GapRecord) -> GapRecord:
+        if gap.direction is None:
+            return gap
+        key = (gap.connection, gap.direction)
+        framer = self._framers.get(key)
+        if framer is None:  # nothing of this direction came through before the gap: number its lines after it
+            framer = self._framers[key] = LineFramer()
+        dropped = framer.skip(gap.lines_lost)
+        if not dropped:
+            return gap
+        return GapRecord(gap.connection, gap.direction, gap.time_ns, gap.lines_lost, gap.bytes_lost + dropped,
+                         gap.reason)

@@ -1,9 +1,9 @@
 """The consoles of a `record` run: a rich Live view, or plain one-line-per-event output (--no-live).
 
-How this works: both are taps. They count lines per connection and direction as the proxy reports them and
+How this works: both are taps. They count line ends per connection and direction in the chunks the proxy reports and
 implement `Console.note()`, through which other taps (the live checker, later) and the recorder report findings
 and trouble. The live view redraws at most four times a second from those counters (rich's own refresh thread
-calls `_render`), so the per-line cost on the event loop is a few integer updates.
+calls `_render`), so the per-chunk cost on the event loop is a byte count and a few integer updates.
 
 Console output never blocks forwarding: every line of text a `record` run prints (events, notes, its own
 messages) goes through a `ConsoleOut`, a bounded queue that a thread of its own writes to the stream. A stream
@@ -22,7 +22,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from analyzer.protocol.records import ConnectionEvent, ConnectionEventKind, Direction, LineRecord
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent, ConnectionEventKind, Direction
 from analyzer.proxy.tap import NoteLevel, ProxyInfo, Tap
 
 
@@ -129,14 +129,17 @@ class _Counting(Tap):
     def running(self, info: ProxyInfo) -> None:
         self.info = info
 
-    def line(self, record: LineRecord) -> None:
-        if not record.line.complete:
+    def chunk(self, record: ChunkRecord) -> None:
+        # Line ends counted in the bytes as read (C speed, no framing in the forwarding process): the capture's
+        # own count of lines is the recorder's, in the summary at the end.
+        n = record.data.count(b"\n")
+        if not n:
             return
-        self.totals[record.direction] += 1
-        self._rate_n += 1
+        self.totals[record.direction] += n
+        self._rate_n += n
         view = self.conns.get(record.connection)
         if view is not None:
-            view.lines[record.direction] += 1
+            view.lines[record.direction] += n
 
     def set_mode(self, mode: str) -> None:
         """The controller's mode changed (called from the live checker's reader thread)."""
@@ -180,7 +183,7 @@ def describe(event: ConnectionEvent) -> str:
 class PlainLog(_Counting):
     """--no-live: one line per connection event and per note."""
 
-    line = Tap.line  # it shows no line counts: no call per forwarded line (the proxy skips base hooks)
+    chunk = Tap.chunk  # it shows no line counts: no call per forwarded chunk (the proxy skips base hooks)
 
     def __init__(self, out: TextIO | ConsoleOut | None = None) -> None:
         super().__init__()

@@ -2,19 +2,22 @@
 
 How this works: every accepted client gets a `_Pair` with two asyncio Protocols, one per socket. Bytes read on
 one side are written to the other side's transport at once, in the `data_received` callback (asyncio writes to
-the socket immediately when its buffer is empty, so nothing waits for a line end), and only then framed into
-lines for the taps. Nothing is ever altered, reordered, held or dropped.
+the socket immediately when its buffer is empty, so nothing waits for a line end), and only then queued for the
+taps as they were read (`ChunkRecord`s: the proxy does not frame lines; its taps' processes do, see
+analyzer.protocol.records). Nothing is ever altered, reordered, held or dropped.
 
 The taps hear of the bytes a little later, never the other way round: `data_received` forwards, stamps the
-chunk with its arrival time and queues it; the queue is framed and handed to the taps `OBSERVE_AFTER_S` after
-the first chunk in it, `OBSERVE_SLICE` chunks per turn of the loop (which polls the sockets in between). Work
-done at the moment of forwarding delays the reply that is about to come (and, on a small machine, the wake-up of
-the process we just wrote to): measured on 2 cores, taps called in `data_received` added a third to the proxy's
-median latency, taps called right after a reply as much, and taps called on a timer no more than this machine's
-noise around a bare forwarder's. When more than `OBSERVE_BACKLOG` chunks wait, a turn hands them all over (the
+chunk with its arrival time and queues it; the queue is handed to the taps `OBSERVE_AFTER_S` after the first
+chunk in it, `OBSERVE_SLICE` chunks per turn of the loop (which polls the sockets in between). Work done at the
+moment of forwarding delays the reply that is about to come (and, on a small machine, the wake-up of the process
+we just wrote to): measured on 2 cores, taps called in `data_received` added a third to the proxy's median
+latency, taps called right after a reply as much, and taps called on a timer no more than this machine's noise
+around a bare forwarder's. Framing lines on those turns still doubled the p99 added (docs/proxy.md); handing
+over the chunks as read does not show. When more than `OBSERVE_BACKLOG` chunks wait, a turn hands them all over (the
 taps must not fall behind the wire without bound; memory stays bounded by what arrives in one turn). Everything
-the taps get (lines, connection events, records of our own connections given to `observe`) goes through the one
-queue, so they see it in arrival order; `settled_ns` tells them how far that order is complete.
+the taps get (chunks, a direction's end, connection events, records of our own connections given to `observe`)
+goes through the one queue, so they see it in arrival order; `settled_ns` tells them how far that order is
+complete.
 
 Backpressure: each transport has a write-buffer high-water mark; asyncio calls `pause_writing()` on the
 destination's protocol when it is exceeded, and we pause *reading the source* until `resume_writing()`. A client
@@ -50,15 +53,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from analyzer.protocol.framer import Line, LineFramer
 from analyzer.protocol.records import (
+    ChunkRecord,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
     Direction,
-    LineRecord,
-    Record,
-    stamp_lines,
+    new_chunk,
 )
 from analyzer.proxy.addresses import IP_TRANSPARENT, Network, format_address, is_local_peer
 from analyzer.proxy.tap import ProxyInfo, Tap, hooks_of
@@ -102,8 +103,6 @@ class ProxyStats:
     errors: int = 0
     bytes_client: int = 0
     bytes_controller: int = 0
-    lines_client: int = 0
-    lines_controller: int = 0
     tap_errors: int = 0
     full: int = 0  # clients refused because max_connections were open (also counted in `rejected`)
     idle_closed: int = 0
@@ -112,7 +111,7 @@ class ProxyStats:
 class _Side(asyncio.Protocol):
     """One socket of a pair. `reads` is the direction of the bytes read from this socket."""
 
-    __slots__ = ("eof", "framer", "lost", "pair", "peer", "reads", "role", "transport")
+    __slots__ = ("ended", "eof", "lost", "pair", "peer", "reads", "role", "transport")
 
     def __init__(self, pair: _Pair, reads: Direction) -> None:
         self.pair = pair
@@ -120,7 +119,7 @@ class _Side(asyncio.Protocol):
         self.role = ClosedBy.CLIENT if reads is Direction.CLIENT else ClosedBy.CONTROLLER
         self.transport: asyncio.Transport | None = None
         self.peer: _Side | None = None
-        self.framer = LineFramer()
+        self.ended = False  # the taps were told this direction ended
         self.eof = False
         self.lost = False
 
@@ -136,7 +135,7 @@ class _Side(asyncio.Protocol):
         if peer is not None and peer.transport is not None and not peer.lost:
             peer.transport.write(data)  # forwarding first, always
         elif peer is not None and peer.transport is None:
-            # Not expected (the client is paused until upstream is up); kept, and framed after the open event so
+            # Not expected (the client is paused until upstream is up); kept, and queued after the open event so
             # that a capture never has a line of a connection before it opened.
             self.pair.early.append(data)
             return
@@ -233,7 +232,7 @@ class _Pair:
         self.last_activity = time.monotonic()
         if self.closed_by is None:
             self.closed_by, self.reason = side.role, "eof"
-        self.proxy._flush_lines(self, side)
+        self.proxy._end(side)
         peer = side.peer
         assert peer is not None
         if peer.transport is not None and not peer.lost:
@@ -265,12 +264,12 @@ class _Pair:
         elif peer.transport is not None and not peer.lost:
             peer.transport.close()
         if not side.eof:
-            self.proxy._flush_lines(self, side)
+            self.proxy._end(side)
         if (peer.lost or peer.transport is None) and not self.finished:
             self.finished = True
             if self.opened:
                 self.proxy.stats.open -= 1
-                self.proxy._flush_lines(self, peer)
+                self.proxy._end(peer)
                 self.proxy._event(self, ConnectionEventKind.CLOSE, self.closed_by or ClosedBy.PROXY,
                                   self.reason or "closed")
             self.proxy._forget(self)
@@ -314,7 +313,7 @@ class Proxy:
         self.taps = list(taps)
         self.stats = ProxyStats()
         self._on_tap_error = on_tap_error or (lambda m: print(f"rapidplan-analyzer: {m}", file=sys.stderr))
-        self._line_hooks = hooks_of(self.taps, "line")
+        self._chunk_hooks = hooks_of(self.taps, "chunk")
         self._event_hooks = hooks_of(self.taps, "connection")
         self._pairs: dict[int, _Pair] = {}
         self._server: asyncio.base_events.Server | None = None
@@ -381,8 +380,8 @@ class Proxy:
         for tap, hook in hooks_of(self.taps, "done"):
             self._call(tap, hook)
 
-    def observe(self, record: Record) -> None:
-        """A line or connection event of a connection the proxy did not accept (the joint poller's own), for the
+    def observe(self, record: ChunkRecord | ConnectionEvent) -> None:
+        """A chunk or connection event of a connection the proxy did not accept (the joint poller's own), for the
         taps, in arrival order with the forwarded traffic (its `time_ns` is its arrival time)."""
         self._queue(None, record, record.time_ns)
 
@@ -535,47 +534,33 @@ class Proxy:
                         self.stats.bytes_client += len(item)
                     else:
                         self.stats.bytes_controller += len(item)
-                    lines = side.framer.feed(item)
-                    if lines:
-                        self._dispatch(pair, side, lines, t)
+                    self._chunk_to_taps(new_chunk(pair.number, side.reads, t, item))
             except Exception as e:  # a bug of ours: said, and the queue goes on (the bytes were forwarded)
                 self.stats.tap_errors += 1
-                self._on_tap_error(f"LINES NOT GIVEN TO THE TAPS ({e!r}); still forwarding")
+                self._on_tap_error(f"CHUNKS NOT GIVEN TO THE TAPS ({e!r}); still forwarding")
             finally:
                 pending.popleft()
         return bool(pending)
 
-    def _deliver(self, record: Record) -> None:
-        if type(record) is LineRecord:
-            self._line_to_taps(record)
+    def _deliver(self, record: ChunkRecord | ConnectionEvent) -> None:
+        if type(record) is ChunkRecord:
+            self._chunk_to_taps(record)
         else:
             for tap, hook in self._event_hooks:
                 self._call(tap, hook, record)
 
-    def _flush_lines(self, pair: _Pair, side: _Side) -> None:
-        self._drain()
-        with contextlib.suppress(ValueError):
-            lines = side.framer.close()
-            if lines:
-                self._dispatch(pair, side, lines, time.time_ns())
+    def _end(self, side: _Side) -> None:
+        """The direction `side` reads ended: the taps frame its unterminated rest as a last line (once)."""
+        if not side.ended:
+            side.ended = True
+            self._queue(side, b"", time.time_ns())
 
-    def _dispatch(self, pair: _Pair, side: _Side, lines: list[Line], t: int) -> None:
-        records, whole = stamp_lines(pair.number, side.reads, t, lines)
-        if side.reads is Direction.CLIENT:
-            self.stats.lines_client += whole
-        else:
-            self.stats.lines_controller += whole
-        to_taps = self._line_to_taps
-        for rec in records:
-            to_taps(rec)
-
-    def _line_to_taps(self, rec: LineRecord) -> None:
-        hooks = self._line_hooks
-        for tap, hook in hooks:
+    def _chunk_to_taps(self, rec: ChunkRecord) -> None:
+        for tap, hook in self._chunk_hooks:
             try:
                 hook(rec)  # type: ignore[operator]
             except Exception as e:
-                self._tap_failed(tap, e)  # switched off from the next line on; the taps after it still get this one
+                self._tap_failed(tap, e)  # switched off from the next chunk on; the taps after it still get this one
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
         self._drain()  # what arrived before the event reaches the taps before it
@@ -591,6 +576,6 @@ class Proxy:
 
     def _tap_failed(self, tap: Tap, e: Exception) -> None:
         self.stats.tap_errors += 1
-        self._line_hooks = [(t, h) for t, h in self._line_hooks if t is not tap]
+        self._chunk_hooks = [(t, h) for t, h in self._chunk_hooks if t is not tap]
         self._event_hooks = [(t, h) for t, h in self._event_hooks if t is not tap]
         self._on_tap_error(f"TAP {type(tap).__name__} FAILED and is switched off ({e!r}); still forwarding")

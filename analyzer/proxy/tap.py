@@ -1,10 +1,12 @@
 """Taps: what the proxy calls as traffic passes; the proxy itself knows neither MCAP nor rules.
 
 A tap is a plain object whose method names are hook names (as mitmproxy addons): `running`, `connection`,
-`line`, `done`. The proxy looks the hooks up once, at start, on every tap of the list it is given, and calls them
+`chunk`, `done`. The proxy looks the hooks up once, at start, on every tap of the list it is given, and calls them
 on the event loop thread *after* the bytes concerned have been forwarded (a few milliseconds after: see
 analyzer/proxy/server.py), in arrival order. A tap must be quick and must not block
-(the recorder only appends to a queue). A tap that raises is switched off with a loud message; forwarding goes on.
+(the recorder only appends to a queue). Taps get the bytes as read (`ChunkRecord`), not lines: framing in the
+forwarding process showed in its latency tail, so a tap that wants lines frames them with `ChunkFramer`, at best
+in a process of its own (the recorder's and the live checker's do). A tap that raises is switched off with a loud message; forwarding goes on.
 
 The taps themselves (recorder, joint poller, live checker) live in analyzer/taps/, whose `build_taps()` is the
 one explicit list of them. A tap reports through the `Console` it is given (`console.note(...)`), which the live
@@ -19,9 +21,9 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Protocol
 
-from analyzer.protocol.records import ConnectionEvent, LineRecord
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent
 
-HOOKS = ("running", "connection", "line", "done")
+HOOKS = ("running", "connection", "chunk", "done")
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,8 +44,8 @@ class Tap:
     def connection(self, event: ConnectionEvent) -> None:
         """A connection opened, closed, failed, or was refused/rejected."""
 
-    def line(self, record: LineRecord) -> None:
-        """One line (or piece of a long line) was forwarded."""
+    def chunk(self, record: ChunkRecord) -> None:
+        """The bytes of one read were forwarded (empty: that direction ended)."""
 
     def done(self) -> None:
         """The proxy stopped; every connection is closed and every line has been delivered."""

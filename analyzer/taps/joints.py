@@ -24,17 +24,18 @@ import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from analyzer.protocol.framer import Line, LineFramer
+from analyzer.protocol.framer import Line
 from analyzer.protocol.lifecycle import Lifecycle
 from analyzer.protocol.messages import MOVE_TOPICS, Request
 from analyzer.protocol.parse import parse_request
 from analyzer.protocol.records import (
+    ChunkFramer,
+    ChunkRecord,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
     Direction,
-    LineRecord,
-    Record,
+    new_chunk,
 )
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.tap import ProxyInfo, Tap
@@ -47,7 +48,7 @@ REPLY_TIMEOUT_S = 1.0
 
 
 class JointPoller(Tap):
-    def __init__(self, upstream: tuple[str, int], hz: float, submit: Callable[[Record], None],
+    def __init__(self, upstream: tuple[str, int], hz: float, submit: Callable[[ChunkRecord | ConnectionEvent], None],
                  number: Callable[[], int], spec: ApiSpec) -> None:
         if hz <= 0:
             raise ValueError("--observe-joints must be positive")
@@ -67,7 +68,7 @@ class JointPoller(Tap):
         self._own: set[int] = set()  # the numbers of our connections (one per reconnect)
         self._writer: asyncio.StreamWriter | None = None
         self._peer = ""
-        self._framers = {Direction.CLIENT: LineFramer(), Direction.CONTROLLER: LineFramer()}
+        self._framer = ChunkFramer()  # the forwarded chunks as lines, for the lifecycle (only with --observe-joints)
         self._id = 0
 
     # --------------------------------------------------------------------------------------- taps
@@ -75,13 +76,15 @@ class JointPoller(Tap):
     def running(self, info: ProxyInfo) -> None:
         self._task = asyncio.get_running_loop().create_task(self._run())
 
-    def line(self, record: LineRecord) -> None:
+    def chunk(self, record: ChunkRecord) -> None:
         if record.connection not in self._own:  # our own polls come back through the proxy's queue: not moves
-            self._lifecycle.feed(record)
+            for framed in self._framer.chunk(record):
+                self._lifecycle.feed(framed)
 
     def connection(self, event: ConnectionEvent) -> None:
         if event.connection not in self._own:
-            self._lifecycle.feed(event)
+            for framed in self._framer.feed(event):
+                self._lifecycle.feed(framed)
 
     def move_started(self, seq: int, robot: str) -> None:
         self._active[seq] = robot
@@ -142,16 +145,14 @@ class JointPoller(Tap):
         self._peer = f"{local[0]}:{local[1]}" if local else "observer:0"
         self._conn = self.number()
         self._own.add(self._conn)
-        self._framers = {Direction.CLIENT: LineFramer(), Direction.CONTROLLER: LineFramer()}
         self.submit(ConnectionEvent(self._conn, time.time_ns(), ConnectionEventKind.OPEN, self._peer,
                                     f"{self.upstream[0]}:{self.upstream[1]}"))
         return reader
 
     def _record(self, d: Direction, data: bytes) -> None:
+        """Our own bytes, as the proxy's are: chunks for the taps, which frame them."""
         assert self._conn is not None
-        t = time.time_ns()
-        for ln in self._framers[d].feed(data):
-            self.submit(LineRecord(self._conn, d, t, ln))
+        self.submit(new_chunk(self._conn, d, time.time_ns(), data))
 
     async def _poll(self, reader: asyncio.StreamReader, robot: str) -> tuple[ClosedBy, str] | None:
         """One GetJointConfiguration and its reply; None when it went well, else how to close the connection."""
@@ -180,9 +181,8 @@ class JointPoller(Tap):
     def _close(self, by: ClosedBy, reason: str) -> None:
         if self._conn is None:
             return
-        for d, fr in self._framers.items():
-            for ln in fr.close():
-                self.submit(LineRecord(self._conn, d, time.time_ns(), ln))
+        for d in Direction:
+            self.submit(new_chunk(self._conn, d, time.time_ns(), b""))  # each direction's end
         self.submit(ConnectionEvent(self._conn, time.time_ns(), ConnectionEventKind.CLOSE, self._peer,
                                     f"{self.upstream[0]}:{self.upstream[1]}", by, reason))
         if self._writer is not None:

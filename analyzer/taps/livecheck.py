@@ -5,11 +5,12 @@ path; on a worker thread it still competes with the loop for the GIL, so a reply
 feeds waits up to a switch interval. In a child process (at the lowest priority: the checker is advisory) the
 checker has a GIL of its own and never shows in the forwarding tail (bench/proxy.py measures it).
 
-How this works: the proxy calls the tap's `line` / `connection` hooks on its event loop after forwarding. The
-tap only appends the record to a bounded deque (O(1), never blocks, never raises) -- exactly the capture
-records the recorder writes, which is what `Checker.feed` consumes, so the live findings are the offline ones.
-A sender thread wakes every `_SEND_SECONDS` (20 ms), packs what is queued (the recorder's binary packing,
-analyzer/capture/writerprocess.py: a struct header and the line's bytes, about a microsecond; the JSON of the
+How this works: the proxy calls the tap's `chunk` / `connection` hooks on its event loop after forwarding. The
+tap only appends the record to a bounded queue (the recorder's `RecordQueue`: O(1), never blocks, never
+raises) -- the same chunks and events the recorder gets; the child frames them with the recorder's
+`ChunkFramer` into exactly the capture records `Checker.feed` consumes, so the live findings are the offline
+ones. A sender thread wakes every `_SEND_SECONDS` (20 ms), packs what is queued (the recorder's binary packing,
+analyzer/capture/writerprocess.py: a struct header and the chunk's bytes, about a microsecond; the JSON of the
 capture's codec cost four times that here, in the forwarding process) behind the horizon (livechild.py) and
 writes the batch to the child with one `Connection.send_bytes` -- about one syscall per 20 ms whatever the line
 rate. The child (`spawn` start method: no
@@ -25,11 +26,11 @@ Failure: a checker that raises is switched off in the child with one loud note. 
 start, is said loudly once ("LIVE CHECK STOPPED" / "COULD NOT START"); the hooks then do nothing more, and
 forwarding and recording go on. Nothing here raises into the proxy.
 
-Overflow: when the child falls behind, the pipe fills, the sender blocks (itself only) and the deque reaches
-`queue_size`; further lines are skipped and counted per (connection, direction); the next line that finds room
-is preceded by a GapRecord, and the checker suspends pairing findings on that connection until a Response's id
+Overflow: when the child falls behind, the pipe fills, the sender blocks (itself only) and the queue reaches
+`queue_size`; further chunks are skipped, cut at line ends, and counted per (connection, direction); the next
+chunk that finds room is preceded by a GapRecord, and the checker suspends pairing findings on that connection until a Response's id
 resynchronises it, instead of reporting the skipped lines as missing replies (the checker's own gap finding is
-discarded: the MCAP is the record and holds every line). The first skipped line says at once, on the loop
+discarded: the MCAP is the record and holds every line). The first skipped chunk says at once, on the loop
 thread and so before any finding the child reports later, that the live check is behind; `done` prints the
 total. The child's timer (`tick`) runs on the sender's horizon (everything recorded up to then has been sent),
 never on the wall clock alone: a reply still queued behind our own backlog never makes its request look
@@ -52,18 +53,18 @@ import contextlib
 import multiprocessing
 import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
 
 from orjson import loads
 
+from analyzer.capture.queue import RecordQueue
 from analyzer.capture.writerprocess import pack
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
-from analyzer.protocol.records import ConnectionEvent, Direction, GapRecord, LineRecord
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 from analyzer.taps.livechild import END, LEVELS, LiveRun, child_main, format_finding, message
@@ -89,20 +90,14 @@ class LiveChecker(Tap):
         self.config = config
         self.tick_s = tick_s
         self.clock = clock
-        self.queue_size = queue_size
-        # Bytes as well as records bound the queue (as in CaptureWriter): 100k lines of 64 KiB would be GBs in
-        # the forwarding process. Each counter is written by one thread only: the hooks, and the sender.
-        self.queue_bytes = queue_bytes
-        self._submitted_bytes = 0
-        self._consumed_bytes = 0
+        # Bytes as well as records bound the queue (the recorder's RecordQueue): 100k chunks of 64 KiB would be
+        # GBs in the forwarding process.
+        self._records = RecordQueue(queue_size, queue_bytes, "live checker queue full")
         self.checker_class = checker_class
         self.cell_path = cell_path  # the cell model the child checks with (RP4xx live; the robots' motion)
         # the robots' motion only for a console that shows it (the Foxglove view's): tracing costs the child work
         self.motion_hz = motion_hz if callable(getattr(console, "set_motion", None)) else 0.0
         self.findings = 0  # findings the checker reported (known at `done`)
-        self.skipped = 0  # lines not checked because the child was behind (loop thread writes)
-        self._lost: dict[tuple[int, Direction], list[int]] = {}  # (conn, dir) -> [lines, bytes, first time]
-        self._q: deque[object] = deque()
         self._inline: LiveRun | None = None
         self._started = False
         self._off = False  # the child is gone or could not start: the hooks do nothing more
@@ -172,40 +167,25 @@ class LiveChecker(Tap):
         self._settled = lambda: min(clock(), settled())
         self.start()
 
-    def line(self, record: LineRecord) -> None:
+    def chunk(self, record: ChunkRecord) -> None:
         if not self._started:
             self._session().feed(record)
             return
         if self._off or self._stopped:
             return
-        if record.line.offset:
-            return  # a later piece of a line over 64 KiB: the checker reads only the first piece
-        q = self._q
-        size = len(record.line.data) + 64
-        if len(q) >= self.queue_size or self._submitted_bytes - self._consumed_bytes + size > self.queue_bytes:
-            if not self.skipped:
-                self._say_behind()  # first, before any finding the child reports later
-            self.skipped += 1
-            entry = self._lost.get((record.connection, record.direction))
-            if entry is None:
-                self._lost[(record.connection, record.direction)] = [1, len(record.line.data), record.time_ns]
-            else:
-                entry[0] += 1
-                entry[1] += len(record.line.data)
-            return
-        if self._lost:
-            self._flush_lost()
-        self._submitted_bytes += size
-        q.append(record)
+        q = self._records
+        q.submit(record)
+        if q.losing and not self._said_behind:
+            self._say_behind()  # first, before any finding the child reports later
 
     def connection(self, event: ConnectionEvent) -> None:
         if not self._started:
             self._session().feed(event)
             return
         if not (self._off or self._stopped):
-            if self._lost:  # lines skipped before this event: the checker must see the gap before, e.g., a close
-                self._flush_lost()
-            self._q.append(event)  # rare; always kept so connection state stays right (bounded by connections)
+            q = self._records
+            q.flush_lost(bounded=False)  # lines skipped before this event: the checker sees the gap before it
+            q.keep(event)  # rare; always kept so connection state stays right (bounded by connections)
 
     def done(self, timeout: float = 5.0) -> None:
         """Stop: the child checks what is queued, runs finish(), and its notes are delivered; it is joined within
@@ -221,9 +201,8 @@ class LiveChecker(Tap):
             return
         self._stopped = True
         deadline = time.monotonic() + timeout
-        if self._lost:
-            self._flush_lost()
-        self._q.append(_DONE)
+        self._records.flush_lost(bounded=False, final=True)
+        self._records.put(_DONE)
         for t in (self._sender, self._reader):
             if t is not None:
                 t.join(max(0.0, deadline - time.monotonic()))
@@ -237,7 +216,7 @@ class LiveChecker(Tap):
                     proc.kill()
                     proc.join(2.0)
         if behind:
-            self._note(f"live check: still behind after {timeout:.0f} s at stop ({len(self._q):,} records queued); "
+            self._note(f"live check: still behind after {timeout:.0f} s at stop ({len(self._records.items):,} records queued); "
                        "its summary is incomplete. The capture has every line: run `rapidplan-analyzer check` on "
                        "it for the full result", NoteLevel.WARNING)
         for c in (self._inbox, self._outbox):
@@ -248,18 +227,14 @@ class LiveChecker(Tap):
 
     # -------------------------------------------------------------------------------------------- loop side
 
-    def _flush_lost(self) -> None:
-        for (conn, d), (lines, nbytes, first) in self._lost.items():
-            self._q.append(GapRecord(conn, d, first, lines, nbytes, "live checker queue full"))
-        self._lost.clear()
-
     # -------------------------------------------------------------------------------------------- threads
 
     def _send_loop(self) -> None:
         """Queue -> pipe: encoded batches, about one write per `_SEND_SECONDS`. Blocks only itself (a full pipe
         means the child is behind: the queue then fills and the hooks count what they skip)."""
-        q = self._q
+        q = self._records.items
         popleft = q.popleft
+        consumed = self._records.consumed
         conn = self._inbox
         assert conn is not None
         last_horizon = 0
@@ -277,8 +252,8 @@ class LiveChecker(Tap):
                     if item is _DONE:
                         end = True
                         break
-                    if type(item) is LineRecord:
-                        taken += len(item.line.data) + 64
+                    if type(item) is ChunkRecord:
+                        taken += len(item.data)
                     batch.append(item)
                 now = self._settled()  # before looking at the queue: whatever arrived before `now` is in it
                 horizon = None
@@ -286,7 +261,8 @@ class LiveChecker(Tap):
                     horizon = last_horizon = now  # all recorded up to now is in this message
                 if batch or horizon is not None:
                     conn.send_bytes(message(horizon, pack(batch)))
-                self._consumed_bytes += taken
+                for item in batch:
+                    consumed(item)
                 if end:
                     conn.send_bytes(END)
                     return
@@ -339,9 +315,14 @@ class LiveChecker(Tap):
         detail = f"; {why}" if why else ""
         self._note(f"LIVE CHECK STOPPED: the checker process ended {when} (exit code {code}{detail}); "
                    "still forwarding and recording", NoteLevel.ERROR)
-        self._q.clear()
+        self._records.items.clear()
 
     # -------------------------------------------------------------------------------------------- console
+
+    @property
+    def skipped(self) -> int:
+        """Lines not checked because the child was behind (in the gap records queued so far)."""
+        return self._records.lines_lost
 
     def _say_behind(self) -> None:
         if not self._said_behind:

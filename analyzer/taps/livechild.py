@@ -17,6 +17,7 @@ import signal
 import struct
 import time
 from collections.abc import Callable
+from functools import partial
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -27,7 +28,7 @@ from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding, FindingGroups
 from analyzer.checks.modes import current_mode, robot_rows, tracked_state
-from analyzer.protocol.records import GapRecord, Record
+from analyzer.protocol.records import ChunkFramer, GapRecord, LineRecord, Record, TapRecord
 from analyzer.protocol.spec import ApiSpec, Severity
 from analyzer.proxy.tap import NoteLevel
 
@@ -51,7 +52,7 @@ def message(horizon_ns: int | None, packed: bytes) -> bytes:
     return _HORIZON.pack(-1 if horizon_ns is None else horizon_ns) + packed
 
 
-def read_message(msg: bytes) -> tuple[int | None, list[Record]]:
+def read_message(msg: bytes) -> tuple[int | None, list[TapRecord]]:
     (h,) = _HORIZON.unpack_from(msg)
     return (None if h < 0 else h), unpack(msg[_HORIZON.size:])  # type: ignore[return-value]
 
@@ -84,6 +85,10 @@ class _Notes:
                 self.note(f"{f.code} {f.rule}: {g.count} times in all ({f.topic or 'no topic'})", _LEVEL[f.severity])
 
 
+def _feed(record: Record, checker: Checker) -> list[Finding]:
+    return checker.feed(record)
+
+
 class LiveRun:
     """A `Checker` with the live semantics: our own gap markers give no finding, a checker that raises is switched
     off with one loud note. Used in the child process, and inline when there is no proxy."""
@@ -91,15 +96,17 @@ class LiveRun:
     def __init__(self, checker: Checker | None, note: Callable[[str, NoteLevel], None]) -> None:
         self.checker = checker
         self.note = note
+        self.framer = ChunkFramer()  # the proxy's chunks into the capture's lines, as the recorder frames them
         self.grouper = _Notes(note)
         self.failed = checker is None
         self.said_unpaired = False
 
-    def feed(self, record: Record) -> None:
-        if type(record) is GapRecord:  # our own skip marker: resynchronise pairing, no finding
-            self.guarded(lambda c: c.feed(record), report=False)
-        else:
-            self.guarded(lambda c: c.feed(record))
+    def feed(self, record: TapRecord) -> None:
+        for framed in self.framer.feed(record):
+            if type(framed) is LineRecord and framed.line.offset:
+                continue  # a later piece of a line over 64 KiB: the checker reads only the first piece
+            # our own skip marker (a gap) resynchronises pairing and gives no finding
+            self.guarded(partial(_feed, framed), report=type(framed) is not GapRecord)
 
     def guarded(self, fn: Callable[[Checker], list[Finding]], report: bool = True) -> None:
         if self.failed or self.checker is None:

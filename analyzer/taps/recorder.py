@@ -1,9 +1,10 @@
-"""The recorder tap: hands lines and connection events to the capture writer (which owns the file and thread)."""
+"""The recorder tap: hands chunks and connection events to the capture writer (which owns the file and thread,
+and frames the chunks into lines there)."""
 
 from __future__ import annotations
 
 from analyzer.capture.writer import Recording
-from analyzer.protocol.records import ConnectionEvent, LineRecord
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent
 from analyzer.proxy.tap import Tap
 
 
@@ -15,7 +16,7 @@ class RecorderTap(Tap):
     def connection(self, event: ConnectionEvent) -> None:
         self._submit(event)
 
-    def line(self, record: LineRecord) -> None:
+    def chunk(self, record: ChunkRecord) -> None:
         self._submit(record)
 
     def done(self) -> None:
