@@ -33,8 +33,8 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from analyzer.checks import CheckConfig, Checker
 from analyzer.checks.finding import Finding
 from analyzer.checks.script import END_WAIT_S, T0, UPSTREAM, Script
-from analyzer.protocol.framer import LineFramer
 from analyzer.protocol.records import (
+    ChunkFramer,
     ChunkRecord,
     ClosedBy,
     ConnectionEvent,
@@ -94,7 +94,7 @@ class SimDriver:
         self.replies: list[tuple[float, int, str]] = []
         self.closes: list[Close] = []  # the controller's closes, in order
         self.stopped = False  # the controller shut down
-        self.framers: dict[tuple[int, Direction], LineFramer] = {}
+        self.framer = ChunkFramer()  # as the recorder frames what the proxy hands it
         self.peers: dict[int, str] = {}
         self.closed: set[int] = set()
 
@@ -117,16 +117,11 @@ class SimDriver:
                 self.stopped = True
 
     def _line(self, conn: int, d: Direction, data: bytes) -> None:
-        fr = self.framers.setdefault((conn, d), LineFramer())
-        for ln in fr.feed(data):
-            self.records.append(LineRecord(conn, d, self._t(), ln))
+        self.records += self.framer.chunk(ChunkRecord(conn, d, self._t(), data))
 
     def _close(self, conn: int, by: ClosedBy, reason: str) -> None:
         for d in Direction:
-            fr = self.framers.pop((conn, d), None)
-            if fr is not None:
-                for ln in fr.close():
-                    self.records.append(LineRecord(conn, d, self._t(), ln))
+            self.records += self.framer.chunk(ChunkRecord(conn, d, self._t(), b""))
         if reason == "reset":
             self.records.append(ConnectionEvent(conn, self._t(), ConnectionEventKind.ERROR, self.peers[conn],
                                                 UPSTREAM, by, "reset"))
