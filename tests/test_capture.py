@@ -26,7 +26,7 @@ from analyzer.capture import (
     resolve_capture_paths,
 )
 from analyzer.capture.format import FORMAT_VERSION, TOPIC_LINES, TOPIC_LOG
-from analyzer.protocol.framer import LineFramer
+from analyzer.protocol.framer import LineFramer, Terminator
 
 
 def _records(seed: int = 1, n_chunks: int = 50) -> list:
@@ -97,6 +97,33 @@ def test_queue_overflow_writes_gap(tmp_path: Path) -> None:
     assert gaps, "an overflow must leave a gap record"
     assert len(lines) + sum(g.lines_lost for g in gaps) == len(recs)
     assert w.stats.lines_lost == sum(g.lines_lost for g in gaps)
+
+
+def test_chunks_that_overflow_the_queue_leave_only_whole_sent_lines_in_the_file(tmp_path: Path) -> None:
+    """What the proxy submits (chunks, cut anywhere) through a queue too small for them, written and read back:
+    every line in the file is a line that was sent, at its index on the wire; the gaps count the rest."""
+    from analyzer.protocol.records import ChunkRecord
+
+    rng = random.Random(5)
+    sent = [b"{topic: GetMode, id: %d}" % i for i in range(3000)]
+    wire = b"".join(x + b"\r\n" for x in sent)
+    w = CaptureWriter(tmp_path / "c.mcap", {}, queue_size=5)
+    w.submit(ConnectionEvent(1, 1, ConnectionEventKind.OPEN, "c", "u"))
+    pos, t = 0, 2
+    while pos < len(wire):  # faster than the writer's thread drains: most are dropped
+        n = rng.randint(1, 90)
+        w.submit(ChunkRecord(1, Direction.CLIENT, t, wire[pos:pos + n]))
+        pos, t = pos + n, t + 1
+    w.submit(ChunkRecord(1, Direction.CLIENT, t, b""))
+    w.submit(ConnectionEvent(1, t, ConnectionEventKind.CLOSE, "c", "u", ClosedBy.CLIENT, "eof"))
+    w.close()
+    back = list(read_records([tmp_path / "c.mcap"]))
+    gaps = [r for r in back if isinstance(r, GapRecord)]
+    lines = [r for r in back if isinstance(r, LineRecord)]
+    assert gaps and lines
+    assert all(r.line.data == sent[r.line.index - 1] and r.line.terminator is Terminator.CRLF for r in lines)
+    assert len(lines) + sum(g.lines_lost for g in gaps) == len(sent)
+    assert sum(len(r.line.wire) for r in lines) + sum(g.bytes_lost for g in gaps) == len(wire)
 
 
 def test_rotation_by_size_reads_as_one_session(tmp_path: Path) -> None:
