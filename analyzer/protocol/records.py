@@ -152,8 +152,10 @@ class ChunkFramer:
             return gap
         key = (gap.connection, gap.direction)
         framer = self._framers.get(key)
-        if framer is None:  # nothing of this direction came through before the gap: number its lines after it
-            framer = self._framers[key] = LineFramer()
+        if framer is None:
+            if not gap.lines_lost:  # e.g. a pcap's hole between lines framed elsewhere: nothing to renumber
+                return gap
+            framer = self._framers[key] = LineFramer()  # nothing of it came before the gap: number lines after it
         dropped = framer.skip(gap.lines_lost)
         if not dropped:
             return gap
