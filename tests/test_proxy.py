@@ -451,7 +451,8 @@ def test_taps_hear_after_forwarding_in_arrival_order_with_our_own_records() -> N
         t_sent = time.time_ns()
         writer.write(b"{topic: GetMode, id: 1}\r\n")
         assert await reader.readline() == b"{topic: GetMode, id: 1}\r\n"  # echoed through the proxy
-        if time.time_ns() - t_sent < OBSERVE_AFTER_S * 1e9 / 2:  # (a loaded machine may take longer)
+        quick = time.time_ns() - t_sent < OBSERVE_AFTER_S * 1e9 / 2  # (a loaded machine may take longer)
+        if quick:
             assert tap.lines == []  # forwarded both ways, the taps not yet told
         settled = proxy.settled_ns()  # checked below against the request's arrival, once the taps know it
         own = proxy.reserve_connection_number()
@@ -460,7 +461,9 @@ def test_taps_hear_after_forwarding_in_arrival_order_with_our_own_records() -> N
         assert proxy.settled_ns() >= t_sent
         c, d = tap.lines
         assert (c.direction, d.direction) == (Direction.CLIENT, Direction.CONTROLLER)
-        assert t_sent <= c.time_ns <= d.time_ns < c.time_ns + int(OBSERVE_AFTER_S * 1e9)  # arrival, not our turn
+        assert t_sent <= c.time_ns <= d.time_ns
+        if quick:
+            assert d.time_ns < c.time_ns + int(OBSERVE_AFTER_S * 1e9)  # stamped at arrival, not at our turn
         assert settled < c.time_ns
         assert [e.connection for e in tap.events] == [1, own]  # the open of 1, then ours, as they arrived
         writer.write(b"{topic: GetMode, id: 2}\r\n")
