@@ -151,6 +151,9 @@ def test_formation_refusals_use_error_policy() -> None:
         "{topic: GetMode, type: Response, id: 1, data: {mode: CONFIG}}"]
     assert sim.ask("not yaml {") == ["{topic: Unknown, type: Response, error: {code: 2003, msg: ARGUMENTS_INVALID}}"]
     assert sim.ask("") == []
+    # an empty line ended by LF or CR alone is as empty (a random-bytes test once found it crashing the server)
+    assert sim.ask(b"\n\r{topic: GetMode, id: 2}\r\n") == [
+        "{topic: GetMode, type: Response, id: 2, data: {mode: CONFIG}}"]
 
 
 def test_oversize_closes_without_reply() -> None:

@@ -134,8 +134,8 @@ class ControllerState(Motion):
     def _line(self, c: Conn, line: Line, now: float) -> None:
         checked = check_line(line, self.spec)
         req = checked.request
-        if req is None and not checked.violations:
-            return  # an empty line: nothing to answer
+        if req is None and not checked.rejected:
+            return  # an empty line (ended by CRLF, LF or CR alike): nothing to answer
         req_id = req.id if req is not None and isinstance(req.id, str) else None
         if checked.rejected:
             v = checked.rejecting[0]
