@@ -80,7 +80,10 @@ class RecordQueue:
 
     def keep(self, record: TapRecord) -> None:
         """Enqueue a record outside the bounds (rare ones whose loss would mislead the consumer more than their
-        size costs), counted in the byte budget like any other."""
+        size costs: a direction's end, a connection event), after the gaps of what was dropped before it, and
+        counted in the byte budget like any other."""
+        if self._lost:
+            self.flush_lost(bounded=False)
         self._submitted_bytes += _size(record)
         self.items.append(record)
 

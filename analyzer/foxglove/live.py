@@ -112,8 +112,7 @@ class FoxgloveLive(Tap):
 
     def connection(self, event: ConnectionEvent) -> None:
         if not self._off:
-            self._records.flush_lost(bounded=False)  # the gaps before the event
-            self._records.keep(event)  # rare; kept so a viewer sees every connection open and close
+            self._records.keep(event)  # rare; kept (after the gaps before it) so a viewer sees every open and close
 
     def running(self, info: ProxyInfo) -> None:
         self._note(f"foxglove: serving {self.url} (Foxglove: Open connection -> Foxglove WebSocket)",

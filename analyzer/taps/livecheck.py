@@ -28,11 +28,11 @@ forwarding and recording go on. Nothing here raises into the proxy.
 
 Overflow: when the child falls behind, the pipe fills, the sender blocks (itself only) and the queue reaches
 `queue_size`; further chunks are skipped, cut at line ends, and counted per (connection, direction); the next
-chunk that finds room is preceded by a GapRecord, and the checker suspends pairing findings on that connection until a Response's id
-resynchronises it, instead of reporting the skipped lines as missing replies (the checker's own gap finding is
-discarded: the MCAP is the record and holds every line). The first skipped chunk says at once, on the loop
-thread and so before any finding the child reports later, that the live check is behind; `done` prints the
-total. The child's timer (`tick`) runs on the sender's horizon (everything recorded up to then has been sent),
+chunk that finds room is preceded by a GapRecord, and the checker suspends pairing findings on that connection
+until a Response's id resynchronises it, instead of reporting the skipped lines as missing replies (the
+checker's own gap finding is discarded: the MCAP is the record and holds every line). The first skipped chunk
+says at once, on the loop thread and so before any finding the child reports later, that the live check is
+behind; `done` prints the total. The child's timer (`tick`) runs on the sender's horizon (everything recorded up to then has been sent),
 never on the wall clock alone: a reply still queued behind our own backlog never makes its request look
 overdue. The live view is advisory.
 
@@ -183,9 +183,8 @@ class LiveChecker(Tap):
             self._session().feed(event)
             return
         if not (self._off or self._stopped):
-            q = self._records
-            q.flush_lost(bounded=False)  # lines skipped before this event: the checker sees the gap before it
-            q.keep(event)  # rare; always kept so connection state stays right (bounded by connections)
+            # rare; always kept (after the gaps before it) so connection state stays right (bounded by connections)
+            self._records.keep(event)
 
     def done(self, timeout: float = 5.0) -> None:
         """Stop: the child checks what is queued, runs finish(), and its notes are delivered; it is joined within
