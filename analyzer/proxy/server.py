@@ -103,8 +103,6 @@ class ProxyStats:
     refused: int = 0
     rejected: int = 0
     errors: int = 0
-    bytes_client: int = 0
-    bytes_controller: int = 0
     tap_errors: int = 0
     full: int = 0  # clients refused because max_connections were open (also counted in `rejected`)
     idle_closed: int = 0
@@ -113,10 +111,11 @@ class ProxyStats:
 class _Side(asyncio.Protocol):
     """One socket of a pair. `reads` is the direction of the bytes read from this socket."""
 
-    __slots__ = ("ended", "eof", "lost", "pair", "peer", "reads", "role", "transport")
+    __slots__ = ("ended", "eof", "lost", "number", "pair", "peer", "reads", "role", "transport")
 
     def __init__(self, pair: _Pair, reads: Direction) -> None:
         self.pair = pair
+        self.number = pair.number
         self.reads = reads
         self.role = ClosedBy.CLIENT if reads is Direction.CLIENT else ClosedBy.CONTROLLER
         self.transport: asyncio.Transport | None = None
@@ -167,7 +166,7 @@ class _Pair:
 
     def __init__(self, proxy: Proxy, number: int) -> None:
         self.proxy = proxy
-        self.number = number
+        self.number = number  # before the sides, which copy it
         self.client = _Side(self, Direction.CLIENT)
         self.upstream = _Side(self, Direction.CONTROLLER)
         self.client.peer = self.upstream
@@ -328,8 +327,8 @@ class Proxy:
         self._own_ports: set[int] = set()  # their ports, known from before they connect
         self.per_client_source = per_client_source
         self._idle_task: asyncio.Task[None] | None = None
-        # (side or None, chunk or record, arrival time_ns), in arrival order; see the module docstring
-        self._pending: deque[tuple[_Side | None, Any, int]] = deque()
+        # (side that read it or None, chunk or connection event), in arrival order; see the module docstring
+        self._pending: deque[tuple[_Side | None, ChunkRecord | ConnectionEvent]] = deque()
         self._observing = False  # a slice of the queue is scheduled
 
     # -- public ---------------------------------------------------------------------------------------
@@ -385,14 +384,14 @@ class Proxy:
     def observe(self, record: ChunkRecord | ConnectionEvent) -> None:
         """A chunk or connection event of a connection the proxy did not accept (the joint poller's own), for the
         taps, in arrival order with the forwarded traffic (its `time_ns` is its arrival time)."""
-        self._queue(None, record, record.time_ns)
+        self._queue(None, record)
 
     def settled_ns(self) -> int:
         """Everything that arrived before this time (ns since the epoch) has been handed to the taps. Any thread
         may ask (a tap's sender, for the horizon of its timers)."""
         now = time.time_ns()
         try:
-            return min(now, self._pending[0][2] - 1)
+            return min(now, self._pending[0][1].time_ns - 1)
         except IndexError:
             return now
 
@@ -502,10 +501,12 @@ class Proxy:
                     p.close_both()
 
     def _observe_chunk(self, side: _Side, data: bytes) -> None:
-        self._queue(side, data, time.time_ns())
+        # The record is made here, after the write, so that a turn only hands records over (the turn, not this,
+        # is what a reply arriving meanwhile waits for).
+        self._queue(side, new_chunk(side.number, side.reads, time.time_ns(), data))
 
-    def _queue(self, side: _Side | None, item: Any, t: int) -> None:
-        self._pending.append((side, item, t))
+    def _queue(self, side: _Side | None, record: ChunkRecord | ConnectionEvent) -> None:
+        self._pending.append((side, record))
         if not self._observing:
             self._observing = True
             asyncio.get_running_loop().call_later(OBSERVE_AFTER_S, self._drain_slice)
@@ -518,25 +519,26 @@ class Proxy:
             self._observing = False
 
     def _drain(self, limit: int | None = None) -> bool:
-        """Hand queued chunks to the taps (all, or `limit`); True when some are left. Each entry leaves the queue
+        """Hand queued records to the taps (all, or `limit`); True when some are left. Each entry leaves the queue
         only after the taps have had it (`settled_ns` reads the queue's head from other threads)."""
         pending = self._pending
         n = 0
         now = time.monotonic()
         while pending and (limit is None or n < limit):
-            side, item, t = pending[0]
+            side, record = pending[0]
             n += 1
             try:
-                if side is None:
-                    self._deliver(item)
+                if side is not None:
+                    side.pair.last_activity = now
+                if type(record) is ChunkRecord:
+                    for tap, hook in self._chunk_hooks:
+                        try:
+                            hook(record)  # type: ignore[operator]
+                        except Exception as e:  # switched off from the next record on; the taps after it still get this one
+                            self._tap_failed(tap, e)
                 else:
-                    pair = side.pair
-                    pair.last_activity = now
-                    if side.reads is Direction.CLIENT:
-                        self.stats.bytes_client += len(item)
-                    else:
-                        self.stats.bytes_controller += len(item)
-                    self._chunk_to_taps(new_chunk(pair.number, side.reads, t, item))
+                    for tap, hook in self._event_hooks:
+                        self._call(tap, hook, record)
             except Exception as e:  # a bug of ours: said, and the queue goes on (the bytes were forwarded)
                 self.stats.tap_errors += 1
                 self._on_tap_error(f"CHUNKS NOT GIVEN TO THE TAPS ({e!r}); still forwarding")
@@ -544,25 +546,11 @@ class Proxy:
                 pending.popleft()
         return bool(pending)
 
-    def _deliver(self, record: ChunkRecord | ConnectionEvent) -> None:
-        if type(record) is ChunkRecord:
-            self._chunk_to_taps(record)
-        else:
-            for tap, hook in self._event_hooks:
-                self._call(tap, hook, record)
-
     def _end(self, side: _Side) -> None:
         """The direction `side` reads ended: the taps frame its unterminated rest as a last line (once)."""
         if not side.ended:
             side.ended = True
-            self._queue(side, b"", time.time_ns())
-
-    def _chunk_to_taps(self, rec: ChunkRecord) -> None:
-        for tap, hook in self._chunk_hooks:
-            try:
-                hook(rec)  # type: ignore[operator]
-            except Exception as e:
-                self._tap_failed(tap, e)  # switched off from the next chunk on; the taps after it still get this one
+            self._queue(side, new_chunk(side.number, side.reads, time.time_ns(), b""))
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
         self._drain()  # what arrived before the event reaches the taps before it
