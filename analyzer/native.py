@@ -27,13 +27,14 @@ from pathlib import Path
 from types import ModuleType
 
 # The hot path of `check`, `parse` and the live checker: framing, parsing, validation, the capture reader, the
-# reply lifecycle and the rule units. Everything else (CLI, proxy, report, motion) stays interpreted: it is
-# I/O-bound or spends its time in C libraries already.
+# reply lifecycle and the rule units; and what the proxy's process does per chunk for its taps (the records, the
+# taps' queue, the pipe packing). Everything else (CLI, the proxy's asyncio side, report, motion) stays
+# interpreted: it is I/O-bound or spends its time in C libraries already.
 MODULES: tuple[str, ...] = (
     "analyzer.protocol.framer", "analyzer.protocol.inline_yaml", "analyzer.protocol.messages",
     "analyzer.protocol.parse", "analyzer.protocol.validate", "analyzer.protocol.modes", "analyzer.protocol.spec",
     "analyzer.protocol.records", "analyzer.protocol.events", "analyzer.protocol.lifecycle",
-    "analyzer.capture.codec", "analyzer.capture.reader",
+    "analyzer.capture.codec", "analyzer.capture.reader", "analyzer.capture.queue",
     "analyzer.checks.checker", "analyzer.checks.context", "analyzer.checks.finding", "analyzer.checks.pairing",
     "analyzer.checks.formation", "analyzer.checks.transport", "analyzer.checks.modes", "analyzer.checks.registry",
     "analyzer.protocol.loader", "analyzer.checks.robots", "analyzer.checks.identity",

@@ -13,8 +13,9 @@ from pathlib import Path
 import pytest
 
 from analyzer.capture import ReadReport, read_records
+from analyzer.capture.codec import pack, unpack
 from analyzer.capture.format import CaptureError
-from analyzer.capture.writerprocess import WriterProcess, pack, unpack
+from analyzer.capture.writerprocess import WriterProcess
 from analyzer.protocol.framer import Line, Terminator
 from analyzer.protocol.records import (
     ClosedBy,

@@ -29,7 +29,6 @@ import contextlib
 import multiprocessing
 import os
 import signal
-import struct
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -39,19 +38,11 @@ from typing import Any
 
 from orjson import dumps, loads
 
-from analyzer.capture import codec
+from analyzer.capture.codec import Attachment, pack, unpack
 from analyzer.capture.format import CaptureError
 from analyzer.capture.queue import RecordQueue
 from analyzer.capture.writer import CaptureWriter, QueueSide, Recording, WriterStats
-from analyzer.protocol.framer import Terminator, new_line
-from analyzer.protocol.records import (
-    ChunkRecord,
-    ConnectionEvent,
-    Direction,
-    LineRecord,
-    new_chunk,
-    new_line_record,
-)
+from analyzer.protocol.records import Direction
 
 PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep normal priority (below_forwarding)
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
@@ -62,15 +53,6 @@ _START_SECONDS = 60.0  # a slow laptop's spawn + imports; the child answers once
 _CHILD_BACKLOG = 50_000  # records queued in the child's writer before it stops reading (the pipe then fills)
 _CHILD_BACKLOG_BYTES = 16 * 1024 * 1024
 
-# A line: tag 1 (client) or 2 (controller), connection, time_ns, index, offset, flags (terminator | oversize<<4 |
-# complete<<5), length; then the bytes. A connection event (tag 3) or gap (tag 4): time_ns, length, then the
-# capture's own JSON of it (codec). An attachment (tag 5): the lengths of name, media type and data, then them.
-# A chunk (what the proxy sends): tag 6 (client) or 7 (controller), connection, time_ns, length, then the bytes.
-_LINE = struct.Struct("<BIqQQBI")
-_CHUNK = struct.Struct("<BIqI")
-_OTHER = struct.Struct("<BqI")
-_ATTACHMENT = struct.Struct("<BIII")
-_TERMINATORS = list(Terminator)
 _END = b""
 
 
@@ -90,85 +72,6 @@ def open_recording(path: Path | str, metadata: Mapping[str, str], *, process: bo
 
 class RecorderStartError(Exception):
     """The recorder process could not be started (the caller may write from a thread instead)."""
-
-
-class _Attachment:
-    """In the queue: a file to store in the capture (`add_attachment`), sent in order with the records."""
-
-    __slots__ = ("data", "media_type", "name")
-
-    def __init__(self, name: str, media_type: str, data: bytes) -> None:
-        self.name = name
-        self.media_type = media_type
-        self.data = data
-
-
-def pack(items: list[object]) -> bytes:
-    """Records, chunks (and attachments) as one message for the child."""
-    out: list[bytes] = []
-    append = out.append
-    line_pack = _LINE.pack
-    client = Direction.CLIENT
-    terms = _TERMINATORS
-    chunk_pack = _CHUNK.pack
-    for r in items:
-        if type(r) is ChunkRecord:
-            data = r.data  # type: ignore[attr-defined]
-            append(chunk_pack(6 if r.direction is client else 7, r.connection, r.time_ns, len(data)))  # type: ignore[attr-defined]
-            append(data)
-        elif type(r) is LineRecord:
-            ln = r.line  # type: ignore[attr-defined]
-            data = ln.data
-            append(line_pack(1 if r.direction is client else 2, r.connection, r.time_ns,  # type: ignore[attr-defined]
-                             ln.index, ln.offset, terms.index(ln.terminator) | ln.oversize << 4 | ln.complete << 5,
-                             len(data)))
-            append(data)
-        elif type(r) is _Attachment:
-            name, media = r.name.encode(), r.media_type.encode()  # type: ignore[attr-defined]
-            append(_ATTACHMENT.pack(5, len(name), len(media), len(r.data)))  # type: ignore[attr-defined]
-            append(name + media + r.data)  # type: ignore[attr-defined]
-        else:
-            blob = codec.encode_event(r) if type(r) is ConnectionEvent else codec.encode_gap(r)  # type: ignore[arg-type]
-            append(_OTHER.pack(3 if type(r) is ConnectionEvent else 4, r.time_ns, len(blob)))  # type: ignore[attr-defined]
-            append(blob)
-    return b"".join(out)
-
-
-def unpack(message: bytes) -> list[object]:
-    out: list[object] = []
-    pos, end = 0, len(message)
-    line_size = _LINE.size
-    chunk_size = _CHUNK.size
-    while pos < end:
-        tag = message[pos]
-        if tag == 6 or tag == 7:
-            _, conn, t, n = _CHUNK.unpack_from(message, pos)
-            pos += chunk_size
-            out.append(new_chunk(conn, Direction.CLIENT if tag == 6 else Direction.CONTROLLER, t,
-                                 message[pos:pos + n]))
-            pos += n
-            continue
-        if tag == 3 or tag == 4:
-            _, t, n = _OTHER.unpack_from(message, pos)
-            pos += _OTHER.size
-            blob = message[pos:pos + n]
-            out.append(codec.decode_event(blob, t) if tag == 3 else codec.decode_gap(blob, t))
-            pos += n
-            continue
-        if tag == 5:
-            _, a, b, n = _ATTACHMENT.unpack_from(message, pos)
-            pos += _ATTACHMENT.size
-            out.append(_Attachment(message[pos:pos + a].decode(), message[pos + a:pos + a + b].decode(),
-                                   message[pos + a + b:pos + a + b + n]))
-            pos += a + b + n
-            continue
-        _, conn, t, index, offset, flags, n = _LINE.unpack_from(message, pos)
-        pos += line_size
-        line = new_line(index, message[pos:pos + n], _TERMINATORS[flags & 15], bool(flags & 16), bool(flags & 32),
-                        offset)
-        pos += n
-        out.append(new_line_record(conn, Direction.CLIENT if tag == 1 else Direction.CONTROLLER, t, line))
-    return out
 
 
 class WriterProcess(QueueSide):
@@ -225,7 +128,7 @@ class WriterProcess(QueueSide):
     # -- called from the event loop thread ---------------------------------------------------------------
 
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
-        self._queue.put(_Attachment(name, media_type, bytes(data)))
+        self._queue.put(Attachment(name, media_type, bytes(data)))
 
     def abandon(self) -> None:
         self._abandon.set()
@@ -284,7 +187,7 @@ class WriterProcess(QueueSide):
                 if batch:
                     conn.send_bytes(pack(batch))  # blocks (this thread only) while the child is behind
                     for item in batch:
-                        if type(item) is not _Attachment:
+                        if type(item) is not Attachment:
                             q.consumed(item)
                 if end:
                     conn.send_bytes(_END)
@@ -382,7 +285,7 @@ def _child_main(inbox: Connection, outbox: Connection, path: str, metadata: dict
         if msg == _END:
             break
         for item in unpack(msg):
-            if type(item) is _Attachment:
+            if type(item) is Attachment:
                 w.add_attachment(item.name, item.media_type, item.data)
             else:
                 w.submit(item)  # type: ignore[arg-type]

@@ -59,8 +59,8 @@ from typing import Any
 
 from orjson import loads
 
+from analyzer.capture.codec import pack
 from analyzer.capture.queue import RecordQueue
-from analyzer.capture.writerprocess import pack
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding

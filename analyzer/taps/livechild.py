@@ -23,7 +23,8 @@ from typing import Any
 
 from orjson import dumps
 
-from analyzer.capture.writerprocess import below_forwarding, unpack
+from analyzer.capture.codec import unpack
+from analyzer.capture.writerprocess import below_forwarding
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding, FindingGroups
