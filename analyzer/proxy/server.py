@@ -327,8 +327,9 @@ class Proxy:
         self._own_ports: set[int] = set()  # their ports, known from before they connect
         self.per_client_source = per_client_source
         self._idle_task: asyncio.Task[None] | None = None
-        # (side that read it or None, chunk or connection event), in arrival order; see the module docstring
-        self._pending: deque[tuple[_Side | None, ChunkRecord | ConnectionEvent]] = deque()
+        # (side that read it, its bytes, arrival time_ns) or (None, a record given to `observe`, its time_ns), in
+        # arrival order; see the module docstring
+        self._pending: deque[tuple[_Side | None, Any, int]] = deque()
         self._observing = False  # a slice of the queue is scheduled
 
     # -- public ---------------------------------------------------------------------------------------
@@ -384,14 +385,14 @@ class Proxy:
     def observe(self, record: ChunkRecord | ConnectionEvent) -> None:
         """A chunk or connection event of a connection the proxy did not accept (the joint poller's own), for the
         taps, in arrival order with the forwarded traffic (its `time_ns` is its arrival time)."""
-        self._queue(None, record)
+        self._queue(None, record, record.time_ns)
 
     def settled_ns(self) -> int:
         """Everything that arrived before this time (ns since the epoch) has been handed to the taps. Any thread
         may ask (a tap's sender, for the horizon of its timers)."""
         now = time.time_ns()
         try:
-            return min(now, self._pending[0][1].time_ns - 1)
+            return min(now, self._pending[0][2] - 1)
         except IndexError:
             return now
 
@@ -501,12 +502,12 @@ class Proxy:
                     p.close_both()
 
     def _observe_chunk(self, side: _Side, data: bytes) -> None:
-        # The record is made here, after the write, so that a turn only hands records over (the turn, not this,
-        # is what a reply arriving meanwhile waits for).
-        self._queue(side, new_chunk(side.number, side.reads, time.time_ns(), data))
+        # As little as can be, right after the write: until the loop sleeps again, the process we just wrote to
+        # may be waiting for this core. The turn makes the record.
+        self._queue(side, data, time.time_ns())
 
-    def _queue(self, side: _Side | None, record: ChunkRecord | ConnectionEvent) -> None:
-        self._pending.append((side, record))
+    def _queue(self, side: _Side | None, item: Any, t: int) -> None:
+        self._pending.append((side, item, t))
         if not self._observing:
             self._observing = True
             asyncio.get_running_loop().call_later(OBSERVE_AFTER_S, self._drain_slice)
@@ -525,11 +526,14 @@ class Proxy:
         n = 0
         now = time.monotonic()
         while pending and (limit is None or n < limit):
-            side, record = pending[0]
+            side, item, t = pending[0]
             n += 1
             try:
-                if side is not None:
+                if side is not None:  # bytes this proxy read
                     side.pair.last_activity = now
+                    record = new_chunk(side.number, side.reads, t, item)
+                else:
+                    record = item
                 if type(record) is ChunkRecord:
                     for tap, hook in self._chunk_hooks:
                         try:
@@ -550,7 +554,7 @@ class Proxy:
         """The direction `side` reads ended: the taps frame its unterminated rest as a last line (once)."""
         if not side.ended:
             side.ended = True
-            self._queue(side, new_chunk(side.number, side.reads, time.time_ns(), b""))
+            self._queue(side, b"", time.time_ns())
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
         self._drain()  # what arrived before the event reaches the taps before it
