@@ -129,11 +129,16 @@ def test_a_close_ends_the_lines_of_its_connection_whose_end_was_not_seen() -> No
     assert close is ev
 
 
-def _consume(q: RecordQueue, framer: ChunkFramer, out: list[object]) -> None:
-    while q.items:
-        item = q.items.popleft()
-        q.consumed(item)
-        out.extend(framer.feed(item))
+def _consume(q: RecordQueue, framer: ChunkFramer, out: list[object], rng: random.Random) -> bool:
+    """As the senders to the child processes do: slices taken, counted consumed once "sent"; True at the end."""
+    while True:
+        batch, nbytes, end = q.take(rng.randint(1, 5))
+        assert nbytes == sum(len(r.data) for r in batch if isinstance(r, ChunkRecord))
+        q.consumed_all(batch)
+        for item in batch:
+            out.extend(framer.feed(item))  # type: ignore[arg-type]
+        if end or not batch:
+            return end
 
 
 def test_a_full_queue_cuts_at_line_ends_so_every_framed_line_was_sent_with_its_wire_index() -> None:
@@ -148,10 +153,12 @@ def test_a_full_queue_cuts_at_line_ends_so_every_framed_line_was_sent_with_its_w
         for i, data in enumerate(_chunks(wire, rng, 70)):
             q.submit(ChunkRecord(1, Direction.CLIENT, i, data))
             if rng.random() < 0.1:
-                _consume(q, framer, out)
+                _consume(q, framer, out, rng)
         q.submit(ChunkRecord(1, Direction.CLIENT, 10**6, b""))
         q.flush_lost(bounded=False, final=True)
-        _consume(q, framer, out)
+        q.put(None)
+        assert _consume(q, framer, out, rng)
+        assert q.backlog() == (0, 0)  # every record taken was counted consumed, nothing twice
         lines = [r for r in out if isinstance(r, LineRecord)]
         gaps = [r for r in out if isinstance(r, GapRecord)]
         assert gaps, seed  # the queue did overflow

@@ -16,6 +16,7 @@ from typing import Any
 
 from analyzer.protocol.records import (
     ChunkRecord,
+    ConnectionEvent,
     Direction,
     GapRecord,
     LineRecord,
@@ -93,6 +94,29 @@ class RecordQueue:
 
     def consumed(self, record: object) -> None:
         self._consumed_bytes += _size(record)
+
+    def take(self, limit: int, limit_bytes: int = 1 << 62) -> tuple[list[object], int, bool]:
+        """For a sender to a child process: pop up to `limit` items, fewer once their chunks' bytes reach
+        `limit_bytes`; with them those bytes, and True when the end marker (None, `put` at close) came, which is
+        not returned. They count against the budget until `consumed_all` (sent: no longer held here)."""
+        items = self.items
+        out: list[object] = []
+        taken = 0
+        while items and len(out) < limit and taken < limit_bytes:
+            item = items.popleft()
+            if item is None:
+                return out, taken, True
+            if type(item) is ChunkRecord:
+                taken += len(item.data)
+            out.append(item)
+        return out, taken, False
+
+    def consumed_all(self, records: list[object]) -> None:
+        n = 0
+        for r in records:
+            if type(r) is ChunkRecord or type(r) is LineRecord or type(r) is GapRecord or type(r) is ConnectionEvent:
+                n += _size(r)
+        self._consumed_bytes += n
 
     @property
     def losing(self) -> bool:

@@ -48,7 +48,7 @@ PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep no
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
 _MAX_BATCH = 4096  # records per pipe message at most
-_SLICE = 256  # records packed between voluntary GIL releases of the sender
+_SLICE = 256  # records taken and packed between voluntary GIL releases of the sender (~50 us compiled)
 _START_SECONDS = 60.0  # a slow laptop's spawn + imports; the child answers once the file is open
 _CHILD_BACKLOG = 50_000  # records queued in the child's writer before it stops reading (the pipe then fills)
 _CHILD_BACKLOG_BYTES = 16 * 1024 * 1024
@@ -167,28 +167,25 @@ class WriterProcess(QueueSide):
 
     def _send_loop(self) -> None:
         q = self._queue
-        items = q.items
-        popleft = items.popleft
         conn = self._to_child
         try:
             while True:
-                if len(items) < _MAX_BATCH:
+                if len(q.items) < _MAX_BATCH:
                     time.sleep(_SEND_SECONDS)
-                batch: list[object] = []
+                parts: list[bytes] = []
+                sent: list[object] = []
                 end = False
-                while items and len(batch) < _MAX_BATCH:
-                    item = popleft()
-                    if item is None:
-                        end = True
+                while len(sent) < _MAX_BATCH:
+                    batch, _, end = q.take(_SLICE)
+                    if batch:
+                        parts.append(pack(batch))
+                        sent += batch
+                    if end or len(batch) < _SLICE:
                         break
-                    batch.append(item)
-                    if len(batch) % _SLICE == 0:
-                        time.sleep(0)  # let the event loop have the GIL
-                if batch:
-                    conn.send_bytes(pack(batch))  # blocks (this thread only) while the child is behind
-                    for item in batch:
-                        if type(item) is not Attachment:
-                            q.consumed(item)
+                    time.sleep(0)  # let the event loop have the GIL: compiled, take and pack never yield it
+                if parts:
+                    conn.send_bytes(b"".join(parts))  # blocks (this thread only) while the child is behind
+                    q.consumed_all(sent)
                 if end:
                     conn.send_bytes(_END)
                     return

@@ -73,7 +73,7 @@ _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
 _MAX_BATCH_BYTES = 1 << 20  # line bytes per pipe message
 _HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
-_DONE = object()  # end marker on the queue
+_SLICE = 256  # records taken and packed between voluntary GIL releases of the sender
 
 
 class LiveChecker(Tap):
@@ -201,7 +201,7 @@ class LiveChecker(Tap):
         self._stopped = True
         deadline = time.monotonic() + timeout
         self._records.flush_lost(bounded=False, final=True)
-        self._records.put(_DONE)
+        self._records.put(None)  # the end marker
         for t in (self._sender, self._reader):
             if t is not None:
                 t.join(max(0.0, deadline - time.monotonic()))
@@ -231,37 +231,36 @@ class LiveChecker(Tap):
     def _send_loop(self) -> None:
         """Queue -> pipe: encoded batches, about one write per `_SEND_SECONDS`. Blocks only itself (a full pipe
         means the child is behind: the queue then fills and the hooks count what they skip)."""
-        q = self._records.items
-        popleft = q.popleft
-        consumed = self._records.consumed
+        q = self._records
         conn = self._inbox
         assert conn is not None
         last_horizon = 0
         try:
             while True:
-                if len(q) < _MAX_BATCH:
+                if len(q.items) < _MAX_BATCH:
                     time.sleep(_SEND_SECONDS)
-                batch: list[object] = []
+                parts: list[bytes] = []
+                sent: list[object] = []
                 end = False
                 taken = 0
                 # A batch is bounded in bytes too, and its records count as consumed only once sent: until then
                 # they still occupy the forwarding process.
-                while q and len(batch) < _MAX_BATCH and taken < _MAX_BATCH_BYTES:
-                    item = popleft()
-                    if item is _DONE:
-                        end = True
+                while len(sent) < _MAX_BATCH and taken < _MAX_BATCH_BYTES:
+                    batch, nbytes, end = q.take(_SLICE, _MAX_BATCH_BYTES - taken)
+                    taken += nbytes
+                    if batch:
+                        parts.append(pack(batch))
+                        sent += batch
+                    if end or len(batch) < _SLICE:
                         break
-                    if type(item) is ChunkRecord:
-                        taken += len(item.data)
-                    batch.append(item)
+                    time.sleep(0)  # let the event loop have the GIL: compiled, take and pack never yield it
                 now = self._settled()  # before looking at the queue: whatever arrived before `now` is in it
                 horizon = None
-                if not q and not end and (batch or now - last_horizon >= _HORIZON_SECONDS * 1e9):
+                if not q.items and not end and (sent or now - last_horizon >= _HORIZON_SECONDS * 1e9):
                     horizon = last_horizon = now  # all recorded up to now is in this message
-                if batch or horizon is not None:
-                    conn.send_bytes(message(horizon, pack(batch)))
-                for item in batch:
-                    consumed(item)
+                if sent or horizon is not None:
+                    conn.send_bytes(message(horizon, b"".join(parts)))
+                q.consumed_all(sent)
                 if end:
                     conn.send_bytes(END)
                     return
