@@ -23,11 +23,13 @@ The last line is JSON: p50/p99 added (proxy and socat), `socat_ratio` (p50 added
 written from a thread of the proxy's process, the baseline), `foxglove_*` (record with `--foxglove-ws` and the
 demo cell: the live view serving the cell and the robots' motion), `normal_priority_*` (record's child processes
 left at normal priority, RAPIDPLAN_CHILD_PRIORITY=normal: what their SCHED_IDLE buys), `lines_per_s` (highest sustained), `lost` (lines missing at that rate), and
-`loop` (uvloop or asyncio, as `record` ran).
+`loop` (uvloop or asyncio, as `record` ran), and `idle_wakeups_per_s` (context switches per second of the
+idle `record` and its children before any traffic, Linux only: what it costs a laptop to leave running).
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import json
 import os
@@ -128,6 +130,30 @@ def rtts(port: int, n: int, rate: float) -> list[float]:
     return out
 
 
+def wakeups_per_s(pid: int, seconds: float = 3.0) -> float | None:
+    """Context switches per second of a process, its threads and its children (Linux /proc; None elsewhere): how
+    often an idle `record` wakes the machine."""
+    def count() -> int:
+        n = 0
+        pids = [pid]
+        with contextlib.suppress(OSError):
+            for task in os.listdir(f"/proc/{pid}/task"):
+                with open(f"/proc/{pid}/task/{task}/children") as f:
+                    pids += [int(c) for c in f.read().split()]
+        for p in pids:
+            with contextlib.suppress(OSError):
+                for task in os.listdir(f"/proc/{p}/task"):
+                    with open(f"/proc/{p}/task/{task}/status") as f:
+                        n += sum(int(line.split()[1]) for line in f if "ctxt_switches:" in line)
+        return n
+
+    if not os.path.isdir(f"/proc/{pid}/task"):
+        return None
+    a = count()
+    time.sleep(seconds)
+    return round((count() - a) / seconds, 1)
+
+
 def pct(xs: list[float], q: float) -> float:
     xs = sorted(xs)
     return xs[min(len(xs) - 1, int(q * len(xs)))]
@@ -210,6 +236,8 @@ def main() -> None:
     rec_normal, rec_normal_port = start_record(echo_port, tmp / "lat-normal.mcap",
                                                env={"RAPIDPLAN_CHILD_PRIORITY": "normal"})
     socat, socat_port = start_socat(echo_port)
+    idle = wakeups_per_s(rec.pid)  # before any traffic: the record under test and its children, idle
+    print(f"idle record: {idle} wake-ups/s (its threads and child processes)")
     rounds = 3 if quick else 5
     n = 1000 if quick else 2000
     res: dict[str, list[tuple[float, float]]] = {"direct": [], "socat": [], "proxy": [], "thread": [], "foxglove": [],
@@ -287,6 +315,7 @@ def main() -> None:
         "foxglove_socat_ratio": round(f50 / s50, 3) if s50 > 0 else None,
         "normal_priority_p50_added_ms": round(n50, 4),
         "normal_priority_p99_added_ms": round(n99, 4),
+        "idle_wakeups_per_s": idle,
         "lines_per_s": round(best),
         "lost": lost_at_best if best else (lost_first or 0),
         "loop": "asyncio" if os.environ.get("RAPIDPLAN_ASYNCIO") == "1" or not _has_uvloop() else "uvloop",

@@ -2,6 +2,8 @@ from __future__ import annotations
 
 import itertools
 import random
+import threading
+import time
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -168,3 +170,30 @@ def test_a_full_queue_cuts_at_line_ends_so_every_framed_line_was_sent_with_its_w
         assert len(lines) + sum(g.lines_lost for g in gaps) == len(sent), seed
         assert sum(len(r.line.wire) for r in lines) + sum(g.bytes_lost for g in gaps) == len(wire), seed
         assert q.lines_lost == sum(g.lines_lost for g in gaps)
+
+
+def test_an_idle_consumer_backs_off_and_a_marker_ends_its_pause_at_once() -> None:
+    """RecordQueue.pause: while nothing comes the consumer's sleep grows to `longest` (here 30 s, so that waiting it
+    out would fail the test); `put` (the end at close) ends it."""
+    q = RecordQueue(10, 10**6)
+    rounds: list[float] = []
+
+    def consumer() -> None:
+        busy = True
+        while True:
+            t0 = time.monotonic()
+            q.pause(busy, 0.001, 30.0)
+            rounds.append(time.monotonic() - t0)
+            batch, _, end = q.take(10)
+            if end:
+                return
+            busy = bool(batch)
+
+    t = threading.Thread(target=consumer, daemon=True)
+    t.start()
+    while len(rounds) < 8:  # 1, 2, 4, ... ms: about a quarter of a second
+        time.sleep(0.01)
+    q.put(None)
+    t.join(10.0)
+    assert not t.is_alive()
+    assert rounds[6] > rounds[1]  # backing off, not polling at `base`

@@ -11,6 +11,7 @@ consumer frames is a line that was sent, with its index on the wire.
 
 from __future__ import annotations
 
+import threading
 from collections import deque
 from typing import Any
 
@@ -43,8 +44,8 @@ class RecordQueue:
     module docstring for chunks cut inside a line). A direction's end (an empty chunk) is always queued, after its
     gap. The consumer pops `items` and calls `consumed` for each record."""
 
-    __slots__ = ("_consumed_bytes", "_cut", "_lost", "_size", "_submitted_bytes", "closing", "items", "lines_lost",
-                 "nbytes", "reason")
+    __slots__ = ("_consumed_bytes", "_cut", "_interval", "_lost", "_size", "_submitted_bytes", "_wake", "closing",
+                 "items", "lines_lost", "nbytes", "reason")
 
     def __init__(self, size: int, nbytes: int, reason: str = "recorder queue full") -> None:
         self.items: deque[Any] = deque()
@@ -57,6 +58,8 @@ class RecordQueue:
         self._cut: set[_Key] = set()  # directions whose dropped bytes end inside a line
         self.lines_lost = 0  # in the gap records queued so far
         self.closing = False
+        self._wake = threading.Event()  # set by `put`: ends the consumer's pause
+        self._interval = 0.0  # the consumer's current pause
 
     def submit(self, record: TapRecord) -> None:
         if type(record) is ChunkRecord and not record.data:
@@ -89,8 +92,21 @@ class RecordQueue:
         self.items.append(record)
 
     def put(self, item: object) -> None:
-        """Enqueue a marker outside the bounds and the budget (an attachment, the end)."""
+        """Enqueue a marker outside the bounds and the budget (an attachment, the end); the consumer's pause ends."""
         self.items.append(item)
+        self._wake.set()
+
+    def pause(self, busy: bool, base: float, longest: float) -> None:
+        """The consumer's sleep between rounds: `base` after a round that found records (a batch gathers) or when
+        some are queued, doubling up to `longest` while the queue stays empty (an idle `record` must not wake
+        hundreds of times a second), ended early by `put`. The producer never signals: that would cost the
+        event loop a system call per turn."""
+        self._wake.clear()
+        if busy or self.items:
+            self._interval = base
+        else:
+            self._interval = min(max(self._interval, base / 2) * 2, longest)
+        self._wake.wait(self._interval)
 
     def consumed(self, record: object) -> None:
         self._consumed_bytes += _size(record)

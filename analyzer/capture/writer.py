@@ -74,7 +74,8 @@ MIN_FREE_BYTES = 16 * 1024 * 1024
 RESERVE_BYTES = 64 * 1024 * 1024  # record's --disk-reserve default
 _SPACE_SECONDS = 0.5
 _SPACE_BYTES = 4 * 1024 * 1024
-_POLL_SECONDS = 0.005
+_POLL_SECONDS = 0.005  # the writer looks at its queue this often while records come,
+_IDLE_SECONDS = 0.1  # backing off to this while none do (RecordQueue.pause)
 _BATCH = 256  # records written between voluntary GIL releases, so the event loop is never held up long
 
 
@@ -398,9 +399,13 @@ class CaptureWriter(QueueSide):
         last_flush = time.monotonic()
         dirty = False
         stop = False
+        n = 1
         while not stop:
             if not q:
-                time.sleep(_POLL_SECONDS)
+                longest = _IDLE_SECONDS
+                if dirty:  # the flush is due then
+                    longest = min(longest, max(0.001, last_flush + self._flush_interval - time.monotonic()))
+                self._queue.pause(n > 0, _POLL_SECONDS, longest)
             n = 0
             while q and n < _BATCH:
                 record = popleft()

@@ -47,6 +47,7 @@ from analyzer.protocol.records import Direction
 PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep normal priority (below_forwarding)
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
+_IDLE_SECONDS = 0.1  # ... backing off to this while nothing comes (RecordQueue.pause)
 _MAX_BATCH = 4096  # records per pipe message at most
 _SLICE = 256  # records taken and packed between voluntary GIL releases of the sender (~50 us compiled)
 _START_SECONDS = 60.0  # a slow laptop's spawn + imports; the child answers once the file is open
@@ -168,10 +169,11 @@ class WriterProcess(QueueSide):
     def _send_loop(self) -> None:
         q = self._queue
         conn = self._to_child
+        busy = True
         try:
             while True:
                 if len(q.items) < _MAX_BATCH:
-                    time.sleep(_SEND_SECONDS)
+                    q.pause(busy, _SEND_SECONDS, _IDLE_SECONDS)
                 parts: list[bytes] = []
                 sent: list[object] = []
                 end = False
@@ -183,6 +185,7 @@ class WriterProcess(QueueSide):
                     if end or len(batch) < _SLICE:
                         break
                     time.sleep(0)  # let the event loop have the GIL: compiled, take and pack never yield it
+                busy = bool(parts)
                 if parts:
                     conn.send_bytes(b"".join(parts))  # blocks (this thread only) while the child is behind
                     q.consumed_all(sent)

@@ -9,9 +9,9 @@ How this works: the proxy calls the tap's `chunk` / `connection` hooks on its ev
 tap only appends the record to a bounded queue (the recorder's `RecordQueue`: O(1), never blocks, never
 raises) -- the same chunks and events the recorder gets; the child frames them with the recorder's
 `ChunkFramer` into exactly the capture records `Checker.feed` consumes, so the live findings are the offline
-ones. A sender thread wakes every `_SEND_SECONDS` (20 ms), packs what is queued (the recorder's binary packing,
-analyzer/capture/writerprocess.py: a struct header and the chunk's bytes, about a microsecond; the JSON of the
-capture's codec cost four times that here, in the forwarding process) behind the horizon (livechild.py) and
+ones. A sender thread wakes every `_SEND_SECONDS` (20 ms), takes and packs what is queued (the recorder's binary
+packing, `codec.pack`: a struct header and the chunk's bytes, 0.2 us compiled; the JSON of the capture's codec
+cost far more here, in the forwarding process) behind the horizon (livechild.py) and
 writes the batch to the child with one `Connection.send_bytes` -- about one syscall per 20 ms whatever the line
 rate. The child (`spawn` start method: no
 fork, works on Windows and macOS; started by `start()`, which the record run calls before the proxy accepts, and
@@ -235,10 +235,11 @@ class LiveChecker(Tap):
         conn = self._inbox
         assert conn is not None
         last_horizon = 0
+        busy = True
         try:
             while True:
                 if len(q.items) < _MAX_BATCH:
-                    time.sleep(_SEND_SECONDS)
+                    q.pause(busy, _SEND_SECONDS, _HORIZON_SECONDS)  # idle: about one wake-up per horizon
                 parts: list[bytes] = []
                 sent: list[object] = []
                 end = False
@@ -258,6 +259,7 @@ class LiveChecker(Tap):
                 horizon = None
                 if not q.items and not end and (sent or now - last_horizon >= _HORIZON_SECONDS * 1e9):
                     horizon = last_horizon = now  # all recorded up to now is in this message
+                busy = bool(sent)
                 if sent or horizon is not None:
                     conn.send_bytes(message(horizon, b"".join(parts)))
                 q.consumed_all(sent)
