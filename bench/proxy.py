@@ -263,7 +263,9 @@ def main() -> None:
         a50 = statistics.median(r[0] - d[0] for r, d in zip(res[name], res["direct"], strict=True))
         a99 = statistics.median(r[1] - d[1] for r, d in zip(res[name], res["direct"], strict=True))
         added[name] = (a50, a99)
-        print(f"{name:8} {statistics.median(p50s):9.3f} {statistics.median(p99s):9.3f} {a50:10.3f} {a99:10.3f}")
+        rounds99 = " ".join(f"{r[1] - d[1]:.3f}" for r, d in zip(res[name], res["direct"], strict=True))
+        print(f"{name:8} {statistics.median(p50s):9.3f} {statistics.median(p99s):9.3f} {a50:10.3f} {a99:10.3f}"
+              f"   p99 added by round: {rounds99}")
 
     print("\nrecorded throughput (lines/s through the proxy, both directions, recording on)")
     best = 0.0
