@@ -42,7 +42,8 @@ class RecordQueue:
     that does not fit is counted per (connection, direction), and the next `submit` that finds room first
     enqueues a `GapRecord` with the totals (`reason`), so what is consumed never silently lacks data (see the
     module docstring for chunks cut inside a line). A direction's end (an empty chunk) is always queued, after its
-    gap. The consumer pops `items` and calls `consumed` for each record."""
+    gap. The consumer pops `items` and calls `consumed` for each record, or `take`s slices and calls
+    `consumed_all` once it has sent them; `pause` is its sleep between rounds."""
 
     __slots__ = ("_consumed_bytes", "_cut", "_interval", "_lost", "_size", "_submitted_bytes", "_wake", "closing",
                  "items", "lines_lost", "nbytes", "reason")

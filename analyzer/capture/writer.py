@@ -4,8 +4,8 @@ How this works: `submit()` runs on the proxy's event loop and only appends to a 
 operation in CPython), so forwarding never waits on the disk. The queue is bounded by a record count and by a
 byte budget; when either is exceeded the record is dropped and counted per (connection, direction), and the
 next `submit()` that finds room first enqueues a `GapRecord` with the totals, so a capture never silently lacks
-data. The writer thread wakes every few milliseconds, drains the deque into an `mcap.writer.Writer`, and at
-least every `flush_interval` seconds closes the chunk in progress (`Writer.flush()`, which finalises the chunk
+data. The writer thread wakes every few milliseconds while records come (less often when idle), drains the
+deque into an `mcap.writer.Writer`, and at least every `flush_interval` seconds closes the chunk in progress (`Writer.flush()`, which finalises the chunk
 and flushes the file object). A process killed with SIGKILL therefore leaves a file whose last complete chunk is
 at most `flush_interval` old; the reader recovers it without the summary section.
 

@@ -8,7 +8,7 @@ batches to a child process, which runs the one `CaptureWriter` (analyzer/capture
 does: framing the chunks into lines, MCAP, compression, rotation, the disk reserve, fsync at close.
 
 How this works: `submit` (event loop) appends to the same bounded `RecordQueue` the in-process writer uses, so
-overflow becomes the same gap records. A sender thread wakes every `_SEND_SECONDS`, packs what is queued
+overflow becomes the same gap records. A sender thread wakes every `_SEND_SECONDS` while records come (backing off when idle), packs what is queued
 (chunks and lines as a struct header plus their bytes; the rare connection events and gaps as the capture's JSON)
 and writes
 it to the child with one `send_bytes`, which releases the GIL while it writes. The child submits to its

@@ -9,7 +9,7 @@ How this works: the proxy calls the tap's `chunk` / `connection` hooks on its ev
 tap only appends the record to a bounded queue (the recorder's `RecordQueue`: O(1), never blocks, never
 raises) -- the same chunks and events the recorder gets; the child frames them with the recorder's
 `ChunkFramer` into exactly the capture records `Checker.feed` consumes, so the live findings are the offline
-ones. A sender thread wakes every `_SEND_SECONDS` (20 ms), takes and packs what is queued (the recorder's binary
+ones. A sender thread wakes every `_SEND_SECONDS` (20 ms) while records come, takes and packs what is queued (the recorder's binary
 packing, `codec.pack`: a struct header and the chunk's bytes, 0.2 us compiled; the JSON of the capture's codec
 cost far more here, in the forwarding process) behind the horizon (livechild.py) and
 writes the batch to the child with one `Connection.send_bytes` -- about one syscall per 20 ms whatever the line
