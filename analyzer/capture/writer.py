@@ -5,9 +5,10 @@ operation in CPython), so forwarding never waits on the disk. The queue is bound
 byte budget; when either is exceeded the record is dropped and counted per (connection, direction), and the
 next `submit()` that finds room first enqueues a `GapRecord` with the totals, so a capture never silently lacks
 data. The writer thread wakes every few milliseconds while records come (less often when idle), drains the
-deque into an `mcap.writer.Writer`, and at least every `flush_interval` seconds closes the chunk in progress (`Writer.flush()`, which finalises the chunk
-and flushes the file object). A process killed with SIGKILL therefore leaves a file whose last complete chunk is
-at most `flush_interval` old; the reader recovers it without the summary section.
+deque into an `mcap.writer.Writer`, and at least every `flush_interval` seconds closes the chunk in progress
+(`Writer.flush()`, which finalises the chunk and flushes the file object). A process killed with SIGKILL
+therefore leaves a file whose last complete chunk is at most `flush_interval` old; the reader recovers it
+without the summary section.
 
 Rotation (size or time) finishes the current file and starts `<stem>-<NNN><suffix>` with its own metadata
 record (`part` = NNN). With rotation enabled even the first file is numbered, so one glob takes the session.
