@@ -104,7 +104,7 @@ class RecordQueue:
         event loop a system call per turn."""
         self._wake.clear()
         if busy or self.items:
-            self._interval = base
+            self._interval = min(base, longest)
         else:
             self._interval = min(max(self._interval, base / 2) * 2, longest)
         self._wake.wait(self._interval)

@@ -417,7 +417,8 @@ class CaptureWriter(QueueSide):
                 self._write(record)
             dirty = dirty or n > 0
             now = time.monotonic()
-            if self._mcap is None:
+            if self._mcap is None:  # the file failed or reached the reserve: no flush is ever due again
+                dirty = False
                 continue
             try:
                 if dirty and (stop or now - last_flush >= self._flush_interval):

@@ -3,7 +3,7 @@
 Why: in the proxy's process the writer thread spends tens of microseconds of CPU per line holding the GIL
 (JSON for the line and its foxglove.Log twin, mcap's message records, chunk building), and a reply that arrives
 while it holds the GIL waits for the switch interval before the event loop can forward it: the proxy's latency
-tail. Here the proxy's process only packs each chunk it read into a few bytes (about a microsecond) and hands
+tail. Here the proxy's process only packs each chunk it read into a few bytes (0.2 us compiled) and hands
 batches to a child process, which runs the one `CaptureWriter` (analyzer/capture/writer.py) with everything it
 does: framing the chunks into lines, MCAP, compression, rotation, the disk reserve, fsync at close.
 
@@ -49,6 +49,7 @@ RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this pro
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
 _IDLE_SECONDS = 0.1  # ... backing off to this while nothing comes (RecordQueue.pause)
 _MAX_BATCH = 4096  # records per pipe message at most
+_MAX_BATCH_BYTES = 1 << 20  # chunk bytes per pipe message (its join holds the GIL: ~0.1 ms a MiB)
 _SLICE = 256  # records taken and packed between voluntary GIL releases of the sender (~50 us compiled)
 _START_SECONDS = 60.0  # a slow laptop's spawn + imports; the child answers once the file is open
 _CHILD_BACKLOG = 50_000  # records queued in the child's writer before it stops reading (the pipe then fills)
@@ -177,8 +178,10 @@ class WriterProcess(QueueSide):
                 parts: list[bytes] = []
                 sent: list[object] = []
                 end = False
-                while len(sent) < _MAX_BATCH:
-                    batch, _, end = q.take(_SLICE)
+                taken = 0
+                while len(sent) < _MAX_BATCH and taken < _MAX_BATCH_BYTES:
+                    batch, nbytes, end = q.take(_SLICE, _MAX_BATCH_BYTES - taken)
+                    taken += nbytes
                     if batch:
                         parts.append(pack(batch))
                         sent += batch

@@ -73,6 +73,9 @@ _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20
 _MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
 _MAX_BATCH_BYTES = 1 << 20  # line bytes per pipe message
 _HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
+# A horizon is due a send period early: an idle sender wakes every _HORIZON_SECONDS, and a wake-up a hair short of
+# it must not put the next horizon off by a whole pause.
+_HORIZON_DUE_NS = int((_HORIZON_SECONDS - _SEND_SECONDS) * 1e9)
 _SLICE = 256  # records taken and packed between voluntary GIL releases of the sender
 
 
@@ -257,7 +260,7 @@ class LiveChecker(Tap):
                     time.sleep(0)  # let the event loop have the GIL: compiled, take and pack never yield it
                 now = self._settled()  # before looking at the queue: whatever arrived before `now` is in it
                 horizon = None
-                if not q.items and not end and (sent or now - last_horizon >= _HORIZON_SECONDS * 1e9):
+                if not q.items and not end and (sent or now - last_horizon >= _HORIZON_DUE_NS):
                     horizon = last_horizon = now  # all recorded up to now is in this message
                 busy = bool(sent)
                 if sent or horizon is not None:

@@ -2,7 +2,7 @@
 
 The pipe carries messages of a horizon (8 bytes, signed: "everything recorded up to then has been sent", -1
 for none: the child's timer never runs ahead of it) and a batch of records in the recorder's binary packing
-(analyzer.capture.writerprocess.pack), and an empty message as the end of input. The child answers with small
+(analyzer.capture.codec.pack), and an empty message as the end of input. The child answers with small
 JSON messages: `ready`, `note` (a finding or trouble, for the console), `mode` (the mode the RP3xx rules follow,
 for the live view's header), `robots` (each robot's state as the tracker follows it, for the Foxglove view), with
 a cell model and a viewer `motion` (configurations as the kinematic replay learns them: each one a reply
