@@ -267,6 +267,9 @@ def main() -> None:
         print(f"{name:8} {statistics.median(p50s):9.3f} {statistics.median(p99s):9.3f} {a50:10.3f} {a99:10.3f}"
               f"   p99 added by round: {rounds99}")
 
+    if added["socat"][1] < added["socat"][0]:
+        print("note: socat's p99 added is below its p50 added: the direct path's p99 was the noisier one in these "
+              "rounds, and the p99 ratios below divide by noise")
     print("\nrecorded throughput (lines/s through the proxy, both directions, recording on)")
     best = 0.0
     lost_at_best = 0
