@@ -48,7 +48,7 @@ PRIORITY_ENV = "RAPIDPLAN_CHILD_PRIORITY"  # "normal": record's children keep no
 RECORDER_ENV = "RAPIDPLAN_RECORDER"  # "thread": write from a thread of this process (to compare, or to rule it out)
 _SEND_SECONDS = 0.01  # the sender wakes this often: about one pipe write per 10 ms, whatever the line rate
 _IDLE_SECONDS = 0.1  # ... backing off to this while nothing comes (RecordQueue.pause)
-_MAX_BATCH = 4096  # records per pipe message at most
+MAX_BATCH = 4096  # records per pipe message at most (the recorder's and the live checker's)
 _MAX_BATCH_BYTES = 1 << 20  # chunk bytes per pipe message (its join holds the GIL: ~0.1 ms a MiB)
 _SLICE = 256  # records taken and packed between voluntary GIL releases of the sender (~50 us compiled)
 _START_SECONDS = 60.0  # a slow laptop's spawn + imports; the child answers once the file is open
@@ -74,6 +74,26 @@ def open_recording(path: Path | str, metadata: Mapping[str, str], *, process: bo
 
 class RecorderStartError(Exception):
     """The recorder process could not be started (the caller may write from a thread instead)."""
+
+
+def take_packed(q: RecordQueue) -> tuple[bytes, list[object], bool]:
+    """One pipe message's worth of the queue for a child (the recorder's, the live checker's): the packed bytes,
+    the records in them (to count consumed once sent) and whether the end marker came. Takes and packs `_SLICE`
+    records at a time with a GIL release between: compiled, take and pack never yield it."""
+    parts: list[bytes] = []
+    sent: list[object] = []
+    end = False
+    taken = 0
+    while len(sent) < MAX_BATCH and taken < _MAX_BATCH_BYTES:
+        batch, nbytes, end = q.take(_SLICE, _MAX_BATCH_BYTES - taken)
+        taken += nbytes
+        if batch:
+            parts.append(pack(batch))
+            sent += batch
+        if end or len(batch) < _SLICE:
+            break
+        time.sleep(0)  # let the event loop have the GIL
+    return b"".join(parts), sent, end
 
 
 class WriterProcess(QueueSide):
@@ -173,24 +193,12 @@ class WriterProcess(QueueSide):
         busy = True
         try:
             while True:
-                if len(q.items) < _MAX_BATCH:
+                if len(q.items) < MAX_BATCH:
                     q.pause(busy, _SEND_SECONDS, _IDLE_SECONDS)
-                parts: list[bytes] = []
-                sent: list[object] = []
-                end = False
-                taken = 0
-                while len(sent) < _MAX_BATCH and taken < _MAX_BATCH_BYTES:
-                    batch, nbytes, end = q.take(_SLICE, _MAX_BATCH_BYTES - taken)
-                    taken += nbytes
-                    if batch:
-                        parts.append(pack(batch))
-                        sent += batch
-                    if end or len(batch) < _SLICE:
-                        break
-                    time.sleep(0)  # let the event loop have the GIL: compiled, take and pack never yield it
-                busy = bool(parts)
-                if parts:
-                    conn.send_bytes(b"".join(parts))  # blocks (this thread only) while the child is behind
+                packed, sent, end = take_packed(q)
+                busy = bool(sent)
+                if sent:
+                    conn.send_bytes(packed)  # blocks (this thread only) while the child is behind
                     q.consumed_all(sent)
                 if end:
                     conn.send_bytes(_END)

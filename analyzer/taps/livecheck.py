@@ -59,8 +59,8 @@ from typing import Any
 
 from orjson import loads
 
-from analyzer.capture.codec import pack
 from analyzer.capture.queue import RecordQueue
+from analyzer.capture.writerprocess import MAX_BATCH, take_packed
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
@@ -70,13 +70,10 @@ from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 from analyzer.taps.livechild import END, LEVELS, LiveRun, child_main, format_finding, message
 
 _SEND_SECONDS = 0.02  # the sender wakes this often: about one pipe write per 20 ms, whatever the line rate
-_MAX_BATCH = 4096  # records per pipe message at most (a backlog goes over in several messages)
-_MAX_BATCH_BYTES = 1 << 20  # line bytes per pipe message
 _HORIZON_SECONDS = 0.25  # an idle sender tells the child "all sent up to now" this often (the timer's clock)
 # A horizon is due a send period early: an idle sender wakes every _HORIZON_SECONDS, and a wake-up a hair short of
 # it must not put the next horizon off by a whole pause.
 _HORIZON_DUE_NS = int((_HORIZON_SECONDS - _SEND_SECONDS) * 1e9)
-_SLICE = 256  # records taken and packed between voluntary GIL releases of the sender
 
 
 class LiveChecker(Tap):
@@ -241,30 +238,18 @@ class LiveChecker(Tap):
         busy = True
         try:
             while True:
-                if len(q.items) < _MAX_BATCH:
+                if len(q.items) < MAX_BATCH:
                     q.pause(busy, _SEND_SECONDS, _HORIZON_SECONDS)  # idle: about one wake-up per horizon
-                parts: list[bytes] = []
-                sent: list[object] = []
-                end = False
-                taken = 0
-                # A batch is bounded in bytes too, and its records count as consumed only once sent: until then
-                # they still occupy the forwarding process.
-                while len(sent) < _MAX_BATCH and taken < _MAX_BATCH_BYTES:
-                    batch, nbytes, end = q.take(_SLICE, _MAX_BATCH_BYTES - taken)
-                    taken += nbytes
-                    if batch:
-                        parts.append(pack(batch))
-                        sent += batch
-                    if end or len(batch) < _SLICE:
-                        break
-                    time.sleep(0)  # let the event loop have the GIL: compiled, take and pack never yield it
+                # bounded in records and bytes; they count as consumed only once sent: until then they still
+                # occupy the forwarding process
+                packed, sent, end = take_packed(q)
                 now = self._settled()  # before looking at the queue: whatever arrived before `now` is in it
                 horizon = None
                 if not q.items and not end and (sent or now - last_horizon >= _HORIZON_DUE_NS):
                     horizon = last_horizon = now  # all recorded up to now is in this message
                 busy = bool(sent)
                 if sent or horizon is not None:
-                    conn.send_bytes(message(horizon, b"".join(parts)))
+                    conn.send_bytes(message(horizon, packed))
                 q.consumed_all(sent)
                 if end:
                     conn.send_bytes(END)
