@@ -10,15 +10,18 @@ STAMP := $(VENV)/.installed
 WHEEL_VENV := .venv-wheel
 WPY := $(WHEEL_VENV)/bin/python
 NATIVE := $(WHEEL_VENV)/.wheel
-WHEEL_SRC := $(wildcard analyzer/*.py analyzer/*/*.py analyzer/*/*/* analyzer/*/*/*/* rules/*.yaml docs/*.md) \
+WHEEL_SRC := $(wildcard analyzer/*.py analyzer/*/*.py analyzer/*/*.c analyzer/*/*/* analyzer/*/*/*/* rules/*.yaml \
+	docs/*.md) \
 	setup.py pyproject.toml
 # The suite runs from here, where `tests` is found but `analyzer` is not: it is imported from the installed wheel.
 WHEEL_RUN := build/wheel-test
-# The tests of the compiled modules, run a second time on the pure-Python modules.
+# The tests of the compiled modules, run a second time on the pure-Python modules; and the proxy's, which then
+# forwards from asyncio (with no C at all) rather than with its C relay.
 CORE_TESTS := tests/test_framer.py tests/test_inline_yaml.py tests/test_parse.py tests/test_validate.py \
 	tests/test_spec.py tests/test_vectors.py tests/test_modes.py tests/test_capture.py tests/test_damaged_captures.py \
 	tests/test_checks.py tests/test_checks_golden.py tests/test_checks_modes.py tests/test_checks_bounds.py \
-	tests/test_checks_gaps.py
+	tests/test_checks_gaps.py \
+	tests/test_proxy.py tests/test_proxy_reliability.py
 
 .PHONY: demo test lint venv clean bench native
 

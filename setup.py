@@ -5,7 +5,8 @@ the wheel, as mypy builds itself. `RAPIDPLAN_USE_MYPYC` chooses: unset, compile 
 a C compiler and the Python headers) and build the pure-Python package with a warning when it cannot; `1`,
 compile or fail; `0`, never compile. Editable installs (`pip install -e`, the dev loop) are never compiled: an
 extension module beside its `.py` would hide every later edit. Any other build failure (a type error mypyc
-rejects, a compiler error) fails the build: a wheel is either all compiled or all pure.
+rejects, a compiler error) fails the build: a wheel is either all compiled or all pure. The compiled build also
+carries the proxy's forwarding loop in C (`analyzer/proxy/_relay.c`, POSIX only; see its header).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import sys
 import sysconfig
 from pathlib import Path
 
-from setuptools import setup
+from setuptools import Extension, setup
 
 HERE = Path(__file__).resolve().parent
 BUILDS = ("bdist_wheel", "build", "build_ext", "install", "editable_wheel", "develop")  # commands that build
@@ -73,8 +74,11 @@ def ext_modules() -> list:  # type: ignore[type-arg]
     # Not the dev loop's .mypy_cache: that was made against another environment's packages, and a build must
     # type-check against the build environment alone (as a fresh clone does).
     os.environ["MYPY_CACHE_DIR"] = str(HERE / "build" / "mypyc-cache")
-    return mypycify([str(Path(*m.split(".")).with_suffix(".py")) for m in native.MODULES], opt_level="3",
-                    group_name=native.GROUP)
+    modules = mypycify([str(Path(*m.split(".")).with_suffix(".py")) for m in native.MODULES], opt_level="3",
+                       group_name=native.GROUP)
+    if sys.platform != "win32":  # the proxy's forwarding loop in C (poll, pthreads); Windows forwards from asyncio
+        modules.append(Extension("analyzer.proxy._relay", ["analyzer/proxy/_relay.c"], extra_compile_args=["-O2"]))
+    return modules
 
 
 setup(ext_modules=ext_modules())

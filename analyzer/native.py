@@ -42,6 +42,8 @@ MODULES: tuple[str, ...] = (
 GROUP = "analyzer._native"  # the shared library's module name: inside the package, found wherever it is
 PURE_ENV = "RAPIDPLAN_PURE"  # run time: "1" loads the pure modules even where compiled ones are installed
 BUILD_ENV = "RAPIDPLAN_USE_MYPYC"  # build time (setup.py): "0" never compile, "1" compile or fail
+RELAY = "analyzer.proxy._relay"  # the proxy's forwarding loop in C, built with the compiled core (not on Windows)
+RELAY_ENV = "RAPIDPLAN_RELAY"  # run time: "0" forwards from the event loop even where the relay is installed
 
 _ROOT = Path(__file__).resolve().parent.parent  # the directory that holds the `analyzer` package
 
@@ -92,12 +94,19 @@ def select() -> str:
     return state
 
 
+def relay_allowed() -> bool:
+    """Whether the proxy may forward with the C relay where it is installed (RAPIDPLAN_PURE=1 means no C at all)."""
+    return os.environ.get(PURE_ENV) != "1" and os.environ.get(RELAY_ENV) != "0"
+
+
 def describe() -> str:
     """One phrase for `--version` and `info`: which core runs, and why when it is the slow one."""
     import importlib
 
     if is_compiled(importlib.import_module(MODULES[0])):  # what actually loaded, not what select() expected
-        return f"compiled core (mypyc, {len(MODULES)} modules)"
+        relay = relay_allowed() and importlib.util.find_spec(RELAY) is not None
+        return f"compiled core (mypyc, {len(MODULES)} modules; " + \
+            ("the proxy forwards in C)" if relay else f"the proxy forwards from asyncio: {RELAY_ENV}=0)")
     if state == "forced-pure":
         return f"pure-Python core ({PURE_ENV}=1)"
     return "pure-Python core (this install was built without a C compiler, or is editable)"

@@ -475,3 +475,79 @@ def test_taps_hear_after_forwarding_in_arrival_order_with_our_own_records() -> N
         assert last == [b"{topic: GetMode, id: 2}"] * 2  # both before the close event
 
     run_async(with_proxy(echo, body))
+
+
+def test_the_relay_forwards_while_the_loop_stalls_and_its_taps_get_whole_lines_and_a_gap(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the C relay, forwarding does not wait for the event loop: a client's round trips complete while the
+    loop is blocked (as by a stuck tap). The relay's copy for the taps is bounded; what did not fit is a gap,
+    cut at line ends, so every line the taps frame is a line the client sent, at its index on the wire."""
+    import threading
+
+    from analyzer.protocol.records import GapRecord
+    from analyzer.proxy import server
+
+    if not server.relay_available():
+        pytest.skip("the C relay is not in use here (RAPIDPLAN_PURE=1 or RAPIDPLAN_RELAY=0, an editable install, Windows)")
+    monkeypatch.setattr(server, "RELAY_COPY_LIMIT", 16384)
+    sent = [b"{topic: GetMode, id: %d, data: {pad: %s}}\r\n" % (i, b"x" * (i % 37)) for i in range(1, 801)]
+    gaps: list[GapRecord] = []
+    listener = socket.create_server(("127.0.0.1", 0))
+
+    def threaded_echo() -> None:  # not on the loop, which the test blocks
+        conn, _ = listener.accept()
+        while data := conn.recv(65536):
+            conn.sendall(data)
+        conn.shutdown(socket.SHUT_WR)
+        conn.close()
+
+    echo_thread = threading.Thread(target=threaded_echo, daemon=True)
+    echo_thread.start()
+
+    def exchange(s: socket.socket, lines: list[bytes], got: bytearray, batch: int = 50, pause: float = 0.0) -> None:
+        for i in range(0, len(lines), batch):
+            s.sendall(b"".join(lines[i:i + batch]))
+            while got.count(b"\n") < i + len(lines[i:i + batch]):
+                got.extend(s.recv(65536))
+            time.sleep(pause)
+
+    async def main() -> None:
+        tap = ListTap()
+
+        def gap(record: GapRecord) -> None:
+            gaps.append(record)
+            tap.lines.extend(r for r in tap.framer.feed(record) if type(r) is LineRecord)
+
+        tap.gap = gap  # type: ignore[method-assign]
+        proxy = Proxy(("127.0.0.1", 0), ("127.0.0.1", listener.getsockname()[1]), [tap])
+        await proxy.start()
+        s = socket.create_connection(("127.0.0.1", proxy.port), timeout=5)
+        s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        await wait_for(lambda: ConnectionEventKind.OPEN in tap.kinds(1))
+        first = bytearray()
+        exchange(s, sent[:600], first)  # the loop is blocked all along: only the relay can answer
+        time.sleep(0.2)
+        assert bytes(first) == b"".join(sent[:600])
+        await asyncio.sleep(0.3)  # the loop takes what the relay kept, and the gap
+        rest = bytearray()
+        await asyncio.get_running_loop().run_in_executor(None, exchange, s, sent[600:], rest, 10, 0.02)
+        assert bytes(rest) == b"".join(sent[600:])
+        s.shutdown(socket.SHUT_WR)
+        assert s.recv(10) == b""
+        s.close()
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        await proxy.stop(drain_seconds=0.2)
+        for direction in (Direction.CLIENT, Direction.CONTROLLER):
+            lines = [r.line for r in tap.lines if r.connection == 1 and r.direction is direction]
+            lost = sum(g.lines_lost for g in gaps if g.direction is direction)
+            assert lost > 0 and lines[-1].index == len(sent)  # a gap, and the lines after it numbered past it
+            for line in lines:
+                assert line.wire == sent[line.index - 1]
+            assert len(lines) + lost == len(sent)
+            assert sum(len(x.wire) for x in lines) + sum(g.bytes_lost for g in gaps if g.direction is direction) \
+                == len(b"".join(sent))
+
+    try:
+        run_async(main(), timeout=30)
+    finally:
+        listener.close()

@@ -45,7 +45,7 @@ from foxglove.websocket import ServerListener
 
 from analyzer.capture.queue import RecordQueue
 from analyzer.foxglove.topics import Conversation, mode_message, timestamp
-from analyzer.protocol.records import ChunkFramer, ChunkRecord, ConnectionEvent
+from analyzer.protocol.records import ChunkFramer, ChunkRecord, ConnectionEvent, GapRecord
 from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 
 _SEND_SECONDS = 0.02
@@ -113,6 +113,10 @@ class FoxgloveLive(Tap):
     def connection(self, event: ConnectionEvent) -> None:
         if not self._off:
             self._records.keep(event)  # rare; kept (after the gaps before it) so a viewer sees every open and close
+
+    def gap(self, record: GapRecord) -> None:
+        if not self._off:
+            self._records.keep(record)
 
     def running(self, info: ProxyInfo) -> None:
         self._note(f"foxglove: serving {self.url} (Foxglove: Open connection -> Foxglove WebSocket)",
@@ -330,6 +334,11 @@ class _Both(Tap):
         if self.checker is not None:
             self.checker.connection(event)
         self.live.connection(event)
+
+    def gap(self, record: GapRecord) -> None:
+        if self.checker is not None:
+            self.checker.gap(record)
+        self.live.gap(record)
 
     def done(self) -> None:
         try:

@@ -6,6 +6,11 @@ the socket immediately when its buffer is empty, so nothing waits for a line end
 taps as they were read (`ChunkRecord`s: the proxy does not frame lines; its taps' processes do, see
 analyzer.protocol.records). Nothing is ever altered, reordered, held or dropped.
 
+Where the C relay is installed (analyzer/proxy/_relay.c: built with the compiled core, POSIX), a pair's sockets go
+to it once upstream is connected (`_Pair.start_relay`): it forwards on a thread of its own, without the GIL, and
+queues a copy of each read for the loop, whose turns (`_poll_relays`) put them in the same queue as below. Accept,
+admission, connecting, the events and the taps stay here, on one path for both.
+
 The taps hear of the bytes a little later, never the other way round: `data_received` forwards, stamps the
 chunk with its arrival time and queues it; the queue is handed to the taps `OBSERVE_AFTER_S` after the first
 chunk in it, `OBSERVE_SLICE` chunks per turn of the loop (which polls the sockets in between). Work done at the
@@ -43,22 +48,27 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import errno
 import ipaddress
+import os
 import socket
 import struct
 import sys
+import threading
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from analyzer import native
 from analyzer.protocol.records import (
     ChunkRecord,
     ClosedBy,
     ConnectionEvent,
     ConnectionEventKind,
     Direction,
+    GapRecord,
     new_chunk,
 )
 from analyzer.proxy.addresses import IP_TRANSPARENT, Network, format_address, is_local_peer
@@ -73,6 +83,20 @@ OBSERVE_AFTER_S = 0.007  # the taps hear of a chunk this long after it (plus loo
 OBSERVE_SLICE = 4  # chunks handed to the taps per turn of the loop (the loop polls the sockets in between):
 # a reply that arrives during a turn waits for at most this many (16: 0.21-0.23 ms p99 added, 4: 0.12-0.13)
 OBSERVE_BACKLOG = 1024  # beyond this many queued chunks a turn hands over all of them
+RELAY_POLL_LONGEST_S = 0.1  # the C relays' queues are looked at every OBSERVE_AFTER_S while bytes come, doubling to
+# this while none do (an idle proxy with open connections wakes ~10 times a second)
+RELAY_COPY_LIMIT = 64 * 1024 * 1024  # bytes a relay's copy for the taps may hold (a stalled loop); beyond: a gap
+
+try:  # the forwarding loop in C (analyzer/proxy/_relay.c), built with the compiled core on POSIX
+    from analyzer.proxy import _relay  # type: ignore[attr-defined]
+except ImportError:
+    _relay = None
+
+
+def relay_available() -> bool:
+    """Whether new proxies forward with the C relay: installed, and neither RAPIDPLAN_PURE=1 nor RAPIDPLAN_RELAY=0."""
+    return _relay is not None and native.relay_allowed()
+
 
 def _nodelay(transport: asyncio.BaseTransport) -> None:
     sock = transport.get_extra_info("socket")
@@ -181,6 +205,7 @@ class _Pair:
         self.last_activity = time.monotonic()
         self.local_addr = ""  # our upstream socket's own address
         self.own_port = 0
+        self.relay: Any = None  # the C relay that forwards this pair (its sockets are no longer asyncio's)
 
     # -- lifecycle -------------------------------------------------------------------------------------
 
@@ -245,11 +270,16 @@ class _Pair:
             self.close_both()
 
     def close_both(self) -> None:
+        if self.relay is not None:
+            self.relay.close()  # flushes what is buffered, then FIN; the relay's thread ends
+            return
         for s in (self.client, self.upstream):
             if s.transport is not None and not s.lost:
                 s.transport.close()  # flushes what is buffered, then FIN
 
     def side_lost(self, side: _Side, exc: Exception | None) -> None:
+        if self.relay is not None:  # the client's transport, closed when its socket went to the relay
+            return
         side.lost = True
         peer = side.peer
         assert peer is not None
@@ -275,12 +305,124 @@ class _Pair:
                                   self.reason or "closed")
             self.proxy._forget(self)
 
+    # -- the C relay (when installed): it forwards; these tell the taps what it did ---------------------
+
+    def start_relay(self, upstream: socket.socket) -> None:
+        """Upstream is connected: hand both sockets to a relay on a thread of its own (analyzer/proxy/_relay.c).
+        The client's asyncio transport (paused since it was accepted: nothing was read) gives up its socket."""
+        proxy = self.proxy
+        client = self.client.transport
+        sock = client.get_extra_info("socket") if client is not None else None
+        if self.client.lost or sock is None:  # client went away while we were connecting
+            upstream.close()
+            return
+        with contextlib.suppress(OSError):
+            upstream.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self.upstream_addr = format_address(upstream.getpeername())
+        self.local_addr = format_address(upstream.getsockname())
+        proxy._own.add(self.local_addr)
+        client_fd = os.dup(sock.fileno())
+        early = b"".join(self.early)  # read by the loop before its transport paused (uvloop reads once first)
+        self.relay = _relay.Relay(client_fd, upstream.detach(), RELAY_COPY_LIMIT, early)
+        assert client is not None
+        client.close()  # its fd only: the socket lives on in the relay's duplicate (no FIN, no reset)
+        self.client.transport = self.upstream.transport = None
+        self.opened = True
+        proxy.stats.open += 1
+        proxy._event(self, ConnectionEventKind.OPEN, None, None)
+        for data in self.early:  # the relay sends them first; the taps hear of them after the open event
+            proxy._observe_chunk(self.client, data)
+        self.early.clear()
+        loop = asyncio.get_running_loop()
+        relay = self.relay
+
+        def run() -> None:
+            result: tuple[int, int, int] | BaseException
+            try:
+                result = relay.run()
+            except BaseException as e:  # a bug of ours: said, and the pair is closed as ended by the proxy
+                result = e
+            with contextlib.suppress(RuntimeError):  # the loop is closed: the process is ending
+                loop.call_soon_threadsafe(self.relay_done, result)
+
+        proxy._relay_started(self)
+        threading.Thread(target=run, name=f"relay-{self.number}", daemon=True).start()
+
+    def take_relayed(self, into: list[tuple[_Side | None, Any, int]]) -> None:
+        """What the relay forwarded since the last look, as the taps' queue entries (in its order)."""
+        sides = (self.client, self.upstream)
+        for kind, direction, t, payload in self.relay.take():
+            side = sides[direction]
+            if kind == 0:  # bytes forwarded
+                into.append((side, payload, t))
+            elif kind == 1:  # EOF: passed on as SHUT_WR once its bytes were out
+                side.eof = True
+                if self.closed_by is None:
+                    self.closed_by, self.reason = side.role, "eof"
+                if not side.ended:
+                    side.ended = True
+                    into.append((side, b"", t))
+            elif kind == 2:  # this socket failed; the relay reset the other
+                self.proxy.stats.errors += 1
+                reason = _errno_reason(payload)
+                if self.closed_by is None:
+                    self.closed_by, self.reason = side.role, reason
+                into.append((None, ConnectionEvent(self.number, t, ConnectionEventKind.ERROR, self.client_addr,
+                                                   self.upstream_addr, side.role, reason), t))
+            else:  # the relay's copy for the taps fell behind (the loop stalled): whole lines lost, counted
+                lines, nbytes = payload
+                self.proxy._relay_lost(nbytes)
+                into.append((None, GapRecord(self.number, side.reads, t, lines, nbytes,
+                                             "the proxy's copy for its taps fell behind; forwarding went on"), t))
+
+    def relay_done(self, result: tuple[int, int, int] | BaseException) -> None:
+        """The relay's thread returned: both sockets are closed. Its last entries, then the close event."""
+        proxy = self.proxy
+        proxy._take_relays([self])
+        if isinstance(result, BaseException):
+            proxy.stats.errors += 1
+            self.closed_by, self.reason = ClosedBy.PROXY, f"relay failed ({result!r})"
+            proxy._on_tap_error(f"CONNECTION {self.number}: THE RELAY FAILED ({result!r}); the connection is closed")
+        proxy._relay_ended(self)
+        if not self.finished:
+            self.finished = True
+            proxy.stats.open -= 1
+            for side in (self.client, self.upstream):
+                side.lost = True
+                proxy._end(side)
+            proxy._event(self, ConnectionEventKind.CLOSE, self.closed_by or ClosedBy.PROXY, self.reason or "closed")
+        proxy._forget(self)
+
+    def idle_seconds(self, now: float) -> float:
+        if self.relay is not None:
+            return max(0.0, time.monotonic_ns() - int(self.relay.state()[0])) / 1e9
+        return now - self.last_activity
+
+    def reset_both(self) -> None:
+        if self.relay is not None:
+            self.relay.close(True)
+            return
+        for s in (self.client, self.upstream):
+            if not s.lost:
+                _reset(s.transport)
+
     def write_buffered(self) -> int:
+        if self.relay is not None:
+            return int(self.relay.state()[1])
         n = 0
         for s in (self.client, self.upstream):
             if s.transport is not None and not s.lost:
                 n += s.transport.get_write_buffer_size()
         return n
+
+
+def _errno_reason(code: int) -> str:
+    """A relay's errno, said as `_reason` says the exception asyncio would have raised for it."""
+    if code == errno.ECONNRESET:
+        return "reset"
+    if code == errno.EPIPE:
+        return "broken pipe"
+    return os.strerror(code) if code else "error"
 
 
 def _reason(exc: BaseException) -> str:
@@ -316,6 +458,7 @@ class Proxy:
         self._on_tap_error = on_tap_error or (lambda m: print(f"rapidplan-analyzer: {m}", file=sys.stderr))
         self._chunk_hooks = hooks_of(self.taps, "chunk")
         self._event_hooks = hooks_of(self.taps, "connection")
+        self._gap_hooks = hooks_of(self.taps, "gap")
         self._pairs: dict[int, _Pair] = {}
         self._server: asyncio.base_events.Server | None = None
         self._next = 0
@@ -331,6 +474,11 @@ class Proxy:
         # arrival order; see the module docstring
         self._pending: deque[tuple[_Side | None, Any, int]] = deque()
         self._observing = False  # a slice of the queue is scheduled
+        self.relay = relay_available()  # forward with the C relay (see analyzer/proxy/_relay.c)
+        self._relays: dict[int, _Pair] = {}  # pairs a relay forwards, by number
+        self._relay_poll: asyncio.TimerHandle | None = None
+        self._relay_delay = OBSERVE_AFTER_S
+        self._relay_floor: int | None = None  # while relays' entries are between their queues and `_pending`
 
     # -- public ---------------------------------------------------------------------------------------
 
@@ -358,9 +506,8 @@ class Proxy:
             self._idle_task.cancel()
         deadline = time.monotonic() + drain_seconds
         while self._pairs and time.monotonic() < deadline:
-            quiet = all(
-                p.write_buffered() == 0 and time.monotonic() - p.last_activity > 0.1 for p in self._pairs.values()
-            )
+            now = time.monotonic()
+            quiet = all(p.write_buffered() == 0 and p.idle_seconds(now) > 0.1 for p in self._pairs.values())
             if quiet:
                 break
             await asyncio.sleep(0.02)
@@ -374,9 +521,13 @@ class Proxy:
         while self._pairs and time.monotonic() < deadline:
             await asyncio.sleep(0.01)
         for p in list(self._pairs.values()):  # still not closed (peer not reading): reset
-            for s in (p.client, p.upstream):
-                if not s.lost:
-                    _reset(s.transport)
+            p.reset_both()
+        deadline = time.monotonic() + 1.0
+        while self._relays and time.monotonic() < deadline:  # a reset relay returns at once
+            await asyncio.sleep(0.005)
+        if self._relay_poll is not None:
+            self._relay_poll.cancel()
+        self._take_relays(list(self._relays.values()))
         await asyncio.sleep(0)
         self._drain()
         for tap, hook in hooks_of(self.taps, "done"):
@@ -391,6 +542,13 @@ class Proxy:
         """Everything that arrived before this time (ns since the epoch) has been handed to the taps. Any thread
         may ask (a tap's sender, for the horizon of its timers)."""
         now = time.time_ns()
+        floor = self._relay_floor
+        if floor is not None:
+            now = min(now, floor - 1)
+        for pair in list(self._relays.values()):
+            t = pair.relay.oldest_ns()
+            if t:
+                now = min(now, t - 1)
         try:
             return min(now, self._pending[0][2] - 1)
         except IndexError:
@@ -456,7 +614,14 @@ class Proxy:
         try:
             async def connect() -> None:
                 sock = await self._upstream_socket(pair)
-                await loop.create_connection(lambda: pair.upstream, sock=sock)
+                if self.relay:
+                    try:
+                        pair.start_relay(sock)
+                    except BaseException:
+                        sock.close()
+                        raise
+                else:
+                    await loop.create_connection(lambda: pair.upstream, sock=sock)
 
             await asyncio.wait_for(connect(), CONNECT_TIMEOUT)
         except asyncio.CancelledError:
@@ -494,12 +659,52 @@ class Proxy:
             await asyncio.sleep(period)
             now = time.monotonic()
             for p in list(self._pairs.values()):
-                if p.opened and not p.finished and now - p.last_activity > self.idle_timeout \
+                if p.opened and not p.finished and p.idle_seconds(now) > self.idle_timeout \
                         and p.write_buffered() == 0:
                     self.stats.idle_closed += 1
                     if p.closed_by is None:
                         p.closed_by, p.reason = ClosedBy.PROXY, "idle timeout"
                     p.close_both()
+
+    def _relay_started(self, pair: _Pair) -> None:
+        self._relays[pair.number] = pair
+        if self._relay_poll is None:
+            self._relay_delay = OBSERVE_AFTER_S
+            self._relay_poll = asyncio.get_running_loop().call_later(OBSERVE_AFTER_S, self._poll_relays)
+
+    def _relay_ended(self, pair: _Pair) -> None:
+        self._relays.pop(pair.number, None)
+
+    def _poll_relays(self) -> None:
+        """A turn for the relays: what they forwarded goes to the taps (all of it: this thread forwards nothing)."""
+        self._relay_poll = None
+        took = self._take_relays(list(self._relays.values()))
+        if took:
+            self._drain()
+        if self._relays:
+            self._relay_delay = OBSERVE_AFTER_S if took else min(self._relay_delay * 2, RELAY_POLL_LONGEST_S)
+            self._relay_poll = asyncio.get_running_loop().call_later(self._relay_delay, self._poll_relays)
+
+    def _take_relays(self, pairs: list[_Pair]) -> bool:
+        """Move the relays' entries into `_pending`, in time order with what is there; True when there were any."""
+        oldest = [t for p in pairs if (t := p.relay.oldest_ns())]
+        if not oldest:
+            return False
+        self._relay_floor = min(oldest)  # `settled_ns` (other threads) while the entries are in neither place
+        items: list[tuple[_Side | None, Any, int]] = []
+        for p in pairs:
+            p.take_relayed(items)
+        if items:
+            merged = sorted([*self._pending, *items], key=lambda e: e[2])  # stable: each source is in order
+            self._pending.clear()
+            self._pending.extend(merged)
+        self._relay_floor = None
+        return bool(items)
+
+    def _relay_lost(self, nbytes: int) -> None:
+        self.stats.tap_errors += 1
+        self._on_tap_error(f"THE TAPS FELL BEHIND: {nbytes} bytes forwarded but not recorded (a gap in the "
+                           "capture says where); still forwarding")
 
     def _observe_chunk(self, side: _Side, data: bytes) -> None:
         # As little as can be, right after the write: until the loop sleeps again, the process we just wrote to
@@ -540,6 +745,9 @@ class Proxy:
                             hook(record)  # type: ignore[operator]
                         except Exception as e:  # switched off from the next record on; the taps after it still get this one
                             self._tap_failed(tap, e)
+                elif type(record) is GapRecord:
+                    for tap, hook in self._gap_hooks:
+                        self._call(tap, hook, record)
                 else:
                     for tap, hook in self._event_hooks:
                         self._call(tap, hook, record)
@@ -557,6 +765,8 @@ class Proxy:
             self._queue(side, b"", time.time_ns())
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
+        if self._relays:
+            self._take_relays(list(self._relays.values()))
         self._drain()  # what arrived before the event reaches the taps before it
         ev = ConnectionEvent(pair.number, time.time_ns(), kind, pair.client_addr, pair.upstream_addr, closed_by, reason)
         for tap, hook in self._event_hooks:
@@ -572,4 +782,5 @@ class Proxy:
         self.stats.tap_errors += 1
         self._chunk_hooks = [(t, h) for t, h in self._chunk_hooks if t is not tap]
         self._event_hooks = [(t, h) for t, h in self._event_hooks if t is not tap]
+        self._gap_hooks = [(t, h) for t, h in self._gap_hooks if t is not tap]
         self._on_tap_error(f"TAP {type(tap).__name__} FAILED and is switched off ({e!r}); still forwarding")

@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Protocol
 
-from analyzer.protocol.records import ChunkRecord, ConnectionEvent
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent, GapRecord
 
-HOOKS = ("running", "connection", "chunk", "done")
+HOOKS = ("running", "connection", "chunk", "gap", "done")
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,6 +46,10 @@ class Tap:
 
     def chunk(self, record: ChunkRecord) -> None:
         """The bytes of one read were forwarded (empty: that direction ended)."""
+
+    def gap(self, record: GapRecord) -> None:
+        """Bytes the proxy forwarded but could not give the taps (the C relay's copy for them overflowed while the
+        event loop stalled): whole lines, counted; `ChunkFramer.feed` numbers the lines after it past them."""
 
     def done(self) -> None:
         """The proxy stopped; every connection is closed and every line has been delivered."""

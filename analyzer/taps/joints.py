@@ -35,6 +35,7 @@ from analyzer.protocol.records import (
     ConnectionEvent,
     ConnectionEventKind,
     Direction,
+    GapRecord,
     new_chunk,
 )
 from analyzer.protocol.spec import ApiSpec
@@ -85,6 +86,9 @@ class JointPoller(Tap):
         if event.connection not in self._own:
             for framed in self._framer.feed(event):
                 self._lifecycle.feed(framed)
+
+    def gap(self, record: GapRecord) -> None:
+        self.connection(record)  # type: ignore[arg-type]  # framed (renumbered) and fed alike
 
     def move_started(self, seq: int, robot: str) -> None:
         self._active[seq] = robot

@@ -64,7 +64,7 @@ from analyzer.capture.writerprocess import MAX_BATCH, take_packed
 from analyzer.checks.checker import Checker
 from analyzer.checks.config import CheckConfig
 from analyzer.checks.finding import Finding
-from analyzer.protocol.records import ChunkRecord, ConnectionEvent
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent, GapRecord
 from analyzer.protocol.spec import ApiSpec
 from analyzer.proxy.tap import Console, NoteLevel, ProxyInfo, Tap
 from analyzer.taps.livechild import END, LEVELS, LiveRun, child_main, format_finding, message
@@ -177,6 +177,9 @@ class LiveChecker(Tap):
         q.submit(record)
         if q.losing and not self._said_behind:
             self._say_behind()  # first, before any finding the child reports later
+
+    def gap(self, record: GapRecord) -> None:
+        self.connection(record)  # type: ignore[arg-type]  # kept like an event, and fed alike
 
     def connection(self, event: ConnectionEvent) -> None:
         if not self._started:

@@ -4,7 +4,7 @@ and frames the chunks into lines there)."""
 from __future__ import annotations
 
 from analyzer.capture.writer import Recording
-from analyzer.protocol.records import ChunkRecord, ConnectionEvent
+from analyzer.protocol.records import ChunkRecord, ConnectionEvent, GapRecord
 from analyzer.proxy.tap import Tap
 
 
@@ -17,6 +17,9 @@ class RecorderTap(Tap):
         self._submit(event)
 
     def chunk(self, record: ChunkRecord) -> None:
+        self._submit(record)
+
+    def gap(self, record: GapRecord) -> None:
         self._submit(record)
 
     def done(self) -> None:
