@@ -224,6 +224,7 @@ static int relay_loop(Relay *r, int *err_out, int *closed_on_request) {
         for (int s = 0; s < 2; s++) {
             short re = p[s].revents;
             if (!re) continue;
+            if (re & POLLNVAL) { failed = s; err = EBADF; goto out; } /* not ours to poll: would spin */
             direction_state *in = &ds[s], *out_dir = &ds[1 - s];
             if ((re & POLLOUT) && out_dir->len > 0) {
                 int e = send_pending(out_dir);
@@ -295,6 +296,10 @@ static PyObject *Relay_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
     if (!PyArg_ParseTupleAndKeywords(args, kwds, "iin|y*", kwlist, &cfd, &ufd, &limit, &initial)) return NULL;
     Relay *r = (Relay *)type->tp_alloc(type, 0);
     if (r == NULL) { PyBuffer_Release(&initial); return NULL; }
+    r->fd[0] = cfd;  /* owned from here on: the dealloc closes them if the relay never runs */
+    r->fd[1] = ufd;
+    r->ctl[0] = r->ctl[1] = -1;
+    pthread_mutex_init(&r->mu, NULL);
     if (initial.len > 0) {
         r->initial = malloc((size_t)initial.len);
         if (r->initial == NULL) { PyBuffer_Release(&initial); Py_DECREF(r); return PyErr_NoMemory(); }
@@ -302,12 +307,8 @@ static PyObject *Relay_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
         r->initial_len = (size_t)initial.len;
     }
     PyBuffer_Release(&initial);
-    r->fd[0] = cfd;
-    r->fd[1] = ufd;
-    r->ctl[0] = r->ctl[1] = -1;
     r->limit = limit > 0 ? (size_t)limit : 0;
     r->last_activity_ns = now_ns(CLOCK_MONOTONIC);
-    pthread_mutex_init(&r->mu, NULL);
     if (pipe(r->ctl) < 0) {
         PyErr_SetFromErrno(PyExc_OSError);
         Py_DECREF(r);

@@ -323,18 +323,8 @@ class _Pair:
         proxy._own.add(self.local_addr)
         client_fd = os.dup(sock.fileno())
         early = b"".join(self.early)  # read by the loop before its transport paused (uvloop reads once first)
-        self.relay = _relay.Relay(client_fd, upstream.detach(), RELAY_COPY_LIMIT, early)
-        assert client is not None
-        client.close()  # its fd only: the socket lives on in the relay's duplicate (no FIN, no reset)
-        self.client.transport = self.upstream.transport = None
-        self.opened = True
-        proxy.stats.open += 1
-        proxy._event(self, ConnectionEventKind.OPEN, None, None)
-        for data in self.early:  # the relay sends them first; the taps hear of them after the open event
-            proxy._observe_chunk(self.client, data)
-        self.early.clear()
+        relay = _relay.Relay(client_fd, upstream.detach(), RELAY_COPY_LIMIT, early)
         loop = asyncio.get_running_loop()
-        relay = self.relay
 
         def run() -> None:
             result: tuple[int, int, int] | BaseException
@@ -345,8 +335,23 @@ class _Pair:
             with contextlib.suppress(RuntimeError):  # the loop is closed: the process is ending
                 loop.call_soon_threadsafe(self.relay_done, result)
 
-        proxy._relay_started(self)
-        threading.Thread(target=run, name=f"relay-{self.number}", daemon=True).start()
+        try:  # before anything is committed: a thread that cannot start (a pids limit) is a refusal, said
+            threading.Thread(target=run, name=f"relay-{self.number}", daemon=True).start()
+        except RuntimeError as e:
+            self.upstream_failed(OSError(errno.EAGAIN, f"cannot start the relay's thread ({e})"))
+            proxy._forget(self)
+            return  # the relay never ran: its dealloc closes both sockets
+        self.relay = relay
+        assert client is not None
+        client.close()  # its fd only: the socket lives on in the relay's duplicate (no FIN, no reset)
+        self.client.transport = self.upstream.transport = None
+        self.opened = True
+        proxy.stats.open += 1
+        proxy._event(self, ConnectionEventKind.OPEN, None, None)
+        for data in self.early:  # the relay sent them first; the taps hear of them after the open event
+            proxy._observe_chunk(self.client, data)
+        self.early.clear()
+        proxy._relay_started(self)  # after the open event: nothing of this relay's reaches the taps before it
 
     def take_relayed(self, into: list[tuple[_Side | None, Any, int]]) -> None:
         """What the relay forwarded since the last look, as the taps' queue entries (in its order)."""
@@ -395,7 +400,8 @@ class _Pair:
 
     def idle_seconds(self, now: float) -> float:
         if self.relay is not None:
-            return max(0.0, time.monotonic_ns() - int(self.relay.state()[0])) / 1e9
+            # the relay's clock is CLOCK_MONOTONIC, which time.monotonic is not on macOS
+            return max(0, time.clock_gettime_ns(time.CLOCK_MONOTONIC) - int(self.relay.state()[0])) / 1e9
         return now - self.last_activity
 
     def reset_both(self) -> None:
@@ -478,7 +484,9 @@ class Proxy:
         self._relays: dict[int, _Pair] = {}  # pairs a relay forwards, by number
         self._relay_poll: asyncio.TimerHandle | None = None
         self._relay_delay = OBSERVE_AFTER_S
-        self._relay_floor: int | None = None  # while relays' entries are between their queues and `_pending`
+        # `settled_ns` (other threads) and the move of relays' entries into `_pending` exclude each other: while
+        # entries are between the two, neither tells their time
+        self._moving = threading.RLock()
 
     # -- public ---------------------------------------------------------------------------------------
 
@@ -541,18 +549,16 @@ class Proxy:
     def settled_ns(self) -> int:
         """Everything that arrived before this time (ns since the epoch) has been handed to the taps. Any thread
         may ask (a tap's sender, for the horizon of its timers)."""
-        now = time.time_ns()
-        floor = self._relay_floor
-        if floor is not None:
-            now = min(now, floor - 1)
-        for pair in list(self._relays.values()):
-            t = pair.relay.oldest_ns()
-            if t:
-                now = min(now, t - 1)
-        try:
-            return min(now, self._pending[0][2] - 1)
-        except IndexError:
-            return now
+        with self._moving:
+            now = time.time_ns()
+            for pair in list(self._relays.values()):
+                t = pair.relay.oldest_ns()
+                if t:
+                    now = min(now, t - 1)
+            try:
+                return min(now, self._pending[0][2] - 1)
+            except IndexError:
+                return now
 
     def connections(self) -> list[_Pair]:
         return list(self._pairs.values())
@@ -687,18 +693,16 @@ class Proxy:
 
     def _take_relays(self, pairs: list[_Pair]) -> bool:
         """Move the relays' entries into `_pending`, in time order with what is there; True when there were any."""
-        oldest = [t for p in pairs if (t := p.relay.oldest_ns())]
-        if not oldest:
+        if not any(p.relay.oldest_ns() for p in pairs):
             return False
-        self._relay_floor = min(oldest)  # `settled_ns` (other threads) while the entries are in neither place
         items: list[tuple[_Side | None, Any, int]] = []
-        for p in pairs:
-            p.take_relayed(items)
-        if items:
-            merged = sorted([*self._pending, *items], key=lambda e: e[2])  # stable: each source is in order
-            self._pending.clear()
-            self._pending.extend(merged)
-        self._relay_floor = None
+        with self._moving:
+            for p in pairs:
+                p.take_relayed(items)
+            if items:
+                merged = sorted([*self._pending, *items], key=lambda e: e[2])  # stable: each source is in order
+                self._pending.clear()
+                self._pending.extend(merged)
         return bool(items)
 
     def _relay_lost(self, nbytes: int) -> None:
@@ -719,6 +723,8 @@ class Proxy:
 
     def _drain_slice(self) -> None:
         """A turn's share of the queue; the rest on the next turns (after the loop has polled the sockets)."""
+        if self._relays:  # what the relays forwarded before these entries goes first
+            self._take_relays(list(self._relays.values()))
         if self._drain(None if len(self._pending) > OBSERVE_BACKLOG else OBSERVE_SLICE):
             asyncio.get_running_loop().call_soon(self._drain_slice)
         else:
