@@ -335,22 +335,31 @@ class _Pair:
             with contextlib.suppress(RuntimeError):  # the loop is closed: the process is ending
                 loop.call_soon_threadsafe(self.relay_done, result)
 
-        try:  # before anything is committed: a thread that cannot start (a pids limit) is a refusal, said
+        self.opened = True
+        proxy.stats.open += 1
+        proxy._event(self, ConnectionEventKind.OPEN, None, None)
+        for data in self.early:  # the relay sends them first; stamped before anything it reads
+            proxy._observe_chunk(self.client, data)
+        self.early.clear()
+        try:
             threading.Thread(target=run, name=f"relay-{self.number}", daemon=True).start()
-        except RuntimeError as e:
-            self.upstream_failed(OSError(errno.EAGAIN, f"cannot start the relay's thread ({e})"))
+        except RuntimeError as e:  # no thread (a pids limit): an error of the proxy's, said; the relay never ran
+            proxy.stats.errors += 1
+            self.closed_by, self.reason = ClosedBy.PROXY, f"cannot start the relay's thread ({e})"
+            proxy._event(self, ConnectionEventKind.ERROR, ClosedBy.PROXY, self.reason)
+            _reset(client)
+            self.client.lost = True
+            self.finished = True
+            proxy.stats.open -= 1
+            proxy._end(self.client)
+            proxy._end(self.upstream)
+            proxy._event(self, ConnectionEventKind.CLOSE, ClosedBy.PROXY, self.reason)
             proxy._forget(self)
-            return  # the relay never ran: its dealloc closes both sockets
+            return  # its dealloc closes the relay's sockets
         self.relay = relay
         assert client is not None
         client.close()  # its fd only: the socket lives on in the relay's duplicate (no FIN, no reset)
         self.client.transport = self.upstream.transport = None
-        self.opened = True
-        proxy.stats.open += 1
-        proxy._event(self, ConnectionEventKind.OPEN, None, None)
-        for data in self.early:  # the relay sent them first; the taps hear of them after the open event
-            proxy._observe_chunk(self.client, data)
-        self.early.clear()
         proxy._relay_started(self)  # after the open event: nothing of this relay's reaches the taps before it
 
     def take_relayed(self, into: list[tuple[_Side | None, Any, int]]) -> None:
