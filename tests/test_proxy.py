@@ -551,3 +551,35 @@ def test_the_relay_forwards_while_the_loop_stalls_and_its_taps_get_whole_lines_a
         run_async(main(), timeout=30)
     finally:
         listener.close()
+
+
+def test_a_relay_thread_that_cannot_start_resets_the_client_and_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No thread for the relay (a container's pids limit): the client is reset, the connection's events say the
+    proxy ended it, and nothing is left open."""
+    import threading
+
+    from analyzer.proxy import server
+
+    if not server.relay_available():
+        pytest.skip("the C relay is not in use here (RAPIDPLAN_PURE=1 or RAPIDPLAN_RELAY=0, an editable install, Windows)")
+    start = threading.Thread.start
+
+    def no_relay_threads(self: threading.Thread) -> None:
+        if self.name.startswith("relay-"):
+            raise RuntimeError("can't start new thread")
+        start(self)
+
+    monkeypatch.setattr(threading.Thread, "start", no_relay_threads)
+
+    async def body(proxy: Proxy, tap: ListTap) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", proxy.port)
+        writer.write(b"{topic: GetMode, id: 1}\r\n")
+        with contextlib.suppress(ConnectionError):
+            assert await reader.read() == b""
+        writer.close()
+        await wait_for(lambda: ConnectionEventKind.CLOSE in tap.kinds(1))
+        assert tap.kinds(1) == [ConnectionEventKind.OPEN, ConnectionEventKind.ERROR, ConnectionEventKind.CLOSE]
+        assert tap.events[-1].closed_by is ClosedBy.PROXY and "relay" in (tap.events[-1].reason or "")
+        assert proxy.stats.errors == 1 and proxy.stats.open == 0 and proxy.connections() == []
+
+    run_async(with_proxy(echo, body))

@@ -42,6 +42,7 @@ typedef struct entry {
     int kind;
     int direction; /* 0: read from the client, 1: read from the controller */
     int64_t value; /* KIND_ERROR: errno; KIND_LOST: line ends lost */
+    int64_t since; /* KIND_LOST: when the first lost byte was read */
     size_t len;    /* KIND_DATA: bytes; KIND_LOST: bytes lost */
     char data[];
 } entry;
@@ -67,7 +68,7 @@ typedef struct {
     size_t unsent;
     int fd[2];    /* client, upstream; owned from run() on, closed when it returns */
     int ctl[2];   /* a pipe: the loop writes 'c' (close both, after flushing) or 'r' (reset both) */
-    int started, finished;
+    int started;
     char *initial;        /* bytes the client sent before the relay took over (the event loop had read them) */
     size_t initial_len;
 } Relay;
@@ -80,13 +81,14 @@ static int64_t now_ns(clockid_t clock) {
 
 /* Queue an entry for the loop; `t_ns` is stamped under the mutex, so that an entry queued after the loop looked
  * at the queue carries a later time than that look (Proxy.settled_ns relies on it). */
-static void push(Relay *r, int kind, int direction, int64_t value, const char *data, size_t len) {
+static void push(Relay *r, int kind, int direction, int64_t value, int64_t since, const char *data, size_t len) {
     entry *e = malloc(sizeof(entry) + (kind == KIND_DATA ? len : 0));
     if (e == NULL) return; /* out of memory: the copy is lost, forwarding goes on */
     e->next = NULL;
     e->kind = kind;
     e->direction = direction;
     e->value = value;
+    e->since = since;
     e->len = len;
     if (kind == KIND_DATA) memcpy(e->data, data, len);
     pthread_mutex_lock(&r->mu);
@@ -102,6 +104,13 @@ static uint64_t count_line_ends(const char *p, size_t n) {
     const char *end = p + n;
     while (p < end && (p = memchr(p, '\n', (size_t)(end - p))) != NULL) { c++; p++; }
     return c;
+}
+
+/* The gap record of what `ds` counted lost, queued before what follows; the count starts again. */
+static void push_gap(Relay *r, direction_state *ds, int d) {
+    push(r, KIND_LOST, d, (int64_t)ds->lost_lines, ds->lost_since, NULL, ds->lost_bytes);
+    ds->dropping = ds->resync = 0;
+    ds->lost_bytes = ds->lost_lines = 0;
 }
 
 /* The copy of `n` bytes just forwarded in direction `d`: queued, or counted lost while the queue is full. */
@@ -126,37 +135,40 @@ static void copy_for_loop(Relay *r, direction_state *ds, int d, const char *p, s
         ds->resync = n == 0 || p[n - 1] != '\n';
         return;
     }
-    if (ds->dropping && !ds->resync) { /* room again, at a line end: the gap goes before what follows */
-        push(r, KIND_LOST, d, (int64_t)ds->lost_lines, NULL, ds->lost_bytes);
-        ds->dropping = 0;
-        ds->lost_bytes = ds->lost_lines = 0;
-    }
-    push(r, KIND_DATA, d, 0, p, n);
+    if (ds->dropping && !ds->resync) push_gap(r, ds, d); /* room again, at a line end */
+    push(r, KIND_DATA, d, 0, 0, p, n);
 }
 
 /* The direction ended: the gap of what is still counted, if any (a cut line that never ended is one more lost). */
 static void flush_lost(Relay *r, direction_state *ds, int d) {
     if (ds->dropping || ds->lost_bytes) {
         if (ds->resync) ds->lost_lines++;
-        push(r, KIND_LOST, d, (int64_t)ds->lost_lines, NULL, ds->lost_bytes);
-        ds->dropping = ds->resync = 0;
-        ds->lost_bytes = ds->lost_lines = 0;
+        push_gap(r, ds, d);
     }
+}
+
+/* Send what the socket takes of p[0, n): the bytes sent; *err is the errno of a failed send (else unchanged). */
+static size_t send_some(int fd, const char *p, size_t n, int *err) {
+    size_t sent = 0;
+    while (sent < n) {
+        ssize_t w = send(fd, p + sent, n - sent, MSG_NOSIGNAL);
+        if (w < 0) {
+            if (errno == EINTR) continue;
+            if (errno != EAGAIN && errno != EWOULDBLOCK) *err = errno;
+            break;
+        }
+        sent += (size_t)w;
+    }
+    return sent;
 }
 
 /* Write what `ds` holds to its destination; 0, or the errno of a failed send. */
 static int send_pending(direction_state *ds) {
-    while (ds->len > 0) {
-        ssize_t n = send(ds->dst, ds->buf, ds->len, MSG_NOSIGNAL);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
-            return errno;
-        }
-        if ((size_t)n < ds->len) memmove(ds->buf, ds->buf + n, ds->len - (size_t)n);
-        ds->len -= (size_t)n;
-    }
-    return 0;
+    int err = 0;
+    size_t sent = send_some(ds->dst, ds->buf, ds->len, &err);
+    if (sent < ds->len) memmove(ds->buf, ds->buf + sent, ds->len - sent);
+    ds->len -= sent;
+    return err;
 }
 
 static void reset_socket(int fd) {
@@ -171,9 +183,9 @@ static int socket_error(int fd) {
     return err;
 }
 
-/* The loop. Returns the side whose socket failed (0 client, 1 upstream) and its errno, or -1: ended cleanly or
- * closed on request. */
-static int relay_loop(Relay *r, int *err_out, int *closed_on_request) {
+/* The loop, until both directions ended, the loop asked it to close or reset, or a socket failed (said by a
+ * KIND_ERROR entry). */
+static void relay_loop(Relay *r) {
     direction_state ds[2];
     memset(ds, 0, sizeof ds);
     ds[0].src = r->fd[0]; ds[0].dst = r->fd[1];
@@ -215,11 +227,9 @@ static int relay_loop(Relay *r, int *err_out, int *closed_on_request) {
             char c = 0;
             if (read(r->ctl[0], &c, 1) == 1 && c == 'r') {
                 reset_socket(r->fd[0]); reset_socket(r->fd[1]);
-                *closed_on_request = 1;
                 goto out;
             }
             closing = 1;
-            *closed_on_request = 1;
         }
         for (int s = 0; s < 2; s++) {
             short re = p[s].revents;
@@ -229,25 +239,13 @@ static int relay_loop(Relay *r, int *err_out, int *closed_on_request) {
             if ((re & POLLOUT) && out_dir->len > 0) {
                 int e = send_pending(out_dir);
                 if (e) { failed = s; err = e; goto out; }  /* socket s failed as a destination */
-                pthread_mutex_lock(&r->mu);
-                r->unsent = ds[0].len + ds[1].len;
-                pthread_mutex_unlock(&r->mu);
             }
             if ((re & (POLLIN | POLLHUP | POLLERR)) && (p[s].events & POLLIN)) {
                 ssize_t n = recv(in->src, rbuf, READ_SIZE, 0);
                 if (n > 0) {
-                    size_t sent = 0;
-                    if (in->len == 0) { /* forward at once; only what the socket does not take waits */
-                        while (sent < (size_t)n) {
-                            ssize_t w = send(in->dst, rbuf + sent, (size_t)n - sent, MSG_NOSIGNAL);
-                            if (w < 0) {
-                                if (errno == EINTR) continue;
-                                if (errno != EAGAIN && errno != EWOULDBLOCK) { failed = 1 - s; err = errno; }
-                                break;
-                            }
-                            sent += (size_t)w;
-                        }
-                    }
+                    int e = 0; /* forward at once, unless bytes already wait; only what the socket does not take waits */
+                    size_t sent = in->len == 0 ? send_some(in->dst, rbuf, (size_t)n, &e) : 0;
+                    if (e) { failed = 1 - s; err = e; }
                     if (failed < 0 && sent < (size_t)n) {
                         memcpy(in->buf + in->len, rbuf + sent, (size_t)n - sent);
                         in->len += (size_t)n - sent;
@@ -257,7 +255,7 @@ static int relay_loop(Relay *r, int *err_out, int *closed_on_request) {
                 } else if (n == 0) {
                     in->eof = 1;
                     flush_lost(r, in, s);
-                    push(r, KIND_END, s, 0, NULL, 0);
+                    push(r, KIND_END, s, 0, 0, NULL, 0);
                 } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
                     failed = s; err = errno; goto out;
                 }
@@ -275,15 +273,13 @@ static int relay_loop(Relay *r, int *err_out, int *closed_on_request) {
         pthread_mutex_unlock(&r->mu);
     }
 out:
+    for (int d = 0; d < 2; d++) flush_lost(r, &ds[d], d);
     if (failed >= 0) {
         reset_socket(r->fd[1 - failed]); /* a reset is passed on as a reset */
-        push(r, KIND_ERROR, failed, err, NULL, 0);
+        push(r, KIND_ERROR, failed, err, 0, NULL, 0);
     }
-    for (int d = 0; d < 2; d++) flush_lost(r, &ds[d], d);
     free(ds[0].buf);
     free(ds[1].buf);
-    *err_out = err;
-    return failed;
 }
 
 /* -- the Python type --------------------------------------------------------------------------------------- */
@@ -337,15 +333,13 @@ static PyObject *Relay_run(Relay *r, PyObject *Py_UNUSED(ignored)) {
         return NULL;
     }
     r->started = 1;
-    int failed, err = 0, on_request = 0;
     Py_BEGIN_ALLOW_THREADS
     for (int i = 0; i < 2; i++) fcntl(r->fd[i], F_SETFL, fcntl(r->fd[i], F_GETFL) | O_NONBLOCK);
-    failed = relay_loop(r, &err, &on_request);
+    relay_loop(r);
     close(r->fd[0]);
     close(r->fd[1]);
     Py_END_ALLOW_THREADS
-    r->finished = 1;
-    return Py_BuildValue("iii", failed, err, on_request);
+    Py_RETURN_NONE;
 }
 
 static PyObject *Relay_take(Relay *r, PyObject *Py_UNUSED(ignored)) {
@@ -361,7 +355,9 @@ static PyObject *Relay_take(Relay *r, PyObject *Py_UNUSED(ignored)) {
         switch (e->kind) {
         case KIND_DATA: payload = PyBytes_FromStringAndSize(e->data, (Py_ssize_t)e->len); break;
         case KIND_ERROR: payload = PyLong_FromLongLong(e->value); break;
-        case KIND_LOST: payload = Py_BuildValue("(Ln)", (long long)e->value, (Py_ssize_t)e->len); break;
+        case KIND_LOST:
+            payload = Py_BuildValue("(LnL)", (long long)e->value, (Py_ssize_t)e->len, (long long)e->since);
+            break;
         default: payload = Py_NewRef(Py_None);
         }
         PyObject *item = payload ? Py_BuildValue("(iiLN)", e->kind, e->direction, (long long)e->t_ns, payload) : NULL;
@@ -403,7 +399,7 @@ static PyObject *Relay_close(Relay *r, PyObject *args) {
 
 static PyMethodDef Relay_methods[] = {
     {"run", (PyCFunction)Relay_run, METH_NOARGS,
-     "Forward both ways until the pair ends (the GIL released); (failed side or -1, errno, closed on request)."},
+     "Forward both ways until the pair ends (the GIL released); what happened is in the entries `take` returns."},
     {"take", (PyCFunction)Relay_take, METH_NOARGS,
      "What was forwarded since the last take: [(kind, direction, time_ns, payload)], oldest first."},
     {"oldest_ns", (PyCFunction)Relay_oldest_ns, METH_NOARGS, "The time of the oldest entry not taken, or 0."},

@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import errno
 import ipaddress
 import os
 import socket
@@ -327,13 +326,13 @@ class _Pair:
         loop = asyncio.get_running_loop()
 
         def run() -> None:
-            result: tuple[int, int, int] | BaseException
+            failure: BaseException | None = None
             try:
-                result = relay.run()
+                relay.run()
             except BaseException as e:  # a bug of ours: said, and the pair is closed as ended by the proxy
-                result = e
+                failure = e
             with contextlib.suppress(RuntimeError):  # the loop is closed: the process is ending
-                loop.call_soon_threadsafe(self.relay_done, result)
+                loop.call_soon_threadsafe(self.relay_done, failure)
 
         self.opened = True
         proxy.stats.open += 1
@@ -341,23 +340,14 @@ class _Pair:
         for data in self.early:  # the relay sends them first; stamped before anything it reads
             proxy._observe_chunk(self.client, data)
         self.early.clear()
-        try:
-            threading.Thread(target=run, name=f"relay-{self.number}", daemon=True).start()
-        except RuntimeError as e:  # no thread (a pids limit): an error of the proxy's, said; the relay never ran
-            proxy.stats.errors += 1
-            self.closed_by, self.reason = ClosedBy.PROXY, f"cannot start the relay's thread ({e})"
-            proxy._event(self, ConnectionEventKind.ERROR, ClosedBy.PROXY, self.reason)
-            _reset(client)
-            self.client.lost = True
-            self.finished = True
-            proxy.stats.open -= 1
-            proxy._end(self.client)
-            proxy._end(self.upstream)
-            proxy._event(self, ConnectionEventKind.CLOSE, ClosedBy.PROXY, self.reason)
-            proxy._forget(self)
-            return  # its dealloc closes the relay's sockets
         self.relay = relay
         assert client is not None
+        try:
+            threading.Thread(target=run, name=f"relay-{self.number}", daemon=True).start()
+        except RuntimeError as e:  # no thread (a pids limit): the relay never ran; its dealloc closes its sockets
+            _reset(client)
+            self.relay_done(e)
+            return
         client.close()  # its fd only: the socket lives on in the relay's duplicate (no FIN, no reset)
         self.client.transport = self.upstream.transport = None
         proxy._relay_started(self)  # after the open event: nothing of this relay's reaches the taps before it
@@ -367,37 +357,38 @@ class _Pair:
         sides = (self.client, self.upstream)
         for kind, direction, t, payload in self.relay.take():
             side = sides[direction]
-            if kind == 0:  # bytes forwarded
+            if kind == _relay.DATA:  # bytes forwarded
                 into.append((side, payload, t))
-            elif kind == 1:  # EOF: passed on as SHUT_WR once its bytes were out
+            elif kind == _relay.END:  # EOF: passed on as SHUT_WR once its bytes were out
                 side.eof = True
                 if self.closed_by is None:
                     self.closed_by, self.reason = side.role, "eof"
                 if not side.ended:
                     side.ended = True
                     into.append((side, b"", t))
-            elif kind == 2:  # this socket failed; the relay reset the other
+            elif kind == _relay.ERROR:  # this socket failed; the relay reset the other
                 self.proxy.stats.errors += 1
-                reason = _errno_reason(payload)
+                reason = _reason(OSError(payload, os.strerror(payload)))  # as asyncio's exception would say it
                 if self.closed_by is None:
                     self.closed_by, self.reason = side.role, reason
                 into.append((None, ConnectionEvent(self.number, t, ConnectionEventKind.ERROR, self.client_addr,
                                                    self.upstream_addr, side.role, reason), t))
-            else:  # the relay's copy for the taps fell behind (the loop stalled): whole lines lost, counted
-                lines, nbytes = payload
+            else:  # LOST: the relay's copy for the taps fell behind (the loop stalled): whole lines, counted
+                lines, nbytes, since = payload
                 self.proxy._relay_lost(nbytes)
-                into.append((None, GapRecord(self.number, side.reads, t, lines, nbytes,
+                into.append((None, GapRecord(self.number, side.reads, since, lines, nbytes,
                                              "the proxy's copy for its taps fell behind; forwarding went on"), t))
 
-    def relay_done(self, result: tuple[int, int, int] | BaseException) -> None:
-        """The relay's thread returned: both sockets are closed. Its last entries, then the close event."""
+    def relay_done(self, failure: BaseException | None) -> None:
+        """The relay returned (or never ran): both sockets are closed. Its last entries, then the close event."""
         proxy = self.proxy
         proxy._take_relays([self])
-        if isinstance(result, BaseException):
-            proxy.stats.errors += 1
-            self.closed_by, self.reason = ClosedBy.PROXY, f"relay failed ({result!r})"
-            proxy._on_tap_error(f"CONNECTION {self.number}: THE RELAY FAILED ({result!r}); the connection is closed")
         proxy._relay_ended(self)
+        if failure is not None:
+            proxy.stats.errors += 1
+            self.closed_by, self.reason = ClosedBy.PROXY, f"relay failed ({failure!r})"
+            proxy._on_tap_error(f"CONNECTION {self.number}: THE RELAY FAILED ({failure!r}); the connection is closed")
+            proxy._event(self, ConnectionEventKind.ERROR, ClosedBy.PROXY, self.reason)
         if not self.finished:
             self.finished = True
             proxy.stats.open -= 1
@@ -406,6 +397,7 @@ class _Pair:
                 proxy._end(side)
             proxy._event(self, ConnectionEventKind.CLOSE, self.closed_by or ClosedBy.PROXY, self.reason or "closed")
         proxy._forget(self)
+        self.relay = None  # its pipe now; and a relay that never ran closes its sockets (a reset, after `_reset`)
 
     def idle_seconds(self, now: float) -> float:
         if self.relay is not None:
@@ -429,15 +421,6 @@ class _Pair:
             if s.transport is not None and not s.lost:
                 n += s.transport.get_write_buffer_size()
         return n
-
-
-def _errno_reason(code: int) -> str:
-    """A relay's errno, said as `_reason` says the exception asyncio would have raised for it."""
-    if code == errno.ECONNRESET:
-        return "reset"
-    if code == errno.EPIPE:
-        return "broken pipe"
-    return os.strerror(code) if code else "error"
 
 
 def _reason(exc: BaseException) -> str:
@@ -544,7 +527,6 @@ class Proxy:
             await asyncio.sleep(0.005)
         if self._relay_poll is not None:
             self._relay_poll.cancel()
-        self._take_relays(list(self._relays.values()))
         await asyncio.sleep(0)
         self._drain()
         for tap, hook in hooks_of(self.taps, "done"):
@@ -694,7 +676,7 @@ class Proxy:
         """A turn for the relays: what they forwarded goes to the taps (all of it: this thread forwards nothing)."""
         self._relay_poll = None
         took = self._take_relays(list(self._relays.values()))
-        if took:
+        if self._pending:
             self._drain()
         if self._relays:
             self._relay_delay = OBSERVE_AFTER_S if took else min(self._relay_delay * 2, RELAY_POLL_LONGEST_S)
@@ -732,8 +714,6 @@ class Proxy:
 
     def _drain_slice(self) -> None:
         """A turn's share of the queue; the rest on the next turns (after the loop has polled the sockets)."""
-        if self._relays:  # what the relays forwarded before these entries goes first
-            self._take_relays(list(self._relays.values()))
         if self._drain(None if len(self._pending) > OBSERVE_BACKLOG else OBSERVE_SLICE):
             asyncio.get_running_loop().call_soon(self._drain_slice)
         else:
@@ -741,7 +721,10 @@ class Proxy:
 
     def _drain(self, limit: int | None = None) -> bool:
         """Hand queued records to the taps (all, or `limit`); True when some are left. Each entry leaves the queue
-        only after the taps have had it (`settled_ns` reads the queue's head from other threads)."""
+        only after the taps have had it (`settled_ns` reads the queue's head from other threads). What the relays
+        forwarded and the loop has not taken yet goes in first, in time order."""
+        if self._relays:
+            self._take_relays(list(self._relays.values()))
         pending = self._pending
         n = 0
         now = time.monotonic()
@@ -780,8 +763,6 @@ class Proxy:
             self._queue(side, b"", time.time_ns())
 
     def _event(self, pair: _Pair, kind: ConnectionEventKind, closed_by: ClosedBy | None, reason: str | None) -> None:
-        if self._relays:
-            self._take_relays(list(self._relays.values()))
         self._drain()  # what arrived before the event reaches the taps before it
         ev = ConnectionEvent(pair.number, time.time_ns(), kind, pair.client_addr, pair.upstream_addr, closed_by, reason)
         for tap, hook in self._event_hooks:
