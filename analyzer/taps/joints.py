@@ -83,12 +83,15 @@ class JointPoller(Tap):
                 self._lifecycle.feed(framed)
 
     def connection(self, event: ConnectionEvent) -> None:
-        if event.connection not in self._own:
-            for framed in self._framer.feed(event):
-                self._lifecycle.feed(framed)
+        self._feed(event)
 
     def gap(self, record: GapRecord) -> None:
-        self.connection(record)  # type: ignore[arg-type]  # framed (renumbered) and fed alike
+        self._feed(record)
+
+    def _feed(self, record: ConnectionEvent | GapRecord) -> None:
+        if record.connection not in self._own:
+            for framed in self._framer.feed(record):  # a gap renumbers the lines after it
+                self._lifecycle.feed(framed)
 
     def move_started(self, seq: int, robot: str) -> None:
         self._active[seq] = robot

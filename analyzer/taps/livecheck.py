@@ -178,16 +178,19 @@ class LiveChecker(Tap):
         if q.losing and not self._said_behind:
             self._say_behind()  # first, before any finding the child reports later
 
-    def gap(self, record: GapRecord) -> None:
-        self.connection(record)  # type: ignore[arg-type]  # kept like an event, and fed alike
-
     def connection(self, event: ConnectionEvent) -> None:
+        self._keep(event)
+
+    def gap(self, record: GapRecord) -> None:
+        self._keep(record)
+
+    def _keep(self, record: ConnectionEvent | GapRecord) -> None:
         if not self._started:
-            self._session().feed(event)
+            self._session().feed(record)
             return
         if not (self._off or self._stopped):
             # rare; always kept (after the gaps before it) so connection state stays right (bounded by connections)
-            self._records.keep(event)
+            self._records.keep(record)
 
     def done(self, timeout: float = 5.0) -> None:
         """Stop: the child checks what is queued, runs finish(), and its notes are delivered; it is joined within
